@@ -1,0 +1,109 @@
+//! Dynamics of the flexible-joint arm. State x = [q1, q̇1, q2, q̇2] (link angle and velocity, motor
+//! angle and velocity); the link mass varies in time as M(t) = M0 + Mamp·sin(Mfreq·t).
+
+/// Physical parameters of the arm. Units: kg·m², m, m/s², N·m/rad, kg, rad/s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlexibleJointParams {
+    /// Link inertia I.
+    pub link_inertia: f64,
+    /// Rotor inertia J.
+    pub rotor_inertia: f64,
+    /// Distance L from the joint axis to the link centre of mass.
+    pub length: f64,
+    /// Gravitational acceleration g.
+    pub gravity: f64,
+    /// Joint stiffness k.
+    pub stiffness: f64,
+    /// Mean link mass M0.
+    pub mass_mean: f64,
+    /// Amplitude of the link-mass variation.
+    pub mass_amplitude: f64,
+    /// Angular frequency of the link-mass variation.
+    pub mass_frequency: f64,
+}
+
+impl Default for FlexibleJointParams {
+    /// The paper's Eq. (42) with the time-varying mass of Section 4.
+    fn default() -> Self {
+        Self {
+            link_inertia: 0.03,
+            rotor_inertia: 0.004,
+            length: 1.0,
+            gravity: 9.8,
+            stiffness: 31.0,
+            mass_mean: 0.2687,
+            mass_amplitude: 0.15,
+            mass_frequency: 3.0 * std::f64::consts::PI,
+        }
+    }
+}
+
+impl FlexibleJointParams {
+    /// Refuse parameters for which Eq. (27) is meaningless (division by a non-positive inertia,
+    /// negative stiffness or mass) or not a number.
+    pub fn validate(&self) -> Result<(), String> {
+        let named = [
+            ("I", self.link_inertia),
+            ("J", self.rotor_inertia),
+            ("L", self.length),
+            ("g", self.gravity),
+            ("k", self.stiffness),
+            ("M0", self.mass_mean),
+            ("Mamp", self.mass_amplitude),
+            ("Mfreq", self.mass_frequency),
+        ];
+        for (name, v) in named {
+            if !v.is_finite() {
+                return Err(format!("parameter {name} = {v} is not finite"));
+            }
+        }
+        if self.link_inertia <= 0.0 || self.rotor_inertia <= 0.0 {
+            return Err("inertias I and J must be > 0".into());
+        }
+        if self.stiffness < 0.0 || self.length < 0.0 || self.mass_mean < 0.0 {
+            return Err("k, L and M0 must be >= 0".into());
+        }
+        if self.mass_amplitude.abs() > self.mass_mean {
+            return Err(format!(
+                "|Mamp| = {} exceeds M0 = {}: the link mass would become negative",
+                self.mass_amplitude.abs(),
+                self.mass_mean
+            ));
+        }
+        Ok(())
+    }
+
+    /// Link mass at time t.
+    #[inline]
+    pub fn mass(&self, t: f64) -> f64 {
+        self.mass_mean + self.mass_amplitude * (self.mass_frequency * t).sin()
+    }
+
+    /// Right-hand side of Eq. (27) with torque u.
+    #[inline]
+    pub fn derivatives(&self, t: f64, x: &[f64; 4], u: f64) -> [f64; 4] {
+        let gravity_torque = self.mass(t) * self.gravity * self.length * x[0].sin();
+        let spring_torque = self.stiffness * (x[0] - x[2]);
+        [
+            x[1],
+            (-gravity_torque - spring_torque) / self.link_inertia,
+            x[3],
+            (spring_torque + u) / self.rotor_inertia,
+        ]
+    }
+
+    /// Total mechanical energy (link and rotor kinetic, spring, gravity with zero at the hanging
+    /// position). Conserved when the mass is constant and u = 0.
+    pub fn energy(&self, t: f64, x: &[f64; 4]) -> f64 {
+        let twist = x[0] - x[2];
+        0.5 * self.link_inertia * x[1] * x[1]
+            + 0.5 * self.rotor_inertia * x[3] * x[3]
+            + 0.5 * self.stiffness * twist * twist
+            + self.mass(t) * self.gravity * self.length * (1.0 - x[0].cos())
+    }
+
+    /// Motor angle that makes the arm rest at link angle q: the spring holds gravity (ERRATA #12).
+    pub fn rest_motor_angle(&self, q: f64) -> f64 {
+        q + self.mass_mean * self.gravity * self.length * q.sin() / self.stiffness
+    }
+}

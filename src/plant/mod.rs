@@ -1,0 +1,8 @@
+//! The single-link flexible-joint arm of the paper, Eq. (27) with ERRATA #1 (k/J in row 4), and the
+//! fixed-step integrator that advances it over a communication step with the torque held.
+
+pub mod flexible_joint;
+pub mod integrator;
+
+pub use flexible_joint::FlexibleJointParams;
+pub use integrator::{advance, substep_count};
