@@ -1,0 +1,322 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJointMrac" guid="{0bdf8ebf-ee5d-62dc-ee7e-7425d8554814}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="FlexibleJointMrac" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
+    </Unit>
+    <Unit name="rad/s3">
+      <BaseUnit s="-3" rad="1"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="N.m/rad">
+      <BaseUnit kg="1" m="2" s="-2" rad="-1"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="FuzzyModel">
+      <Enumeration>
+        <Item name="EFM" value="1" description="exact sector model, 2 rules (sin x1 = (mu1 + mu2 alpha) x1 on |x1| &lt;= Omega)"/>
+        <Item name="LFM" value="2" description="linearization model, 3 rules at x1 = -pi, 0, pi"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="Trajectory">
+      <Enumeration>
+        <Item name="regulation" value="1" description="qd = 0: regulate the link to 0 from the initial state"/>
+        <Item name="sine" value="2" description="qd = qdAmp sin(qdFreq t)"/>
+        <Item name="smoothStep" value="3" description="C4-smooth rise from 0 to qdAmp over qdRiseTime, then hold"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logStatusWarning" description="warnings"/>
+    <Category name="logStatusDiscard" description="discarded steps (e.g. the closed loop diverged)"/>
+    <Category name="logStatusError" description="errors: illegal call sequences, bad arguments, refused parameters"/>
+    <Category name="logStatusFatal" description="fatal errors (an internal panic was caught)"/>
+    <Category name="logCalls" description="a trace line for every fmi2 function call"/>
+    <Category name="logAll" description="all of the above"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="30" stepSize="0.001"/>
+  <ModelVariables>
+    <ScalarVariable name="x[1]" valueReference="0" description="link angle q1" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="x[2]" valueReference="1" description="link velocity" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="x[3]" valueReference="2" description="motor angle q2" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="x[4]" valueReference="3" description="motor velocity" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="M" valueReference="4" description="current link mass M(t)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="kg"/>
+    </ScalarVariable>
+    <ScalarVariable name="u" valueReference="5" description="motor torque to apply over the step that follows the sample" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <ScalarVariable name="xm[1]" valueReference="6" description="reference-model link angle" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="xm[2]" valueReference="7" description="reference-model link velocity" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="xm[3]" valueReference="8" description="reference-model link acceleration" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="xm[4]" valueReference="9" description="reference-model link jerk" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s3"/>
+    </ScalarVariable>
+    <ScalarVariable name="e1" valueReference="10" description="tracking error x1 - xm1 at the last sample" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="V" valueReference="11" description="tracking part e'Pe of the Lyapunov function at the last sample" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[1,1]" valueReference="12" description="feedback gain of rule 1 on link-side coordinate z1 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[1,2]" valueReference="13" description="feedback gain of rule 1 on link-side coordinate z2 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[1,3]" valueReference="14" description="feedback gain of rule 1 on link-side coordinate z3 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[1,4]" valueReference="15" description="feedback gain of rule 1 on link-side coordinate z4 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[2,1]" valueReference="16" description="feedback gain of rule 2 on link-side coordinate z1 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[2,2]" valueReference="17" description="feedback gain of rule 2 on link-side coordinate z2 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[2,3]" valueReference="18" description="feedback gain of rule 2 on link-side coordinate z3 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[2,4]" valueReference="19" description="feedback gain of rule 2 on link-side coordinate z4 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[3,1]" valueReference="20" description="feedback gain of rule 3 on link-side coordinate z1 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[3,2]" valueReference="21" description="feedback gain of rule 3 on link-side coordinate z2 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[3,3]" valueReference="22" description="feedback gain of rule 3 on link-side coordinate z3 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[3,4]" valueReference="23" description="feedback gain of rule 3 on link-side coordinate z4 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="Lg[1]" valueReference="24" description="feed-forward gain of rule 1 on r" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="Lg[2]" valueReference="25" description="feed-forward gain of rule 2 on r" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="Lg[3]" valueReference="26" description="feed-forward gain of rule 3 on r" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="qd" valueReference="27" description="desired link angle" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="I" valueReference="28" description="link inertia about the joint axis" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="0.03"/>
+    </ScalarVariable>
+    <ScalarVariable name="J" valueReference="29" description="rotor inertia" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="0.004"/>
+    </ScalarVariable>
+    <ScalarVariable name="L" valueReference="30" description="distance from the joint axis to the link centre of mass" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="g" valueReference="31" description="gravitational acceleration" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" start="9.8"/>
+    </ScalarVariable>
+    <ScalarVariable name="k" valueReference="32" description="true joint stiffness" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m/rad" start="31"/>
+    </ScalarVariable>
+    <ScalarVariable name="M0" valueReference="33" description="mean link mass" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" start="0.2687"/>
+    </ScalarVariable>
+    <ScalarVariable name="Mamp" valueReference="34" description="amplitude of the link-mass variation M(t) = M0 + Mamp sin(Mfreq t)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" start="0.15"/>
+    </ScalarVariable>
+    <ScalarVariable name="Mfreq" valueReference="35" description="angular frequency of the link-mass variation" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="9.42477796076938"/>
+    </ScalarVariable>
+    <ScalarVariable name="x0[1]" valueReference="36" description="initial link angle" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" start="0.5235987755982988"/>
+    </ScalarVariable>
+    <ScalarVariable name="x0[2]" valueReference="37" description="initial link velocity" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="x0[3]" valueReference="38" description="initial motor angle (default: the spring holds gravity at x0[1] = pi/6)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" start="0.5660707110821698"/>
+    </ScalarVariable>
+    <ScalarVariable name="x0[4]" valueReference="39" description="initial motor velocity" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="maxInternalStep" valueReference="40" description="longest RK4 step; each communication step is split into equal steps no longer than this" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.0001"/>
+    </ScalarVariable>
+    <ScalarVariable name="fuzzyModel" valueReference="0" description="TS rule base: 1 = EFM (exact sector, 2 rules), 2 = LFM (linearization, 3 rules)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="FuzzyModel" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="adaptive" valueReference="0" description="adapt the PDC gains online; false = fixed nominal-gain PDC baseline" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <ScalarVariable name="omega0" valueReference="41" description="reference-model speed: characteristic polynomial s^4 + 5w s^3 + 10w^2 s^2 + 10w^3 s + 4w^4 (w = 1 is the paper's Eq. 39)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="20"/>
+    </ScalarVariable>
+    <ScalarVariable name="gammaBar" valueReference="42" description="normalised adaptation gain; the law uses gamma = gammaBar omega0^5 / bhat" causality="parameter" variability="fixed" initial="exact">
+      <Real start="100"/>
+    </ScalarVariable>
+    <ScalarVariable name="sigma" valueReference="43" description="sigma-modification rate pulling the gains toward their initial values" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" start="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="normalized" valueReference="1" description="divide the adaptive law by 1 + z'Gphi z + gr r^2 (normalised gradient)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="Q1[1]" valueReference="44" description="Q1 diagonal entry 1 of the Lyapunov equation A1'P1 + P1A1 = -Q1 (omega0 = 1 model)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="Q1[2]" valueReference="45" description="Q1 diagonal entry 2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="Q1[3]" valueReference="46" description="Q1 diagonal entry 3" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="Q1[4]" valueReference="47" description="Q1 diagonal entry 4" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="Ihat" valueReference="48" description="nominal link inertia for the initial gains" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="0.03"/>
+    </ScalarVariable>
+    <ScalarVariable name="Jhat" valueReference="49" description="nominal rotor inertia for the initial gains" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="0.004"/>
+    </ScalarVariable>
+    <ScalarVariable name="Lhat" valueReference="50" description="nominal centre-of-mass distance for the initial gains" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="ghat" valueReference="51" description="nominal gravity for the initial gains" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" start="9.8"/>
+    </ScalarVariable>
+    <ScalarVariable name="Mhat" valueReference="52" description="nominal link mass for the initial gains" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" start="0.2687"/>
+    </ScalarVariable>
+    <ScalarVariable name="khat" valueReference="53" description="nominal joint stiffness for the initial gains (the paper's k(0) = 28)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m/rad" start="28"/>
+    </ScalarVariable>
+    <ScalarVariable name="Omega" valueReference="54" description="EFM sector half-width: alpha = sin(Omega)/Omega, must lie in (0, pi)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" start="2.85"/>
+    </ScalarVariable>
+    <ScalarVariable name="uMax" valueReference="55" description="torque limit: u is clamped to [-uMax, uMax]" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m" start="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="trajectory" valueReference="1" description="desired trajectory: 1 = regulation to 0, 2 = sine, 3 = smooth step" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Trajectory" start="2"/>
+    </ScalarVariable>
+    <ScalarVariable name="qdAmp" valueReference="56" description="amplitude of the sine, or height of the smooth step" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="qdFreq" valueReference="57" description="angular frequency of the sine" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="qdRiseTime" valueReference="58" description="duration of the smooth step's rise" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="2"/>
+    </ScalarVariable>
+    <ScalarVariable name="controlPeriod" valueReference="59" description="fixed sample period of the internal controller, whatever the communication step" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.001"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="1" dependencies=""/>
+      <Unknown index="2" dependencies=""/>
+      <Unknown index="3" dependencies=""/>
+      <Unknown index="4" dependencies=""/>
+      <Unknown index="5" dependencies=""/>
+      <Unknown index="6" dependencies=""/>
+      <Unknown index="7" dependencies=""/>
+      <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies=""/>
+      <Unknown index="10" dependencies=""/>
+      <Unknown index="11" dependencies=""/>
+      <Unknown index="12" dependencies=""/>
+      <Unknown index="13" dependencies=""/>
+      <Unknown index="14" dependencies=""/>
+      <Unknown index="15" dependencies=""/>
+      <Unknown index="16" dependencies=""/>
+      <Unknown index="17" dependencies=""/>
+      <Unknown index="18" dependencies=""/>
+      <Unknown index="19" dependencies=""/>
+      <Unknown index="20" dependencies=""/>
+      <Unknown index="21" dependencies=""/>
+      <Unknown index="22" dependencies=""/>
+      <Unknown index="23" dependencies=""/>
+      <Unknown index="24" dependencies=""/>
+      <Unknown index="25" dependencies=""/>
+      <Unknown index="26" dependencies=""/>
+      <Unknown index="27" dependencies=""/>
+      <Unknown index="28" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="1"/>
+      <Unknown index="2"/>
+      <Unknown index="3"/>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
+      <Unknown index="24"/>
+      <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
+      <Unknown index="28"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,258 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="TsFuzzyMrac" guid="{ec51286c-740b-5301-4cbc-83529cdc2c74}" description="Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data, one sample per fmi2DoStep" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="TsFuzzyMrac" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
+    </Unit>
+    <Unit name="rad/s3">
+      <BaseUnit s="-3" rad="1"/>
+    </Unit>
+    <Unit name="rad/s4">
+      <BaseUnit s="-4" rad="1"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="N.m/rad">
+      <BaseUnit kg="1" m="2" s="-2" rad="-1"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="FuzzyModel">
+      <Enumeration>
+        <Item name="EFM" value="1" description="exact sector model, 2 rules (sin x1 = (mu1 + mu2 alpha) x1 on |x1| &lt;= Omega)"/>
+        <Item name="LFM" value="2" description="linearization model, 3 rules at x1 = -pi, 0, pi"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logStatusWarning" description="warnings"/>
+    <Category name="logStatusDiscard" description="discarded steps (e.g. the closed loop diverged)"/>
+    <Category name="logStatusError" description="errors: illegal call sequences, bad arguments, refused parameters"/>
+    <Category name="logStatusFatal" description="fatal errors (an internal panic was caught)"/>
+    <Category name="logCalls" description="a trace line for every fmi2 function call"/>
+    <Category name="logAll" description="all of the above"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="10" stepSize="0.001"/>
+  <ModelVariables>
+    <ScalarVariable name="x[1]" valueReference="0" description="measured link angle" causality="input" variability="continuous">
+      <Real unit="rad" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="x[2]" valueReference="1" description="measured link velocity" causality="input" variability="continuous">
+      <Real unit="rad/s" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="x[3]" valueReference="2" description="measured motor angle" causality="input" variability="continuous">
+      <Real unit="rad" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="x[4]" valueReference="3" description="measured motor velocity" causality="input" variability="continuous">
+      <Real unit="rad/s" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="qd" valueReference="4" description="desired link angle" causality="input" variability="continuous">
+      <Real unit="rad" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="qd_d1" valueReference="5" description="first derivative of qd (0 if unknown)" causality="input" variability="continuous">
+      <Real unit="rad/s" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="qd_d2" valueReference="6" description="second derivative of qd (0 if unknown)" causality="input" variability="continuous">
+      <Real unit="rad/s2" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="qd_d3" valueReference="7" description="third derivative of qd (0 if unknown)" causality="input" variability="continuous">
+      <Real unit="rad/s3" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="qd_d4" valueReference="8" description="fourth derivative of qd (0 if unknown)" causality="input" variability="continuous">
+      <Real unit="rad/s4" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="u" valueReference="9" description="motor torque to apply over the step that follows the sample" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <ScalarVariable name="xm[1]" valueReference="10" description="reference-model link angle" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="xm[2]" valueReference="11" description="reference-model link velocity" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="xm[3]" valueReference="12" description="reference-model link acceleration" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="xm[4]" valueReference="13" description="reference-model link jerk" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s3"/>
+    </ScalarVariable>
+    <ScalarVariable name="e1" valueReference="14" description="tracking error x1 - xm1 at the last sample" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="V" valueReference="15" description="tracking part e'Pe of the Lyapunov function at the last sample" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[1,1]" valueReference="16" description="feedback gain of rule 1 on link-side coordinate z1 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[1,2]" valueReference="17" description="feedback gain of rule 1 on link-side coordinate z2 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[1,3]" valueReference="18" description="feedback gain of rule 1 on link-side coordinate z3 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[1,4]" valueReference="19" description="feedback gain of rule 1 on link-side coordinate z4 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[2,1]" valueReference="20" description="feedback gain of rule 2 on link-side coordinate z1 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[2,2]" valueReference="21" description="feedback gain of rule 2 on link-side coordinate z2 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[2,3]" valueReference="22" description="feedback gain of rule 2 on link-side coordinate z3 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[2,4]" valueReference="23" description="feedback gain of rule 2 on link-side coordinate z4 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[3,1]" valueReference="24" description="feedback gain of rule 3 on link-side coordinate z1 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[3,2]" valueReference="25" description="feedback gain of rule 3 on link-side coordinate z2 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[3,3]" valueReference="26" description="feedback gain of rule 3 on link-side coordinate z3 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="K[3,4]" valueReference="27" description="feedback gain of rule 3 on link-side coordinate z4 (u = -sum m_j K_j z + ...)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="Lg[1]" valueReference="28" description="feed-forward gain of rule 1 on r" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="Lg[2]" valueReference="29" description="feed-forward gain of rule 2 on r" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="Lg[3]" valueReference="30" description="feed-forward gain of rule 3 on r" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="fuzzyModel" valueReference="0" description="TS rule base: 1 = EFM (exact sector, 2 rules), 2 = LFM (linearization, 3 rules)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="FuzzyModel" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="adaptive" valueReference="0" description="adapt the PDC gains online; false = fixed nominal-gain PDC baseline" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <ScalarVariable name="omega0" valueReference="31" description="reference-model speed: characteristic polynomial s^4 + 5w s^3 + 10w^2 s^2 + 10w^3 s + 4w^4 (w = 1 is the paper's Eq. 39)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="20"/>
+    </ScalarVariable>
+    <ScalarVariable name="gammaBar" valueReference="32" description="normalised adaptation gain; the law uses gamma = gammaBar omega0^5 / bhat" causality="parameter" variability="fixed" initial="exact">
+      <Real start="100"/>
+    </ScalarVariable>
+    <ScalarVariable name="sigma" valueReference="33" description="sigma-modification rate pulling the gains toward their initial values" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" start="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="normalized" valueReference="1" description="divide the adaptive law by 1 + z'Gphi z + gr r^2 (normalised gradient)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="Q1[1]" valueReference="34" description="Q1 diagonal entry 1 of the Lyapunov equation A1'P1 + P1A1 = -Q1 (omega0 = 1 model)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="Q1[2]" valueReference="35" description="Q1 diagonal entry 2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="Q1[3]" valueReference="36" description="Q1 diagonal entry 3" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="Q1[4]" valueReference="37" description="Q1 diagonal entry 4" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="Ihat" valueReference="38" description="nominal link inertia for the initial gains" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="0.03"/>
+    </ScalarVariable>
+    <ScalarVariable name="Jhat" valueReference="39" description="nominal rotor inertia for the initial gains" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="0.004"/>
+    </ScalarVariable>
+    <ScalarVariable name="Lhat" valueReference="40" description="nominal centre-of-mass distance for the initial gains" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="ghat" valueReference="41" description="nominal gravity for the initial gains" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" start="9.8"/>
+    </ScalarVariable>
+    <ScalarVariable name="Mhat" valueReference="42" description="nominal link mass for the initial gains" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" start="0.2687"/>
+    </ScalarVariable>
+    <ScalarVariable name="khat" valueReference="43" description="nominal joint stiffness for the initial gains (the paper's k(0) = 28)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m/rad" start="28"/>
+    </ScalarVariable>
+    <ScalarVariable name="Omega" valueReference="44" description="EFM sector half-width: alpha = sin(Omega)/Omega, must lie in (0, pi)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" start="2.85"/>
+    </ScalarVariable>
+    <ScalarVariable name="uMax" valueReference="45" description="torque limit: u is clamped to [-uMax, uMax]" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m" start="10"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="10" dependencies=""/>
+      <Unknown index="11" dependencies=""/>
+      <Unknown index="12" dependencies=""/>
+      <Unknown index="13" dependencies=""/>
+      <Unknown index="14" dependencies=""/>
+      <Unknown index="15" dependencies=""/>
+      <Unknown index="16" dependencies=""/>
+      <Unknown index="17" dependencies=""/>
+      <Unknown index="18" dependencies=""/>
+      <Unknown index="19" dependencies=""/>
+      <Unknown index="20" dependencies=""/>
+      <Unknown index="21" dependencies=""/>
+      <Unknown index="22" dependencies=""/>
+      <Unknown index="23" dependencies=""/>
+      <Unknown index="24" dependencies=""/>
+      <Unknown index="25" dependencies=""/>
+      <Unknown index="26" dependencies=""/>
+      <Unknown index="27" dependencies=""/>
+      <Unknown index="28" dependencies=""/>
+      <Unknown index="29" dependencies=""/>
+      <Unknown index="30" dependencies=""/>
+      <Unknown index="31" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
+      <Unknown index="24"/>
+      <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
+      <Unknown index="28"/>
+      <Unknown index="29"/>
+      <Unknown index="30"/>
+      <Unknown index="31"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,410 @@
+//! One FMU instance: the state machine, the variable values, the model, and every fmi2 operation
+//! in safe Rust. `exports.rs` turns C pointers into slices and calls these methods.
+
+use super::logger::Log;
+use super::model::{Model, ModelSpec, StepError};
+use super::state_machine::{Call, State};
+use super::types::Status;
+use super::values::{check_integer, Directory, Values};
+use crate::models::variables::{BaseType, Interface, Variable};
+
+/// Marks a live instance so a stale or foreign pointer is refused instead of used.
+pub const INSTANCE_MAGIC: u64 = 0x5453_465a_5a59_494e;
+
+/// Everything that affects the future of an instance: what fmi2GetFMUstate saves.
+pub struct Snapshot {
+    pub magic: u64,
+    pub model_identifier: &'static str,
+    pub state: State,
+    pub initialized: bool,
+    pub time: f64,
+    pub start_time: f64,
+    pub stop_time: Option<f64>,
+    pub last_successful_time: f64,
+    pub values: Values,
+    pub model: Box<dyn Model>,
+}
+
+pub const SNAPSHOT_MAGIC: u64 = 0x5453_465a_534e_4150;
+
+impl Snapshot {
+    pub fn model_identifier_matches(&self, inst: &Instance) -> bool {
+        self.model_identifier == inst.spec.model_identifier
+    }
+}
+
+pub struct Instance {
+    pub magic: u64,
+    pub spec: &'static ModelSpec,
+    pub iface: &'static Interface,
+    directory: Directory,
+    pub log: Log,
+    pub state: State,
+    initialized: bool,
+    time: f64,
+    start_time: f64,
+    stop_time: Option<f64>,
+    last_successful_time: f64,
+    values: Values,
+    model: Box<dyn Model>,
+}
+
+/// Relative tolerance for matching the master's communication point with the FMU's time.
+const TIME_TOLERANCE: f64 = 1e-8;
+
+impl Instance {
+    pub fn new(spec: &'static ModelSpec, log: Log) -> Self {
+        let iface = (spec.interface)();
+        Instance {
+            magic: INSTANCE_MAGIC,
+            spec,
+            iface,
+            directory: Directory::new(iface),
+            log,
+            state: State::Instantiated,
+            initialized: false,
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            last_successful_time: 0.0,
+            values: Values::from_start(iface),
+            model: (spec.create)(),
+        }
+    }
+
+    /// Log an error and enter the error state: from here only the standard's recoveries
+    /// (fmi2Reset, fmi2SetFMUstate, fmi2FreeInstance) and fmi2Get for debugging are legal.
+    pub fn fail(&mut self, message: &str) -> Status {
+        self.log.log(Status::Error, message);
+        if self.state != State::Fatal {
+            self.state = State::Error;
+        }
+        Status::Error
+    }
+
+    /// Refuse a call the state machine forbids in the current state.
+    pub fn guard(&mut self, call: Call, function: &str) -> Result<(), Status> {
+        if call.is_allowed_in(self.state) {
+            Ok(())
+        } else {
+            let msg = format!(
+                "illegal call sequence: {function} in state {}",
+                self.state.name()
+            );
+            Err(self.fail(&msg))
+        }
+    }
+
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Status {
+        if let Err(s) = self.guard(Call::SetupExperiment, "fmi2SetupExperiment") {
+            return s;
+        }
+        if !start.is_finite() {
+            return self.fail(&format!(
+                "fmi2SetupExperiment: startTime = {start} is not finite"
+            ));
+        }
+        if let Some(stop) = stop {
+            if !(stop.is_finite() && stop >= start) {
+                return self.fail(&format!("fmi2SetupExperiment: stopTime = {stop} must be finite and >= startTime = {start}"));
+            }
+        }
+        if let Some(tol) = tolerance {
+            if !(tol.is_finite() && tol > 0.0) {
+                return self.fail(&format!(
+                    "fmi2SetupExperiment: tolerance = {tol} must be finite and > 0"
+                ));
+            }
+        }
+        self.start_time = start;
+        self.time = start;
+        self.last_successful_time = start;
+        self.stop_time = stop;
+        Status::Ok
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> Status {
+        if let Err(s) = self.guard(Call::EnterInitializationMode, "fmi2EnterInitializationMode") {
+            return s;
+        }
+        self.state = State::InitializationMode;
+        Status::Ok
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> Status {
+        if let Err(s) = self.guard(Call::ExitInitializationMode, "fmi2ExitInitializationMode") {
+            return s;
+        }
+        match self.model.initialize(&mut self.values, self.start_time) {
+            Ok(()) => {
+                self.initialized = true;
+                self.state = State::StepComplete;
+                Status::Ok
+            }
+            Err(e) => self.fail(&format!("fmi2ExitInitializationMode: {e}")),
+        }
+    }
+
+    pub fn terminate(&mut self) -> Status {
+        if let Err(s) = self.guard(Call::Terminate, "fmi2Terminate") {
+            return s;
+        }
+        self.state = State::Terminated;
+        Status::Ok
+    }
+
+    pub fn reset(&mut self) -> Status {
+        if let Err(s) = self.guard(Call::Reset, "fmi2Reset") {
+            return s;
+        }
+        self.state = State::Instantiated;
+        self.initialized = false;
+        self.time = 0.0;
+        self.start_time = 0.0;
+        self.stop_time = None;
+        self.last_successful_time = 0.0;
+        self.values = Values::from_start(self.iface);
+        self.model = (self.spec.create)();
+        Status::Ok
+    }
+
+    fn variable(&self, base: BaseType, vr: u32) -> Option<&'static Variable> {
+        self.directory.lookup(self.iface, base, vr)
+    }
+
+    /// In initialization mode the calculated outputs follow the parameters set so far.
+    fn refresh_initial_outputs(&mut self) {
+        if self.state == State::InitializationMode {
+            // A parameter error is reported at fmi2ExitInitializationMode; here outputs keep
+            // their previous values.
+            let _ = self.model.initialize(&mut self.values, self.start_time);
+        }
+    }
+
+    fn check_vrs(&mut self, base: BaseType, vrs: &[u32], function: &str) -> Result<(), Status> {
+        if let Some(&bad) = vrs.iter().find(|&&vr| self.variable(base, vr).is_none()) {
+            return Err(self.fail(&format!(
+                "{function}: unknown value reference {bad} for type {base:?}"
+            )));
+        }
+        Ok(())
+    }
+
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
+        if let Err(s) = self
+            .guard(Call::Get, "fmi2GetReal")
+            .and_then(|_| self.check_vrs(BaseType::Real, vrs, "fmi2GetReal"))
+        {
+            return s;
+        }
+        self.refresh_initial_outputs();
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            *o = self.values.reals[vr as usize];
+        }
+        Status::Ok
+    }
+
+    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
+        if let Err(s) = self
+            .guard(Call::Get, "fmi2GetInteger")
+            .and_then(|_| self.check_vrs(BaseType::Integer, vrs, "fmi2GetInteger"))
+        {
+            return s;
+        }
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            *o = self.values.integers[vr as usize];
+        }
+        Status::Ok
+    }
+
+    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Status {
+        if let Err(s) = self
+            .guard(Call::Get, "fmi2GetBoolean")
+            .and_then(|_| self.check_vrs(BaseType::Boolean, vrs, "fmi2GetBoolean"))
+        {
+            return s;
+        }
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            *o = self.values.booleans[vr as usize];
+        }
+        Status::Ok
+    }
+
+    /// All checks before any write, so a refused call changes nothing.
+    fn check_settable(
+        &mut self,
+        base: BaseType,
+        vrs: &[u32],
+        function: &str,
+    ) -> Result<(), Status> {
+        self.guard(Call::Set, function)?;
+        self.check_vrs(base, vrs, function)?;
+        let stepping = self.state == State::StepComplete;
+        for &vr in vrs {
+            let Some(var) = self.variable(base, vr) else {
+                continue;
+            };
+            let ok = if stepping {
+                var.settable_while_stepping()
+            } else {
+                var.settable_before_step()
+            };
+            if !ok {
+                let why = if stepping {
+                    "only inputs and tunable parameters can be set after initialization"
+                } else {
+                    "outputs cannot be set"
+                };
+                return Err(self.fail(&format!(
+                    "{function}: variable {} cannot be set in state {}: {why}",
+                    var.name,
+                    self.state.name()
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Status {
+        if let Err(s) = self.check_settable(BaseType::Real, vrs, "fmi2SetReal") {
+            return s;
+        }
+        if let Some((&vr, &v)) = vrs.iter().zip(vals).find(|(_, v)| !v.is_finite()) {
+            let name = self
+                .variable(BaseType::Real, vr)
+                .map_or("?", |v| v.name.as_str());
+            return self.fail(&format!(
+                "fmi2SetReal: value {v} for {name} is not finite; nothing was set"
+            ));
+        }
+        for (&vr, &v) in vrs.iter().zip(vals) {
+            self.values.reals[vr as usize] = v;
+        }
+        Status::Ok
+    }
+
+    pub fn set_integer(&mut self, vrs: &[u32], vals: &[i32]) -> Status {
+        if let Err(s) = self.check_settable(BaseType::Integer, vrs, "fmi2SetInteger") {
+            return s;
+        }
+        for (&vr, &v) in vrs.iter().zip(vals) {
+            if let Some(var) = self.variable(BaseType::Integer, vr) {
+                if let Err(e) = check_integer(var, v) {
+                    return self.fail(&format!("fmi2SetInteger: {e}; nothing was set"));
+                }
+            }
+        }
+        for (&vr, &v) in vrs.iter().zip(vals) {
+            self.values.integers[vr as usize] = v;
+        }
+        Status::Ok
+    }
+
+    pub fn set_boolean(&mut self, vrs: &[u32], vals: &[bool]) -> Status {
+        if let Err(s) = self.check_settable(BaseType::Boolean, vrs, "fmi2SetBoolean") {
+            return s;
+        }
+        for (&vr, &v) in vrs.iter().zip(vals) {
+            self.values.booleans[vr as usize] = v;
+        }
+        Status::Ok
+    }
+
+    pub fn do_step(&mut self, t: f64, h: f64) -> Status {
+        if let Err(s) = self.guard(Call::DoStep, "fmi2DoStep") {
+            return s;
+        }
+        if !t.is_finite() || !h.is_finite() {
+            return self.fail(&format!(
+                "fmi2DoStep: communication point {t} or step size {h} is not finite"
+            ));
+        }
+        if h <= 0.0 {
+            return self.fail(&format!("fmi2DoStep: step size {h} must be > 0"));
+        }
+        let tol = TIME_TOLERANCE * self.time.abs().max(1.0);
+        if (t - self.time).abs() > tol {
+            return self.fail(&format!(
+                "fmi2DoStep: communication point {t} does not match the FMU's time {}",
+                self.time
+            ));
+        }
+        if let Some(stop) = self.stop_time {
+            if t + h > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
+                return self.fail(&format!(
+                    "fmi2DoStep: step to {} would pass stopTime {stop}",
+                    t + h
+                ));
+            }
+        }
+        match self.model.do_step(&mut self.values, t, h) {
+            Ok(()) => {
+                self.time = t + h;
+                self.last_successful_time = self.time;
+                Status::Ok
+            }
+            Err(StepError::Discard {
+                message,
+                last_successful_time,
+            }) => {
+                self.log
+                    .log(Status::Discard, &format!("fmi2DoStep: {message}"));
+                self.last_successful_time = last_successful_time;
+                self.state = State::StepFailed;
+                Status::Discard
+            }
+            Err(StepError::Error(message)) => self.fail(&format!("fmi2DoStep: {message}")),
+        }
+    }
+
+    pub fn last_successful_time(&self) -> f64 {
+        self.last_successful_time
+    }
+
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            magic: SNAPSHOT_MAGIC,
+            model_identifier: self.spec.model_identifier,
+            state: self.state,
+            initialized: self.initialized,
+            time: self.time,
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+            last_successful_time: self.last_successful_time,
+            values: self.values.clone(),
+            model: self.model.box_clone(),
+        }
+    }
+
+    /// Overwrite `into` with the current state, reusing its allocations where possible.
+    pub fn snapshot_into(&self, into: &mut Snapshot) {
+        into.state = self.state;
+        into.initialized = self.initialized;
+        into.time = self.time;
+        into.start_time = self.start_time;
+        into.stop_time = self.stop_time;
+        into.last_successful_time = self.last_successful_time;
+        into.values.clone_from(&self.values);
+        into.model = self.model.box_clone();
+    }
+
+    pub fn restore(&mut self, s: &Snapshot) {
+        self.state = s.state;
+        self.initialized = s.initialized;
+        self.time = s.time;
+        self.start_time = s.start_time;
+        self.stop_time = s.stop_time;
+        self.last_successful_time = s.last_successful_time;
+        self.values.clone_from(&s.values);
+        self.model = s.model.box_clone();
+    }
+
+    pub fn values(&self) -> &Values {
+        &self.values
+    }
+}

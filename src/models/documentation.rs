@@ -1,0 +1,50 @@
+//! documentation/index.html of each FMU: what the model computes, how a master drives it, and
+//! the table of its variables, generated from the same interface table as the XML.
+
+use super::variables::{Causality, Interface, VarType};
+
+fn model_text(model_identifier: &str) -> &'static str {
+    match model_identifier {
+        "FlexibleJoint" => include_str!("doc/FlexibleJoint.html"),
+        "TsFuzzyMrac" => include_str!("doc/TsFuzzyMrac.html"),
+        "FlexibleJointMrac" => include_str!("doc/FlexibleJointMrac.html"),
+        _ => "",
+    }
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+pub fn index_html(iface: &Interface, guid: &str) -> String {
+    let mut rows = String::new();
+    for v in &iface.variables {
+        let causality = match v.causality {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        };
+        let ty = match &v.var_type {
+            VarType::Real => "Real".to_string(),
+            VarType::Integer => "Integer".to_string(),
+            VarType::Boolean => "Boolean".to_string(),
+            VarType::Enumeration(e) => format!("Enumeration {}", e.name),
+        };
+        let start = v.start.map_or(String::new(), |s| format!("{s}"));
+        rows.push_str(&format!(
+            "<tr><td><code>{}</code></td><td>{causality}</td><td>{ty}</td><td>{}</td><td>{start}</td><td>{}</td><td>{}</td></tr>\n",
+            escape(&v.name),
+            v.value_reference,
+            v.unit.unwrap_or(""),
+            escape(&v.description)
+        ));
+    }
+    format!(
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{id}</title>\n<style>body{{font-family:sans-serif;max-width:60em;margin:auto}}td,th{{border:1px solid #ccc;padding:2px 6px}}table{{border-collapse:collapse}}</style></head><body>\n<h1>{id}</h1>\n<p>{desc}</p>\n<p>FMI 2.0 Co-Simulation, GUID <code>{guid}</code>.</p>\n{text}\n<h2>Variables</h2>\n<table><tr><th>name</th><th>causality</th><th>type</th><th>value reference</th><th>start</th><th>unit</th><th>description</th></tr>\n{rows}</table>\n</body></html>\n",
+        id = iface.model_identifier,
+        desc = escape(iface.description),
+        text = model_text(iface.model_identifier),
+    )
+}

@@ -1,0 +1,9 @@
+//! The FMUs: their interfaces (variable tables shared with build.rs) and their `Model` impls,
+//! which wire `control/` and `plant/` to value references.
+
+pub mod documentation;
+pub mod flexible_joint;
+pub mod interfaces;
+pub mod log_categories;
+pub mod registry;
+pub mod variables;
