@@ -24,11 +24,41 @@ fn flexible_joint_create() -> Box<dyn Model> {
     Box::new(super::flexible_joint::FlexibleJointModel::new())
 }
 
-pub static MODELS: &[ModelSpec] = &[ModelSpec {
-    model_identifier: "FlexibleJoint",
-    interface: flexible_joint_interface,
-    create: flexible_joint_create,
-}];
+fn ts_fuzzy_mrac_interface() -> &'static Interface {
+    static I: OnceLock<Interface> = OnceLock::new();
+    I.get_or_init(|| interfaces::ts_fuzzy_mrac().0)
+}
+
+fn ts_fuzzy_mrac_create() -> Box<dyn Model> {
+    Box::new(super::ts_fuzzy_mrac::TsFuzzyMracModel::new())
+}
+
+fn flexible_joint_mrac_interface() -> &'static Interface {
+    static I: OnceLock<Interface> = OnceLock::new();
+    I.get_or_init(|| interfaces::flexible_joint_mrac().0)
+}
+
+fn flexible_joint_mrac_create() -> Box<dyn Model> {
+    Box::new(super::flexible_joint_mrac::FlexibleJointMracModel::new())
+}
+
+pub static MODELS: &[ModelSpec] = &[
+    ModelSpec {
+        model_identifier: "FlexibleJoint",
+        interface: flexible_joint_interface,
+        create: flexible_joint_create,
+    },
+    ModelSpec {
+        model_identifier: "TsFuzzyMrac",
+        interface: ts_fuzzy_mrac_interface,
+        create: ts_fuzzy_mrac_create,
+    },
+    ModelSpec {
+        model_identifier: "FlexibleJointMrac",
+        interface: flexible_joint_mrac_interface,
+        create: flexible_joint_mrac_create,
+    },
+];
 
 pub fn by_guid(guid: &str) -> Option<&'static ModelSpec> {
     MODELS.iter().find(|m| !guid.is_empty() && m.guid() == guid)

@@ -1,0 +1,234 @@
+//! The sampled adaptive TS-fuzzy MRAC: PDC law (Eq. 11) with gains adapted by Eq. 23 in the
+//! link-side coordinates of ERRATA "A formulation that works". Everything constant is computed
+//! in `new`, so `step` does arithmetic only (no allocation, no fallible calls).
+
+use super::adaptation::AdaptiveLaw;
+use super::config::ControllerConfig;
+use super::differentiator::link_coordinates;
+use super::fuzzy::RuleBase;
+use super::lyapunov::{scaled_solution, unit_solution, Mat4};
+use super::reference::{advance, companion_coefficients, reference_input};
+use super::state::ControllerState;
+use super::MAX_RULES;
+
+/// Outputs of one controller step, all at the sample instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControllerOutput {
+    /// Torque to hold over the step (N·m), after saturation.
+    pub u: f64,
+    /// Link tracking error x1 − x_m1 (rad).
+    pub e1: f64,
+    /// Tracking part eᵀPe of the Lyapunov function.
+    pub v: f64,
+    /// Link-side coordinates used by the law.
+    pub z: [f64; 4],
+}
+
+/// Adaptive TS-fuzzy model-reference controller.
+#[derive(Clone, Debug)]
+pub struct Controller {
+    config: ControllerConfig,
+    rules: RuleBase,
+    /// Companion coefficients c of the reference model.
+    c: [f64; 4],
+    /// P of the scaled reference model.
+    p: Mat4,
+    /// B_mᵀP, the last row of P.
+    pb: [f64; 4],
+    law: AdaptiveLaw,
+    k0: [[f64; 4]; MAX_RULES],
+    l0: [f64; MAX_RULES],
+    /// Mutable state; public so the FMI layer can snapshot it.
+    pub state: ControllerState,
+}
+
+impl Controller {
+    /// Validate the configuration, solve the Lyapunov equation and precompute the initial gains.
+    pub fn new(config: ControllerConfig) -> Result<Self, String> {
+        config.validate()?;
+        let rules = RuleBase::new(config.fuzzy_model, config.omega_sector);
+        let w = config.omega0;
+        let c = companion_coefficients(w);
+        let p1 = unit_solution(&config.q1_diag)?;
+        let p = scaled_solution(&p1, w);
+        let pb = [
+            p1[(3, 0)],
+            p1[(3, 1)] / w,
+            p1[(3, 2)] / (w * w),
+            p1[(3, 3)] / (w * w * w),
+        ];
+        let (k0, l0) = matching_gains(&config, &rules, &c);
+        let b_hat = config.nominal.input_gain();
+        let law = AdaptiveLaw::new(config.gamma_bar, w, b_hat, config.sigma, config.normalized);
+        let state = ControllerState {
+            k: k0,
+            l: l0,
+            xm: [0.0; 4],
+            x2_prev: 0.0,
+            z3_prev: 0.0,
+        };
+        Ok(Self {
+            config,
+            rules,
+            c,
+            p,
+            pb,
+            law,
+            k0,
+            l0,
+            state,
+        })
+    }
+
+    /// The configuration the controller was built from.
+    pub fn config(&self) -> &ControllerConfig {
+        &self.config
+    }
+
+    /// Number of rules of the selected rule base.
+    pub fn n_rules(&self) -> usize {
+        self.rules.n_rules()
+    }
+
+    /// K_j(0), L_j(0): the nominal matching gains.
+    pub fn initial_gains(&self) -> ([[f64; 4]; MAX_RULES], [f64; MAX_RULES]) {
+        (self.k0, self.l0)
+    }
+
+    /// Companion coefficients c of the reference model.
+    pub fn reference_coefficients(&self) -> [f64; 4] {
+        self.c
+    }
+
+    /// P of the reference model (A_mᵀP + PA_m = −ω0⁴·D Q1 D).
+    pub fn lyapunov_matrix(&self) -> Mat4 {
+        self.p
+    }
+
+    /// B_mᵀP, the weight of the error in the adaptive law.
+    pub fn error_weight(&self) -> [f64; 4] {
+        self.pb
+    }
+
+    /// The scaled adaptive law in use (also when adaptation is off).
+    pub fn adaptive_law(&self) -> &AdaptiveLaw {
+        &self.law
+    }
+
+    /// Rule weights m_j(x1).
+    pub fn weights(&self, x1: f64) -> [f64; MAX_RULES] {
+        self.rules.weights(x1)
+    }
+
+    /// Gains back to their initial values, x_m onto the trajectory, differentiator primed as if
+    /// the arm were unaccelerated.
+    pub fn reset(&mut self, x: &[f64; 4], qd: &[f64; 5]) {
+        self.state = ControllerState {
+            k: self.k0,
+            l: self.l0,
+            xm: [qd[0], qd[1], qd[2], qd[3]],
+            x2_prev: x[1],
+            z3_prev: 0.0,
+        };
+    }
+
+    /// eᵀPe.
+    #[inline]
+    pub fn tracking_energy(&self, e: &[f64; 4]) -> f64 {
+        let mut v = 0.0;
+        for i in 0..4 {
+            for j in 0..4 {
+                v += e[i] * self.p[(i, j)] * e[j];
+            }
+        }
+        v
+    }
+
+    /// One sample: measure, compute the torque for [t, t + h], adapt, advance the reference
+    /// model. `h > 0` is the caller's responsibility.
+    pub fn step(&mut self, x: &[f64; 4], qd: &[f64; 5], h: f64) -> ControllerOutput {
+        let st = self.state;
+        let z = link_coordinates(x, st.x2_prev, st.z3_prev, h);
+        let r = reference_input(&self.c, qd);
+        let e = [
+            z[0] - st.xm[0],
+            z[1] - st.xm[1],
+            z[2] - st.xm[2],
+            z[3] - st.xm[3],
+        ];
+        let m = self.rules.weights(z[0]);
+        let u = pdc_torque(&m, &st.k, &st.l, &z, r).clamp(-self.config.u_max, self.config.u_max);
+
+        let mut next = st;
+        if self.config.adaptive {
+            let s: f64 = (0..4).map(|i| self.pb[i] * e[i]).sum();
+            let d = self
+                .law
+                .rates(&m, s, &z, r, &st.k, &st.l, &self.k0, &self.l0);
+            for j in 0..MAX_RULES {
+                for i in 0..4 {
+                    next.k[j][i] += h * d.k[j][i];
+                }
+                next.l[j] += h * d.l[j];
+            }
+        }
+        next.xm = advance(&self.c, &st.xm, r, h);
+        next.x2_prev = z[1];
+        next.z3_prev = z[2];
+        self.state = next;
+
+        ControllerOutput {
+            u,
+            e1: e[0],
+            v: self.tracking_energy(&e),
+            z,
+        }
+    }
+}
+
+/// u = Σ m_j(−K_j·z + L_j r), before saturation.
+#[inline]
+pub fn pdc_torque(
+    m: &[f64; MAX_RULES],
+    k: &[[f64; 4]; MAX_RULES],
+    l: &[f64; MAX_RULES],
+    z: &[f64; 4],
+    r: f64,
+) -> f64 {
+    let mut u = 0.0;
+    for j in 0..MAX_RULES {
+        let kz: f64 = (0..4).map(|i| k[j][i] * z[i]).sum();
+        u += m[j] * (l[j] * r - kz);
+    }
+    u
+}
+
+/// Per rule j, the linear rule model in z is q⁗1 = a_j·z + b̂u with γ_j = g_j·M̂ĝL̂/Î and
+/// a_j = [−γ_j k̂/Ĵ, 0, −(γ_j + k̂/Î + k̂/Ĵ), 0]; matching a_j − b̂K_j = −c, b̂L_j = 1 gives
+/// K_j(0) = (a_j + c)/b̂, L_j(0) = 1/b̂. Unused rules get zero gains.
+fn matching_gains(
+    config: &ControllerConfig,
+    rules: &RuleBase,
+    c: &[f64; 4],
+) -> ([[f64; 4]; MAX_RULES], [f64; MAX_RULES]) {
+    let n = &config.nominal;
+    let b = n.input_gain();
+    let ki = n.stiffness / n.link_inertia;
+    let kj = n.stiffness / n.rotor_inertia;
+    let slopes = rules.slopes();
+    let mut k0 = [[0.0; 4]; MAX_RULES];
+    let mut l0 = [0.0; MAX_RULES];
+    for j in 0..rules.n_rules() {
+        let a = rule_row(slopes[j] * n.gravity_rate(), ki, kj);
+        for i in 0..4 {
+            k0[j][i] = (a[i] + c[i]) / b;
+        }
+        l0[j] = 1.0 / b;
+    }
+    (k0, l0)
+}
+
+/// Last row a of the link-side rule model for gravity rate γ and spring rates k/I, k/J.
+pub fn rule_row(gamma: f64, k_over_i: f64, k_over_j: f64) -> [f64; 4] {
+    [-gamma * k_over_j, 0.0, -(gamma + k_over_i + k_over_j), 0.0]
+}

@@ -1,0 +1,23 @@
+//! Adaptive Takagi–Sugeno fuzzy model-reference control of the flexible-joint arm, in the working
+//! formulation of the paper's ERRATA. Plain Rust: no FFI and no FMI.
+
+pub mod adaptation;
+pub mod config;
+pub mod controller;
+pub mod differentiator;
+pub mod fuzzy;
+pub mod lyapunov;
+pub mod reference;
+pub mod state;
+pub mod trajectory;
+
+#[cfg(test)]
+mod tests;
+
+/// Largest rule count of the supported rule bases (LFM has 3, EFM 2).
+pub const MAX_RULES: usize = 3;
+
+pub use config::{ControllerConfig, FuzzyModel, NominalPlant};
+pub use controller::{Controller, ControllerOutput};
+pub use state::ControllerState;
+pub use trajectory::Trajectory;

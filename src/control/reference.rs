@@ -1,0 +1,73 @@
+//! Reference model ẋ_m = A_m x_m + B_m r in companion form with the paper's coefficient pattern
+//! scaled by ω0 (ERRATA "Reference model"): poles at ω0·{−1, −2, −1 ± j}.
+
+/// Companion coefficients c = [4ω0⁴, 10ω0³, 10ω0², 5ω0]: A_m's last row is −c.
+pub fn companion_coefficients(omega0: f64) -> [f64; 4] {
+    let w2 = omega0 * omega0;
+    [4.0 * w2 * w2, 10.0 * w2 * omega0, 10.0 * w2, 5.0 * omega0]
+}
+
+/// r = qd⁗ + c·[qd, qd', qd'', qd''']: with this input a model started on the trajectory stays
+/// on it, since then ẋ_m4 = −c·x_m + r = qd⁗ exactly.
+#[inline]
+pub fn reference_input(c: &[f64; 4], qd: &[f64; 5]) -> f64 {
+    qd[4] + c[0] * qd[0] + c[1] * qd[1] + c[2] * qd[2] + c[3] * qd[3]
+}
+
+#[inline]
+fn rhs(c: &[f64; 4], x: &[f64; 4], r: f64) -> [f64; 4] {
+    [
+        x[1],
+        x[2],
+        x[3],
+        r - c[0] * x[0] - c[1] * x[1] - c[2] * x[2] - c[3] * x[3],
+    ]
+}
+
+/// One classical RK4 step of length h with r held (the sampled input is constant over a step).
+#[inline]
+pub fn advance(c: &[f64; 4], x: &[f64; 4], r: f64, h: f64) -> [f64; 4] {
+    let at = |s: f64, k: &[f64; 4]| {
+        [
+            x[0] + s * k[0],
+            x[1] + s * k[1],
+            x[2] + s * k[2],
+            x[3] + s * k[3],
+        ]
+    };
+    let k1 = rhs(c, x, r);
+    let k2 = rhs(c, &at(0.5 * h, &k1), r);
+    let k3 = rhs(c, &at(0.5 * h, &k2), r);
+    let k4 = rhs(c, &at(h, &k3), r);
+    let mut out = *x;
+    for i in 0..4 {
+        out[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coefficients_match_the_pole_pattern() {
+        // (s + w)(s + 2w)(s² + 2ws + 2w²) = s⁴ + 5w s³ + 10w² s² + 10w³ s + 4w⁴.
+        let w = 3.0;
+        let c = companion_coefficients(w);
+        for s in [-w, -2.0 * w] {
+            let poly = s.powi(4) + c[3] * s.powi(3) + c[2] * s * s + c[1] * s + c[0];
+            assert!(poly.abs() < 1e-9 * c[0], "s = {s}: {poly}");
+        }
+    }
+
+    #[test]
+    fn set_point_response_settles_at_r_over_c0() {
+        let c = companion_coefficients(20.0);
+        let mut x = [0.0; 4];
+        for _ in 0..2000 {
+            x = advance(&c, &x, 1.0, 1e-3);
+        }
+        assert!((x[0] - 1.0 / c[0]).abs() < 1e-12 / c[0] * 1e3);
+    }
+}

@@ -1,0 +1,296 @@
+//! Cross-module checks of the controller against independent facts: the x-coordinate plant
+//! model of the paper (Eq. 35 with ERRATA #2) and the Lyapunov argument on a matched linear plant.
+
+// Index loops mirror the matrix formulas being checked.
+#![allow(clippy::needless_range_loop)]
+
+use super::controller::{pdc_torque, rule_row};
+use super::reference::{companion_coefficients, reference_input};
+use super::*;
+use nalgebra::{Matrix4, Vector4};
+
+/// Eq. 35 (ERRATA #2) in x = [q1, q̇1, q2, q̇2] and the map T to z = [q1, q̇1, q̈1, q⃛1].
+fn x_model(gamma: f64, k: f64, i: f64, j: f64) -> (Matrix4<f64>, Vector4<f64>, Matrix4<f64>) {
+    #[rustfmt::skip]
+    let a = Matrix4::new(
+        0.0, 1.0, 0.0, 0.0,
+        -gamma - k / i, 0.0, k / i, 0.0,
+        0.0, 0.0, 0.0, 1.0,
+        k / j, 0.0, -k / j, 0.0,
+    );
+    let b = Vector4::new(0.0, 0.0, 0.0, 1.0 / j);
+    let mut t = Matrix4::zeros();
+    t.set_row(0, &Vector4::new(1.0, 0.0, 0.0, 0.0).transpose());
+    t.set_row(1, &Vector4::new(0.0, 1.0, 0.0, 0.0).transpose());
+    t.set_row(2, &a.row(1).into_owned());
+    t.set_row(3, &(a.row(1) * a));
+    (a, b, t)
+}
+
+#[test]
+fn rule_row_is_the_brunovsky_form_of_eq35() {
+    let (gamma, k, i, j) = (0.7 * 87.8, 28.0, 0.03, 0.004);
+    let (a, b, t) = x_model(gamma, k, i, j);
+    let tinv = t.try_inverse().expect("T invertible for k > 0");
+    let az = t * a * tinv;
+    let bz = t * b;
+    let row = rule_row(gamma, k / i, k / j);
+    for c in 0..4 {
+        assert!(
+            (az[(3, c)] - row[c]).abs() <= 1e-9 * az.row(3).amax(),
+            "col {c}"
+        );
+        for r in 0..3 {
+            let want = if c == r + 1 { 1.0 } else { 0.0 };
+            assert!((az[(r, c)] - want).abs() < 1e-9);
+        }
+    }
+    assert!((bz[3] - k / (i * j)).abs() < 1e-9 * bz[3]);
+    assert!(bz.rows(0, 3).amax() < 1e-12);
+}
+
+#[test]
+fn initial_gains_match_every_nominal_rule_to_the_reference_model() {
+    for model in [FuzzyModel::Efm, FuzzyModel::Lfm] {
+        let cfg = ControllerConfig {
+            fuzzy_model: model,
+            ..Default::default()
+        };
+        let ctl = Controller::new(cfg).expect("valid");
+        let n = cfg.nominal;
+        let c = companion_coefficients(cfg.omega0);
+        let slopes = match model {
+            FuzzyModel::Efm => vec![1.0, 2.85f64.sin() / 2.85],
+            FuzzyModel::Lfm => vec![-1.0, 1.0, -1.0],
+        };
+        assert_eq!(ctl.n_rules(), slopes.len());
+        let (k0, l0) = ctl.initial_gains();
+        for (jr, g) in slopes.iter().enumerate() {
+            let gamma = g * n.mass * n.gravity * n.length / n.link_inertia;
+            let (a, bx, t) = x_model(gamma, n.stiffness, n.link_inertia, n.rotor_inertia);
+            let az = t * a * t.try_inverse().expect("invertible");
+            let bz = (t * bx)[3];
+            for i in 0..4 {
+                let closed = az[(3, i)] - bz * k0[jr][i];
+                assert!(
+                    (closed + c[i]).abs() <= 1e-9 * c[i],
+                    "{model:?} rule {jr} col {i}"
+                );
+            }
+            assert!((bz * l0[jr] - 1.0).abs() < 1e-9);
+        }
+    }
+}
+
+#[test]
+fn fixed_gains_stay_fixed_and_reference_model_follows_the_trajectory() {
+    let cfg = ControllerConfig {
+        adaptive: false,
+        ..Default::default()
+    };
+    let mut ctl = Controller::new(cfg).expect("valid");
+    let tr = Trajectory::Sine {
+        amp: 0.5,
+        freq: 1.0,
+    };
+    let x = [0.2, 0.1, 0.2, 0.0];
+    ctl.reset(&x, &tr.sample(0.0));
+    let (k0, l0) = ctl.initial_gains();
+    let h = 1e-3;
+    for n in 0..2000 {
+        let out = ctl.step(&x, &tr.sample(n as f64 * h), h);
+        if n == 0 {
+            // Primed differentiator: unaccelerated arm at the first sample.
+            assert_eq!(out.z, [0.2, 0.1, 0.0, 0.0]);
+        }
+    }
+    assert_eq!(ctl.state.k, k0);
+    assert_eq!(ctl.state.l, l0);
+    // r is held over each step, so x_m follows the trajectory delayed by about half a step;
+    // the hold distorts the fast components most (r varies by ~c0·h·qd' per step).
+    let qd = tr.sample(2000.0 * h - 0.5 * h);
+    let tol = [1e-6, 1e-5, 1e-3, 3e-2];
+    for i in 0..4 {
+        let err = (ctl.state.xm[i] - qd[i]).abs();
+        println!("x_m[{i}] - qd^({i})(t - h/2) = {err:.3e}");
+        assert!(err < tol[i], "x_m[{i}] off by {err:e}");
+    }
+}
+
+#[test]
+fn torque_is_saturated() {
+    let cfg = ControllerConfig {
+        u_max: 0.5,
+        ..Default::default()
+    };
+    let mut ctl = Controller::new(cfg).expect("valid");
+    ctl.reset(&[0.0; 4], &[0.0; 5]);
+    let out = ctl.step(&[2.0, 0.0, 0.0, 0.0], &[0.0; 5], 1e-3);
+    assert_eq!(out.u, -0.5);
+}
+
+/// Continuous-time closed loop of a matched linear plant ż = A z + B b u with the controller's
+/// own law: the state is (z, x_m, K, L).
+struct MatchedLoop<'a> {
+    ctl: &'a Controller,
+    a_true: [f64; 4],
+    b_true: f64,
+    traj: Trajectory,
+}
+
+#[derive(Clone, Copy)]
+struct LoopState {
+    z: [f64; 4],
+    xm: [f64; 4],
+    k: [[f64; 4]; MAX_RULES],
+    l: [f64; MAX_RULES],
+}
+
+impl LoopState {
+    fn axpy(&self, s: f64, d: &LoopState) -> LoopState {
+        let mut o = *self;
+        for i in 0..4 {
+            o.z[i] += s * d.z[i];
+            o.xm[i] += s * d.xm[i];
+        }
+        for j in 0..MAX_RULES {
+            for i in 0..4 {
+                o.k[j][i] += s * d.k[j][i];
+            }
+            o.l[j] += s * d.l[j];
+        }
+        o
+    }
+}
+
+impl MatchedLoop<'_> {
+    fn rhs(&self, t: f64, x: &LoopState) -> LoopState {
+        let c = self.ctl.reference_coefficients();
+        let r = reference_input(&c, &self.traj.sample(t));
+        let m = self.ctl.weights(x.z[0]);
+        let u = pdc_torque(&m, &x.k, &x.l, &x.z, r);
+        let e: [f64; 4] = std::array::from_fn(|i| x.z[i] - x.xm[i]);
+        let pb = self.ctl.error_weight();
+        let s: f64 = (0..4).map(|i| pb[i] * e[i]).sum();
+        let (k0, l0) = self.ctl.initial_gains();
+        let d = self
+            .ctl
+            .adaptive_law()
+            .rates(&m, s, &x.z, r, &x.k, &x.l, &k0, &l0);
+        let dot = |a: &[f64; 4], v: &[f64; 4]| -> f64 { (0..4).map(|i| a[i] * v[i]).sum() };
+        LoopState {
+            z: [
+                x.z[1],
+                x.z[2],
+                x.z[3],
+                dot(&self.a_true, &x.z) + self.b_true * u,
+            ],
+            xm: [x.xm[1], x.xm[2], x.xm[3], r - dot(&c, &x.xm)],
+            k: d.k,
+            l: d.l,
+        }
+    }
+
+    fn rk4(&self, t: f64, x: &LoopState, h: f64) -> LoopState {
+        let k1 = self.rhs(t, x);
+        let k2 = self.rhs(t + 0.5 * h, &x.axpy(0.5 * h, &k1));
+        let k3 = self.rhs(t + 0.5 * h, &x.axpy(0.5 * h, &k2));
+        let k4 = self.rhs(t + h, &x.axpy(h, &k3));
+        x.axpy(h / 6.0, &k1)
+            .axpy(h / 3.0, &k2)
+            .axpy(h / 3.0, &k3)
+            .axpy(h / 6.0, &k4)
+    }
+
+    /// (eᵀPe, V_total) with the ideal gains K* = (a + c)/b, L* = 1/b.
+    fn lyapunov(&self, x: &LoopState) -> (f64, f64) {
+        let c = self.ctl.reference_coefficients();
+        let e: [f64; 4] = std::array::from_fn(|i| x.z[i] - x.xm[i]);
+        let ve = self.ctl.tracking_energy(&e);
+        let law = self.ctl.adaptive_law();
+        let mut vp = 0.0;
+        for j in 0..self.ctl.n_rules() {
+            for i in 0..4 {
+                let dk = x.k[j][i] - (self.a_true[i] + c[i]) / self.b_true;
+                vp += dk * dk / law.gamma_phi[i];
+            }
+            let dl = x.l[j] - 1.0 / self.b_true;
+            vp += dl * dl / law.gamma_r;
+        }
+        (ve, ve + self.b_true / law.gamma * vp)
+    }
+}
+
+#[test]
+fn matched_linear_plant_lyapunov_function_never_increases_and_error_vanishes() {
+    for model in [FuzzyModel::Efm, FuzzyModel::Lfm] {
+        let cfg = ControllerConfig {
+            fuzzy_model: model,
+            sigma: 0.0,
+            normalized: false,
+            ..Default::default()
+        };
+        let ctl = Controller::new(cfg).expect("valid");
+        // True linear plant: stiffer spring, heavier link, slope 0.8 — not any nominal rule.
+        let (k, i, j) = (31.0, 0.03, 0.004);
+        let a_true = rule_row(0.8 * 0.35 * 9.8 / i, k / i, k / j);
+        let traj = Trajectory::Sine {
+            amp: 0.5,
+            freq: 1.0,
+        };
+        let lp = MatchedLoop {
+            ctl: &ctl,
+            a_true,
+            b_true: k / (i * j),
+            traj,
+        };
+        let (k0, l0) = ctl.initial_gains();
+        let mut x = LoopState {
+            z: [0.3, 0.0, 0.0, 0.0],
+            xm: [0.0, 0.5, 0.0, -0.5],
+            k: k0,
+            l: l0,
+        };
+        // V̇ = −eᵀQe with Q = ω0⁴·D Q1 D; integrate it alongside (trapezoid) to check the identity.
+        let w = cfg.omega0;
+        let q: [f64; 4] = std::array::from_fn(|i| w.powi(4 - 2 * i as i32) * cfg.q1_diag[i]);
+        let dissipation =
+            |x: &LoopState| -> f64 { (0..4).map(|i| q[i] * (x.z[i] - x.xm[i]).powi(2)).sum() };
+        let (h, steps) = (2e-5, 1_500_000);
+        let window = steps / 3;
+        let (e0, v0) = lp.lyapunov(&x);
+        let mut v_prev = v0;
+        let mut dissipated = 0.0;
+        let mut window_mean = [0.0; 3];
+        for n in 0..steps {
+            let d_before = dissipation(&x);
+            x = lp.rk4(n as f64 * h, &x, h);
+            dissipated += 0.5 * h * (d_before + dissipation(&x));
+            let (ve, v) = lp.lyapunov(&x);
+            let t = (n + 1) as f64 * h;
+            assert!(
+                v <= v_prev * (1.0 + 1e-9),
+                "{model:?} t = {t}: V rose {v_prev} -> {v}"
+            );
+            v_prev = v;
+            window_mean[n / window] += ve / window as f64;
+        }
+        let identity = (v0 - v_prev - dissipated).abs() / v0;
+        println!(
+            "{model:?}: V_total {v0:.5e} -> {v_prev:.5e}, |V0 - V(T) - ∫eᵀQe| / V0 = {identity:.1e}; \
+             eᵀPe(0) = {e0:.3e}, window means over 0-10, 10-20, 20-30 s: {window_mean:?}"
+        );
+        assert!(
+            identity < 1e-6,
+            "{model:?}: V̇ = −eᵀQe violated ({identity:e})"
+        );
+        assert!(
+            window_mean[1] < 1e-4 * e0 && window_mean[2] < 1e-4 * e0,
+            "{model:?}: e did not decay"
+        );
+        assert!(
+            window_mean[2] < window_mean[0],
+            "{model:?}: e did not decay"
+        );
+    }
+}

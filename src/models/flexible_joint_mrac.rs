@@ -1,0 +1,235 @@
+//! The closed-loop FMU `FlexibleJointMrac`: plant + controller + trajectory generator. The
+//! controller samples on its own fixed grid t0 + n·controlPeriod, whatever communication step the
+//! master uses, so the trajectory does not depend on the master's step (a step that is not a
+//! multiple of the period only splits the plant integration at the communication point).
+
+use super::controller_io;
+use super::flexible_joint::{check_substeps, read_plant_parameters};
+use super::interfaces::{self, ClosedLoopVars};
+use crate::control::{Controller, ControllerState, Trajectory};
+use crate::fmi2::model::{Model, StepError};
+use crate::fmi2::values::Values;
+use crate::plant::{advance, FlexibleJointParams};
+
+/// Sample instants closer than this fraction of the period to a communication point coincide.
+const GRID_TOLERANCE: f64 = 1e-9;
+
+#[derive(Clone)]
+struct Running {
+    plant: FlexibleJointParams,
+    max_step: f64,
+    controller: Controller,
+    trajectory: Trajectory,
+    period: f64,
+    start_time: f64,
+    /// Plant state and the time it belongs to.
+    x: [f64; 4],
+    time: f64,
+    /// Index of the next controller sample (at start_time + next_sample·period).
+    next_sample: u64,
+    /// Torque held since the last sample.
+    u: f64,
+}
+
+#[derive(Clone)]
+pub struct FlexibleJointMracModel {
+    vars: ClosedLoopVars,
+    running: Option<Running>,
+}
+
+impl Default for FlexibleJointMracModel {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Words of internal state beyond the controller's: x (4), time, next_sample, u.
+const EXTRA_LEN: usize = 7;
+
+fn read_trajectory(v: &Values, vars: &ClosedLoopVars) -> Result<(Trajectory, f64), String> {
+    let t = &vars.trajectory;
+    let amp = v.real(t.amp);
+    let freq = v.real(t.freq);
+    let rise = v.real(t.rise_time);
+    let trajectory =
+        match v.integer(t.kind) {
+            1 => Trajectory::Regulation,
+            2 => Trajectory::Sine { amp, freq },
+            3 if rise > 0.0 => Trajectory::SmoothStep {
+                amp,
+                duration: rise,
+            },
+            3 => return Err(format!("parameter qdRiseTime = {rise} must be > 0")),
+            other => return Err(format!(
+                "parameter trajectory = {other} must be 1 (regulation), 2 (sine) or 3 (smoothStep)"
+            )),
+        };
+    let period = v.real(t.control_period);
+    if !(period.is_finite() && period > 0.0) {
+        return Err(format!("parameter controlPeriod = {period} must be > 0"));
+    }
+    Ok((trajectory, period))
+}
+
+impl FlexibleJointMracModel {
+    pub fn new() -> Self {
+        Self {
+            vars: interfaces::flexible_joint_mrac().1,
+            running: None,
+        }
+    }
+
+    fn build(&self, v: &Values, start_time: f64) -> Result<Running, String> {
+        let (plant, max_step, x0) = read_plant_parameters(v, &self.vars.plant)?;
+        let (trajectory, period) = read_trajectory(v, &self.vars)?;
+        let mut controller = controller_io::build(v, &self.vars.controller)?;
+        controller.reset(&x0, &trajectory.sample(start_time));
+        Ok(Running {
+            plant,
+            max_step,
+            controller,
+            trajectory,
+            period,
+            start_time,
+            x: x0,
+            time: start_time,
+            next_sample: 0,
+            u: 0.0,
+        })
+    }
+
+    fn write_plant(&self, v: &mut Values, r: &Running) {
+        let o = &self.vars.plant_out;
+        for (vr, x) in o.x.iter().zip(r.x) {
+            v.set_real(*vr, x);
+        }
+        v.set_real(o.m, r.plant.mass(r.time));
+        v.set_real(self.vars.qd, r.trajectory.sample(r.time)[0]);
+    }
+}
+
+impl Running {
+    fn sample_time(&self, n: u64) -> f64 {
+        self.start_time + n as f64 * self.period
+    }
+}
+
+impl Model for FlexibleJointMracModel {
+    fn initialize(&mut self, v: &mut Values, start_time: f64) -> Result<(), String> {
+        let r = self.build(v, start_time)?;
+        let out = controller_io::initial_output(&r.controller, &r.x);
+        controller_io::write_outputs(v, &self.vars.controller_out, &r.controller.state, &out);
+        self.write_plant(v, &r);
+        self.running = Some(r);
+        Ok(())
+    }
+
+    fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), StepError> {
+        let Some(mut r) = self.running.clone() else {
+            return Err(StepError::Error("closed loop not initialized".into()));
+        };
+        check_substeps(h, r.max_step)?;
+        let end = t + h;
+        let tol = GRID_TOLERANCE * r.period;
+        let mut last_out = None;
+        r.time = t;
+        while r.time < end - tol {
+            let sample_at = r.sample_time(r.next_sample);
+            if sample_at <= r.time + tol {
+                let qd = r.trajectory.sample(sample_at);
+                let out = r.controller.step(&r.x, &qd, r.period);
+                if !out.u.is_finite() || !controller_io::state_is_finite(&r.controller.state) {
+                    return Err(self.diverged(v, sample_at));
+                }
+                r.u = out.u;
+                r.next_sample += 1;
+                last_out = Some(out);
+            }
+            let next = r.sample_time(r.next_sample);
+            let seg_end = if next < end - tol { next } else { end };
+            let x = advance(&r.plant, r.time, &r.x, r.u, seg_end - r.time, r.max_step);
+            if x.iter().any(|c| !c.is_finite()) {
+                return Err(self.diverged(v, r.time));
+            }
+            r.x = x;
+            r.time = seg_end;
+        }
+        r.time = end;
+        if let Some(out) = last_out {
+            controller_io::write_outputs(v, &self.vars.controller_out, &r.controller.state, &out);
+        }
+        self.write_plant(v, &r);
+        self.running = Some(r);
+        Ok(())
+    }
+
+    fn internal_len(&self) -> usize {
+        ControllerState::LEN + EXTRA_LEN
+    }
+
+    fn save_internal(&self, out: &mut [f64]) {
+        out.iter_mut().for_each(|x| *x = 0.0);
+        if let (Some(r), true) = (&self.running, out.len() >= self.internal_len()) {
+            r.controller
+                .state
+                .write_to(&mut out[..ControllerState::LEN]);
+            let extra = &mut out[ControllerState::LEN..];
+            extra[..4].copy_from_slice(&r.x);
+            extra[4] = r.time;
+            extra[5] = r.next_sample as f64;
+            extra[6] = r.u;
+        }
+    }
+
+    fn restore_internal(
+        &mut self,
+        v: &mut Values,
+        initialized: bool,
+        start_time: f64,
+        buf: &[f64],
+    ) -> Result<(), String> {
+        if buf.len() != self.internal_len() {
+            return Err(format!(
+                "closed-loop state has {} words, expected {}",
+                buf.len(),
+                self.internal_len()
+            ));
+        }
+        if !initialized {
+            self.running = None;
+            return Ok(());
+        }
+        let mut r = self.build(v, start_time)?;
+        r.controller.state = ControllerState::read_from(&buf[..ControllerState::LEN]);
+        let extra = &buf[ControllerState::LEN..];
+        r.x.copy_from_slice(&extra[..4]);
+        r.time = extra[4];
+        if !(extra[5] >= 0.0 && extra[5] < 9.0e15 && extra[5].fract() == 0.0) {
+            return Err(format!(
+                "closed-loop state has an invalid sample counter {}",
+                extra[5]
+            ));
+        }
+        r.next_sample = extra[5] as u64;
+        r.u = extra[6];
+        self.running = Some(r);
+        Ok(())
+    }
+
+    fn box_clone(&self) -> Box<dyn Model> {
+        Box::new(self.clone())
+    }
+}
+
+impl FlexibleJointMracModel {
+    /// The loop diverged: keep the last finite outputs and report where they are valid.
+    fn diverged(&self, _v: &mut Values, at: f64) -> StepError {
+        let last = self.running.as_ref().map_or(at, |r| r.time);
+        StepError::Discard {
+            message: format!(
+                "closed loop diverged at t = {at}: plant state or controller gains became non-finite; outputs keep their values at t = {last}"
+            ),
+            last_successful_time: last,
+        }
+    }
+}

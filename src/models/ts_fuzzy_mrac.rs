@@ -1,0 +1,114 @@
+//! The controller FMU `TsFuzzyMrac`, a sampled-data controller: fmi2DoStep(t, h) samples the
+//! inputs set at t, computes the torque for [t, t+h], updates the gains and the reference model,
+//! and exposes that torque as `u`. A master sets the inputs, steps the controller, reads `u` and
+//! hands it to the plant for the same interval (controller first, then plant).
+
+use super::controller_io;
+use super::interfaces::{self, ControllerInputVars, ControllerOutputVars, ControllerParameterVars};
+use crate::control::{Controller, ControllerState};
+use crate::fmi2::model::{Model, StepError};
+use crate::fmi2::values::Values;
+
+#[derive(Clone)]
+pub struct TsFuzzyMracModel {
+    par: ControllerParameterVars,
+    inp: ControllerInputVars,
+    out: ControllerOutputVars,
+    controller: Option<Controller>,
+}
+
+impl Default for TsFuzzyMracModel {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl TsFuzzyMracModel {
+    pub fn new() -> Self {
+        let (_, par, inp, out) = interfaces::ts_fuzzy_mrac();
+        Self {
+            par,
+            inp,
+            out,
+            controller: None,
+        }
+    }
+
+    fn inputs(&self, v: &Values) -> ([f64; 4], [f64; 5]) {
+        (
+            self.inp.x.map(|r| v.real(r)),
+            self.inp.qd.map(|r| v.real(r)),
+        )
+    }
+}
+
+impl Model for TsFuzzyMracModel {
+    /// Builds the controller (Lyapunov solve, initial gains) and starts the reference model at
+    /// the trajectory inputs and the differentiator at the measured state set so far.
+    fn initialize(&mut self, v: &mut Values, _start_time: f64) -> Result<(), String> {
+        let mut c = controller_io::build(v, &self.par)?;
+        let (x, qd) = self.inputs(v);
+        c.reset(&x, &qd);
+        let out = controller_io::initial_output(&c, &x);
+        controller_io::write_outputs(v, &self.out, &c.state, &out);
+        self.controller = Some(c);
+        Ok(())
+    }
+
+    fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), StepError> {
+        let (x, qd) = self.inputs(v);
+        let Some(c) = self.controller.as_mut() else {
+            return Err(StepError::Error("controller not initialized".into()));
+        };
+        let saved = c.state;
+        let out = c.step(&x, &qd, h);
+        if !out.u.is_finite() || !out.v.is_finite() || !controller_io::state_is_finite(&c.state) {
+            c.state = saved;
+            return Err(StepError::Discard {
+                message: format!("controller diverged at t = {t}: torque, gains or reference state became non-finite; outputs keep their last finite values"),
+                last_successful_time: t,
+            });
+        }
+        controller_io::write_outputs(v, &self.out, &c.state, &out);
+        Ok(())
+    }
+
+    fn internal_len(&self) -> usize {
+        ControllerState::LEN
+    }
+
+    fn save_internal(&self, out: &mut [f64]) {
+        match &self.controller {
+            Some(c) if out.len() >= ControllerState::LEN => c.state.write_to(out),
+            _ => out.iter_mut().for_each(|x| *x = 0.0),
+        }
+    }
+
+    fn restore_internal(
+        &mut self,
+        v: &mut Values,
+        initialized: bool,
+        _start_time: f64,
+        buf: &[f64],
+    ) -> Result<(), String> {
+        if buf.len() != ControllerState::LEN {
+            return Err(format!(
+                "controller state has {} words, expected {}",
+                buf.len(),
+                ControllerState::LEN
+            ));
+        }
+        self.controller = if initialized {
+            let mut c = controller_io::build(v, &self.par)?;
+            c.state = ControllerState::read_from(buf);
+            Some(c)
+        } else {
+            None
+        };
+        Ok(())
+    }
+
+    fn box_clone(&self) -> Box<dyn Model> {
+        Box::new(self.clone())
+    }
+}
