@@ -10,3 +10,6 @@ pub mod log_categories;
 pub mod registry;
 pub mod ts_fuzzy_mrac;
 pub mod variables;
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,247 @@
+"""The main job: the paper's scenarios through fmpy, two ways.
+
+1. The closed-loop FMU FlexibleJointMrac (plant + controller + trajectory in one FMU).
+2. The controller FMU TsFuzzyMrac coupled to the plant FMU FlexibleJoint by a Python master
+   (fmpy.fmi2.FMU2Slave, controller first, then plant, 1 ms).
+
+Writes results/*.png (analogues of the paper's Figs. 3-8, torque and gains) and
+results/metrics.md, and prints the metrics table. Run through `scripts/main`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "python"))
+
+import fmpy  # noqa: E402
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from cosim import run_two_fmu  # noqa: E402
+
+FMU = ROOT / "fmu"
+RESULTS = ROOT / "results"
+STEP = 1e-3
+GAINS = [f"K[{j},{i}]" for j in (1, 2, 3) for i in (1, 2, 3, 4)] + [f"Lg[{j}]" for j in (1, 2, 3)]
+REST_AT_ZERO = {"x0[1]": 0.0, "x0[3]": 0.0}
+
+
+@dataclass
+class Scenario:
+    name: str
+    task: str  # "regulation" or "tracking"
+    model: str  # "EFM" or "LFM"
+    adaptive: bool
+    stop: float = 30.0
+    controller: dict = field(default_factory=dict)
+    plant: dict = field(default_factory=dict)
+    note: str = ""
+
+    def controller_start(self) -> dict:
+        return {"fuzzyModel": 1 if self.model == "EFM" else 2, "adaptive": self.adaptive, **self.controller}
+
+    def trajectory(self):
+        return ("regulation",) if self.task == "regulation" else ("sine", 0.5, 1.0)
+
+
+def scenarios() -> list[Scenario]:
+    out = []
+    for task in ("regulation", "tracking"):
+        for model in ("EFM", "LFM"):
+            for adaptive in (True, False):
+                # Regulation starts at rest at pi/6 (the paper); tracking at rest at 0, the
+                # ERRATA's set-up (from pi/6 the first second's transient dominates the RMS).
+                plant = {} if task == "regulation" else dict(REST_AT_ZERO)
+                name = f"{task} {model} {'adaptive' if adaptive else 'fixed PDC'}"
+                out.append(Scenario(name, task, model, adaptive, plant=plant))
+    out.append(Scenario("tracking EFM adaptive, from rest at pi/6", "tracking", "EFM", True,
+                        note="start 0.52 rad off the trajectory"))
+    out.append(Scenario("faithful: omega0 = 1 (Eq. 39), EFM adaptive", "regulation", "EFM", True,
+                        controller={"omega0": 1.0}, note="the paper's reference model"))
+    return out
+
+
+def closed_loop(s: Scenario) -> dict:
+    start = {**s.controller_start(), **s.plant}
+    start["trajectory"] = 1 if s.task == "regulation" else 2
+    try:
+        r = fmpy.simulate_fmu(str(FMU / "FlexibleJointMrac.fmu"), stop_time=s.stop, output_interval=STEP,
+                              start_values=start, output=["x[1]", "qd", "u", "e1", "V"] + GAINS)
+        return {name: np.asarray(r[name]) for name in r.dtype.names} | {"diverged": None}
+    except Exception as exc:  # fmi2Discard: the loop diverged numerically
+        return {"diverged": str(exc)}
+
+
+def two_fmu(s: Scenario) -> dict:
+    try:
+        r = run_two_fmu(str(FMU / "FlexibleJoint.fmu"), str(FMU / "TsFuzzyMrac.fmu"), s.stop, step=STEP,
+                        trajectory=s.trajectory(), plant_start=s.plant, controller_start=s.controller_start())
+        return dict(r) | {"diverged": None}
+    except Exception as exc:
+        return {"diverged": str(exc)}
+
+
+def rms(e: np.ndarray, t: np.ndarray, t1: float) -> float:
+    m = t <= t1 + 1e-9
+    return float(np.sqrt(np.mean(e[m] ** 2)))
+
+
+def metrics(r: dict) -> dict:
+    if r.get("diverged"):
+        return {"diverged": r["diverged"]}
+    t, e = r["time"], r["x[1]"] - r["qd"]
+    theta = np.array([r[g] for g in GAINS if g in r])
+    drift = float(np.linalg.norm(theta[:, -1] - theta[:, 0]) / np.linalg.norm(theta[:, 0]))
+    big = np.max(np.abs(r["x[1]"])) > 1e3
+    return {
+        "rms10": rms(e, t, 10.0),
+        "rms30": rms(e, t, 30.0),
+        "final": float(abs(e[-1])),
+        "peak_u": float(np.max(np.abs(r["u"]))),
+        "drift": drift,
+        "diverged": "x1 grew beyond 1e3 rad" if big else None,
+    }
+
+
+def fmt(v: float) -> str:
+    return f"{v:.3g}" if abs(v) < 1e4 else f"{v:.2e}"
+
+
+def table(rows: list[tuple[Scenario, dict, dict, float]]) -> str:
+    head = ("| scenario | RMS(x1-qd) 0-10 s [rad] | RMS 0-30 s [rad] | final error [rad] | peak abs(u) [N.m] "
+            "| gain change ‖θ(T)-θ(0)‖/‖θ(0)‖ | two-FMU vs closed loop, max abs(dx1) [rad] |")
+    lines = [head, "|" + "---|" * 7]
+    for s, m, m2, diff in rows:
+        if m.get("diverged") and "rms10" not in m:
+            lines.append(f"| {s.name} | diverged: {m['diverged'][:60]} | | | | | |")
+            continue
+        tag = f" ({m['diverged']})" if m.get("diverged") else ""
+        lines.append(f"| {s.name}{tag} | {fmt(m['rms10'])} | {fmt(m['rms30'])} | {fmt(m['final'])} | "
+                     f"{fmt(m['peak_u'])} | {fmt(m['drift'])} | {fmt(diff) if diff == diff else 'n/a'} |")
+    return "\n".join(lines)
+
+
+def plot(results: dict[str, dict]) -> None:
+    RESULTS.mkdir(exist_ok=True)
+
+    def get(name):
+        r = results.get(name)
+        return None if r is None or r.get("diverged") and "time" not in r else r
+
+    figs = [
+        ("fig3_regulation_efm.png", "Regulation using EFM", ["regulation EFM adaptive", "regulation EFM fixed PDC"]),
+        ("fig4_regulation_lfm.png", "Regulation using LFM", ["regulation LFM adaptive", "regulation LFM fixed PDC"]),
+        ("fig6_tracking_efm.png", "Tracking using EFM", ["tracking EFM adaptive", "tracking EFM fixed PDC"]),
+        ("fig7_tracking_lfm.png", "Tracking using LFM", ["tracking LFM adaptive", "tracking LFM fixed PDC"]),
+    ]
+    for fname, title, names in figs:
+        fig, ax = plt.subplots(figsize=(8, 4))
+        ref = None
+        for n, style in zip(names, ["-", "--"]):
+            r = get(n)
+            if r is not None:
+                ax.plot(r["time"], r["x[1]"], style, label=f"x1, {n.split()[-1] if 'fixed' not in n else 'fixed PDC'}")
+                ref = r
+        if ref is not None:
+            ax.plot(ref["time"], ref["qd"], ":", color="k", label="reference qd")
+        ax.set(title=title, xlabel="t [s]", ylabel="link angle [rad]")
+        ax.legend()
+        ax.grid(True)
+        fig.tight_layout()
+        fig.savefig(RESULTS / fname, dpi=110)
+        plt.close(fig)
+    for fname, title, task in [("fig5_regulation_error.png", "Regulation error x1 - qd", "regulation"),
+                               ("fig8_tracking_error.png", "Tracking error x1 - qd", "tracking")]:
+        fig, ax = plt.subplots(figsize=(8, 4))
+        for model, style in (("EFM", "-"), ("LFM", ":")):
+            r = get(f"{task} {model} adaptive")
+            if r is not None:
+                ax.plot(r["time"], r["x[1]"] - r["qd"], style, label=model)
+        ax.set(title=title + " (adaptive)", xlabel="t [s]", ylabel="error [rad]")
+        if task == "tracking":
+            ax.set_ylim(-0.06, 0.06)
+        ax.legend()
+        ax.grid(True)
+        fig.tight_layout()
+        fig.savefig(RESULTS / fname, dpi=110)
+        plt.close(fig)
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for ax, task in zip(axes, ("regulation", "tracking")):
+        for n in (f"{task} EFM adaptive", f"{task} LFM adaptive", f"{task} EFM fixed PDC"):
+            r = get(n)
+            if r is not None:
+                ax.plot(r["time"], r["u"], label=n, lw=0.8)
+        ax.set(ylabel="u [N.m]", title=f"Torque, {task}")
+        ax.legend(fontsize=8)
+        ax.grid(True)
+    axes[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(RESULTS / "torque.png", dpi=110)
+    plt.close(fig)
+    r = get("tracking EFM adaptive")
+    if r is not None:
+        fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+        for g in GAINS[:4] + GAINS[4:8]:
+            axes[0].plot(r["time"], r[g] / r[g][0], label=g, lw=0.8)
+        axes[0].set(title="EFM tracking: gains relative to their initial values", ylabel="K(t)/K(0)")
+        axes[0].legend(fontsize=7, ncol=4)
+        for g in ("Lg[1]", "Lg[2]"):
+            axes[1].plot(r["time"], r[g] / r[g][0], label=g)
+        axes[1].set(xlabel="t [s]", ylabel="L(t)/L(0)")
+        axes[1].legend()
+        for ax in axes:
+            ax.grid(True)
+        fig.tight_layout()
+        fig.savefig(RESULTS / "gains.png", dpi=110)
+        plt.close(fig)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--no-two-fmu", action="store_true", help="skip the two-FMU co-simulation")
+    args = ap.parse_args()
+    rows, results = [], {}
+    all_s = scenarios()
+    for i, s in enumerate(all_s, 1):
+        t0 = time.perf_counter()
+        r = closed_loop(s)
+        m = metrics(r)
+        diff = math.nan
+        if not args.no_two_fmu:
+            r2 = two_fmu(s)
+            if not r.get("diverged") and not r2.get("diverged"):
+                n = min(len(r["time"]), len(r2["time"]))
+                diff = float(np.max(np.abs(r["x[1]"][:n] - r2["x[1]"][:n])))
+        rows.append((s, m, None, diff))
+        results[s.name] = r
+        status = "diverged" if m.get("diverged") else f"RMS 0-30 s {m['rms30']:.4f} rad"
+        print(f"[{i:2d}/{len(all_s)}] {s.name:48s} {status:28s} ({time.perf_counter() - t0:.1f} s)", flush=True)
+    plot(results)
+    md = table(rows)
+    RESULTS.mkdir(exist_ok=True)
+    (RESULTS / "metrics.md").write_text(
+        "# Metrics of the paper's scenarios\n\n"
+        "True plant k = 31, M(t) = 0.2687 + 0.15 sin 3πt; controller k̂ = 28, M̂ = 0.2687, ω0 = 20 rad/s, "
+        "γ̄ = 100, σ = 0.1 s⁻¹, 1 ms sample period. Regulation from rest at π/6 to qd = 0; tracking of "
+        "qd = 0.5 sin t from rest at 0. Closed-loop FMU under fmpy at a 1 ms output interval; the last "
+        "column compares it with the controller FMU + plant FMU coupled by a Python master. Generated by "
+        "`scripts/main`.\n\n" + md + "\n")
+    print()
+    print(md)
+    print(f"\nwrote {RESULTS / 'metrics.md'} and plots in {RESULTS}/")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
