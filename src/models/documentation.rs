@@ -48,3 +48,29 @@ pub fn index_html(iface: &Interface, guid: &str) -> String {
         text = model_text(iface.model_identifier),
     )
 }
+
+/// The variable table as Markdown, for the README (`cargo run --bin interface_tables`).
+pub fn markdown_table(iface: &Interface) -> String {
+    let mut s = String::from("| name | causality | type | start | unit | description |\n|---|---|---|---|---|---|\n");
+    for v in &iface.variables {
+        let causality = match v.causality {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        };
+        let ty = match &v.var_type {
+            VarType::Real => "Real".to_string(),
+            VarType::Integer => "Integer".to_string(),
+            VarType::Boolean => "Boolean".to_string(),
+            VarType::Enumeration(e) => e.name.to_string(),
+        };
+        let start = v.start.map_or(String::new(), |s| format!("{s}"));
+        s.push_str(&format!(
+            "| `{}` | {causality} | {ty} | {start} | {} | {} |\n",
+            v.name,
+            v.unit.unwrap_or(""),
+            v.description.replace('|', "/")
+        ));
+    }
+    s
+}
