@@ -108,6 +108,7 @@ def metrics(r: dict) -> dict:
         "rms10": rms(e, t, 10.0),
         "rms30": rms(e, t, 30.0),
         "final": float(abs(e[-1])),
+        "rms_e1": float(np.sqrt(np.mean(r["e1"] ** 2))),
         "peak_u": float(np.max(np.abs(r["u"]))),
         "drift": drift,
         "diverged": "x1 grew beyond 1e3 rad" if big else None,
@@ -120,15 +121,15 @@ def fmt(v: float) -> str:
 
 def table(rows: list[tuple[Scenario, dict, dict, float]]) -> str:
     head = ("| scenario | RMS(x1-qd) 0-10 s [rad] | RMS 0-30 s [rad] | final error [rad] | peak abs(u) [N.m] "
-            "| gain change ‖θ(T)-θ(0)‖/‖θ(0)‖ | two-FMU vs closed loop, max abs(dx1) [rad] |")
-    lines = [head, "|" + "---|" * 7]
+            "| RMS(x1-xm1) 0-30 s [rad] | gain change ‖θ(T)-θ(0)‖/‖θ(0)‖ | two-FMU vs closed loop, max abs(dx1) [rad] |")
+    lines = [head, "|" + "---|" * 8]
     for s, m, m2, diff in rows:
         if m.get("diverged") and "rms10" not in m:
-            lines.append(f"| {s.name} | diverged: {m['diverged'][:60]} | | | | | |")
+            lines.append(f"| {s.name} | diverged: {m['diverged'][:60]} | | | | | | |")
             continue
         tag = f" ({m['diverged']})" if m.get("diverged") else ""
         lines.append(f"| {s.name}{tag} | {fmt(m['rms10'])} | {fmt(m['rms30'])} | {fmt(m['final'])} | "
-                     f"{fmt(m['peak_u'])} | {fmt(m['drift'])} | {fmt(diff) if diff == diff else 'n/a'} |")
+                     f"{fmt(m['peak_u'])} | {fmt(m['rms_e1'])} | {fmt(m['drift'])} | {fmt(diff) if diff == diff else 'n/a'} |")
     return "\n".join(lines)
 
 
@@ -222,7 +223,7 @@ def main() -> int:
             r2 = two_fmu(s)
             if not r.get("diverged") and not r2.get("diverged"):
                 n = min(len(r["time"]), len(r2["time"]))
-                diff = float(np.max(np.abs(r["x[1]"][:n] - r2["x[1]"][:n])))
+                diff = float(np.max(np.abs(r["x[1]"][:n] - r2["x1"][:n])))
         rows.append((s, m, None, diff))
         results[s.name] = r
         status = "diverged" if m.get("diverged") else f"RMS 0-30 s {m['rms30']:.4f} rad"
