@@ -4,6 +4,11 @@ use tsfuzzy_fmu::models::{documentation, interfaces};
 
 fn main() {
     for iface in interfaces::all() {
-        println!("#### {}\n\n{}\n{}", iface.model_identifier, iface.description, documentation::markdown_table(&iface));
+        println!(
+            "#### {}\n\n{}\n{}",
+            iface.model_identifier,
+            iface.description,
+            documentation::markdown_table(&iface)
+        );
     }
 }

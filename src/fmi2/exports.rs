@@ -22,12 +22,14 @@ fn with_instance(
     if c.is_null() {
         return Status::Error;
     }
-    // SAFETY: a non-null component is a pointer we returned from fmi2Instantiate; the magic check
-    // catches the common misuse of a freed or foreign pointer.
-    let inst = unsafe { &mut *(c as *mut Instance) };
-    if inst.magic != INSTANCE_MAGIC {
+    let p = c as *mut Instance;
+    // SAFETY: a non-null component is a pointer we returned from fmi2Instantiate. Reading the
+    // magic word before forming a reference catches the common misuse of a freed or foreign
+    // pointer (best effort: a wild pointer cannot be detected in general).
+    if unsafe { std::ptr::addr_of!((*p).magic).read_unaligned() } != INSTANCE_MAGIC {
         return Status::Error;
     }
+    let inst = unsafe { &mut *p };
     if inst.state == State::Fatal && function != "fmi2FreeInstance" {
         return Status::Fatal;
     }
@@ -284,22 +286,7 @@ pub unsafe extern "C" fn fmi2GetBoolean(
 ) -> Status {
     with_instance(c, "fmi2GetBoolean", |inst| {
         match (slice(vr, n), slice_mut(value, n)) {
-            (Some(vr), Some(out)) => {
-                // At most a few booleans per model: a small stack buffer keeps this allocation-free.
-                let mut buf = [false; 16];
-                let mut status = Status::Ok;
-                for (vr_chunk, out_chunk) in vr.chunks(16).zip(out.chunks_mut(16)) {
-                    let b = &mut buf[..vr_chunk.len()];
-                    status = status.max(inst.get_boolean(vr_chunk, b));
-                    if status > Status::Warning {
-                        return status;
-                    }
-                    for (o, &v) in out_chunk.iter_mut().zip(b.iter()) {
-                        *o = if v { FMI2_TRUE } else { FMI2_FALSE };
-                    }
-                }
-                status
-            }
+            (Some(vr), Some(out)) => inst.get_boolean(vr, out),
             _ => null_array(inst, "fmi2GetBoolean"),
         }
     })
@@ -365,22 +352,7 @@ pub unsafe extern "C" fn fmi2SetBoolean(
 ) -> Status {
     with_instance(c, "fmi2SetBoolean", |inst| {
         match (slice(vr, n), slice(value, n)) {
-            (Some(vr), Some(v)) => {
-                let mut status = Status::Ok;
-                let mut buf = [false; 16];
-                // Check every chunk before writing any, so a refused call changes nothing.
-                for (vr_chunk, v_chunk) in vr.chunks(16).zip(v.chunks(16)) {
-                    let b = &mut buf[..vr_chunk.len()];
-                    for (o, &x) in b.iter_mut().zip(v_chunk) {
-                        *o = x != FMI2_FALSE;
-                    }
-                    status = status.max(inst.set_boolean(vr_chunk, b));
-                    if status > Status::Warning {
-                        return status;
-                    }
-                }
-                status
-            }
+            (Some(vr), Some(v)) => inst.set_boolean(vr, v),
             _ => null_array(inst, "fmi2SetBoolean"),
         }
     })
@@ -413,8 +385,8 @@ unsafe fn snapshot_ref<'a>(state: Fmi2FmuState) -> Option<&'a mut Snapshot> {
     if state.is_null() {
         return None;
     }
-    let s = &mut *(state as *mut Snapshot);
-    (s.magic == SNAPSHOT_MAGIC).then_some(s)
+    let p = state as *mut Snapshot;
+    (std::ptr::addr_of!((*p).magic).read_unaligned() == SNAPSHOT_MAGIC).then(|| &mut *p)
 }
 
 #[no_mangle]

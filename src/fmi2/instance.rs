@@ -222,7 +222,8 @@ impl Instance {
         Status::Ok
     }
 
-    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Status {
+    /// Booleans cross the C ABI as fmi2Boolean (int): converted here so every path is guarded.
+    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
         if let Err(s) = self
             .guard(Call::Get, "fmi2GetBoolean")
             .and_then(|_| self.check_vrs(BaseType::Boolean, vrs, "fmi2GetBoolean"))
@@ -230,7 +231,7 @@ impl Instance {
             return s;
         }
         for (o, &vr) in out.iter_mut().zip(vrs) {
-            *o = self.values.booleans[vr as usize];
+            *o = self.values.booleans[vr as usize] as i32;
         }
         Status::Ok
     }
@@ -305,12 +306,12 @@ impl Instance {
         Status::Ok
     }
 
-    pub fn set_boolean(&mut self, vrs: &[u32], vals: &[bool]) -> Status {
+    pub fn set_boolean(&mut self, vrs: &[u32], vals: &[i32]) -> Status {
         if let Err(s) = self.check_settable(BaseType::Boolean, vrs, "fmi2SetBoolean") {
             return s;
         }
         for (&vr, &v) in vrs.iter().zip(vals) {
-            self.values.booleans[vr as usize] = v;
+            self.values.booleans[vr as usize] = v != 0;
         }
         Status::Ok
     }

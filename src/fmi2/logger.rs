@@ -51,17 +51,24 @@ impl Log {
             self.enabled = [on; LOG_CATEGORIES.len()];
             return Ok(());
         }
+        // Applied to a copy so a call naming an unknown category changes nothing.
+        let mut enabled = self.enabled;
         for name in categories {
             let index = LOG_CATEGORIES
                 .iter()
                 .position(|(n, _)| n == name)
-                .ok_or_else(|| format!("fmi2SetDebugLogging: unknown log category \"{name}\""))?;
+                .ok_or_else(|| {
+                    format!(
+                        "fmi2SetDebugLogging: unknown log category \"{name}\"; nothing was changed"
+                    )
+                })?;
             if index == ALL {
-                self.enabled = [on; LOG_CATEGORIES.len()];
+                enabled = [on; LOG_CATEGORIES.len()];
             } else {
-                self.enabled[index] = on;
+                enabled[index] = on;
             }
         }
+        self.enabled = enabled;
         Ok(())
     }
 

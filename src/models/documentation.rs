@@ -51,7 +51,9 @@ pub fn index_html(iface: &Interface, guid: &str) -> String {
 
 /// The variable table as Markdown, for the README (`cargo run --bin interface_tables`).
 pub fn markdown_table(iface: &Interface) -> String {
-    let mut s = String::from("| name | causality | type | start | unit | description |\n|---|---|---|---|---|---|\n");
+    let mut s = String::from(
+        "| name | causality | type | start | unit | description |\n|---|---|---|---|---|---|\n",
+    );
     for v in &iface.variables {
         let causality = match v.causality {
             Causality::Parameter => "parameter",

@@ -31,6 +31,20 @@ struct Running {
     u: f64,
 }
 
+/// More controller samples than this in one communication step is a master's (or a
+/// controlPeriod's) mistake: refuse it instead of running for hours.
+const MAX_SAMPLES_PER_STEP: f64 = 1e7;
+
+fn check_samples(h: f64, period: f64) -> Result<(), StepError> {
+    let n = h / period;
+    if n > MAX_SAMPLES_PER_STEP {
+        return Err(StepError::Error(format!(
+            "step size {h} s would need {n:.3e} controller samples of controlPeriod = {period} s (limit {MAX_SAMPLES_PER_STEP:e})"
+        )));
+    }
+    Ok(())
+}
+
 #[derive(Clone)]
 pub struct FlexibleJointMracModel {
     vars: ClosedLoopVars,
@@ -51,19 +65,20 @@ fn read_trajectory(v: &Values, vars: &ClosedLoopVars) -> Result<(Trajectory, f64
     let amp = v.real(t.amp);
     let freq = v.real(t.freq);
     let rise = v.real(t.rise_time);
-    let trajectory =
-        match v.integer(t.kind) {
-            1 => Trajectory::Regulation,
-            2 => Trajectory::Sine { amp, freq },
-            3 if rise > 0.0 => Trajectory::SmoothStep {
-                amp,
-                duration: rise,
-            },
-            3 => return Err(format!("parameter qdRiseTime = {rise} must be > 0")),
-            other => return Err(format!(
+    let trajectory = match v.integer(t.kind) {
+        1 => Trajectory::Regulation,
+        2 => Trajectory::Sine { amp, freq },
+        3 if rise > 0.0 => Trajectory::SmoothStep {
+            amp,
+            duration: rise,
+        },
+        3 => return Err(format!("parameter qdRiseTime = {rise} must be > 0")),
+        other => {
+            return Err(format!(
                 "parameter trajectory = {other} must be 1 (regulation), 2 (sine) or 3 (smoothStep)"
-            )),
-        };
+            ))
+        }
+    };
     let period = v.real(t.control_period);
     if !(period.is_finite() && period > 0.0) {
         return Err(format!("parameter controlPeriod = {period} must be > 0"));
@@ -129,6 +144,7 @@ impl Model for FlexibleJointMracModel {
             return Err(StepError::Error("closed loop not initialized".into()));
         };
         check_substeps(h, r.max_step)?;
+        check_samples(h, r.period)?;
         let end = t + h;
         let tol = GRID_TOLERANCE * r.period;
         let mut last_out = None;

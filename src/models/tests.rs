@@ -6,7 +6,10 @@ use crate::control::ControllerConfig;
 use crate::plant::FlexibleJointParams;
 
 fn start(iface: &Interface, name: &str) -> f64 {
-    iface.by_name(name).and_then(|v| v.start).unwrap_or(f64::NAN)
+    iface
+        .by_name(name)
+        .and_then(|v| v.start)
+        .unwrap_or(f64::NAN)
 }
 
 #[test]
@@ -38,7 +41,13 @@ fn controller_defaults_match_the_control_module() {
 fn plant_defaults_match_the_plant_module() {
     let (iface, ..) = interfaces::flexible_joint();
     let p = FlexibleJointParams::default();
-    for (name, value) in [("I", p.link_inertia), ("J", p.rotor_inertia), ("k", p.stiffness), ("M0", p.mass_mean), ("Mfreq", p.mass_frequency)] {
+    for (name, value) in [
+        ("I", p.link_inertia),
+        ("J", p.rotor_inertia),
+        ("k", p.stiffness),
+        ("M0", p.mass_mean),
+        ("Mfreq", p.mass_frequency),
+    ] {
         assert_eq!(start(&iface, name), value, "{name}");
     }
     // x0[3] holds gravity at rest: the spring torque equals the gravity torque (ERRATA #12).
