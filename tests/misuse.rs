@@ -467,7 +467,7 @@ impl<'a> World<'a> {
         }
     }
 
-    fn to_error(&mut self) {
+    fn enter_error(&mut self) {
         if let Some(s) = self.sh.as_mut() {
             s.state = ERROR_ST;
         }
@@ -844,7 +844,7 @@ impl<'a> World<'a> {
                     }
                 };
                 desc = format!("{op:?}({vrs:?}, null vr {null_vr}, null value {null_val})");
-                valid = !null_vr && !null_val && known && !(op == Op::GetString && n > 0);
+                valid = !(null_vr || null_val || !known || (op == Op::GetString && n > 0));
                 if got == OK && op == Op::GetBoolean && ints.iter().any(|&b| b != 0 && b != 1) {
                     fail(
                         self,
@@ -1285,11 +1285,14 @@ impl<'a> World<'a> {
                 );
                 got = unsafe { (api.do_step)(c, t, h, no_set) };
                 let tol = 1e-8 * sh.time.abs().max(1.0);
-                if !t.is_finite() || !h.is_finite() || h <= 0.0 || (t - sh.time).abs() > tol {
-                    valid = false;
-                } else if sh
+                let past_stop = sh
                     .stop
-                    .is_some_and(|stop| t + h > stop + 1e-8 * stop.abs().max(1.0))
+                    .is_some_and(|stop| t + h > stop + 1e-8 * stop.abs().max(1.0));
+                if !t.is_finite()
+                    || !h.is_finite()
+                    || h <= 0.0
+                    || (t - sh.time).abs() > tol
+                    || past_stop
                 {
                     valid = false;
                 } else if huge {
@@ -1407,7 +1410,7 @@ impl<'a> World<'a> {
         }
         self.check(op, got, &expect, true, errors_before);
         if got == ERROR {
-            self.to_error();
+            self.enter_error();
             return;
         }
         let sh = self.sh.as_mut().unwrap();
