@@ -773,7 +773,7 @@ fn refused_set_changes_nothing() {
             let (_, before) = f.get_boolean(&[b]);
             let mut vrs = vec![b; 16];
             vrs.push(m.n_boolean); // unknown
-            let vals = vec![if before[0] != 0 { 0 } else { 1 }; 17];
+            let vals = [if before[0] != 0 { 0 } else { 1 }; 17];
             assert_eq!(
                 unsafe { (api().set_boolean)(f.c, vrs.as_ptr(), 17, vals.as_ptr()) },
                 ERROR
