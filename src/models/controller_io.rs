@@ -45,6 +45,22 @@ pub fn build(v: &Values, p: &ControllerParameterVars) -> Result<Controller, Stri
     Controller::new(read_config(v, p)?)
 }
 
+/// Reset the controller at the start of a run: gains to their initial values, the
+/// differentiator at the measured state, the reference model at the trajectory (or, with
+/// referenceFromPlant, at the measured link angle and velocity).
+pub fn start(
+    c: &mut Controller,
+    v: &Values,
+    p: &ControllerParameterVars,
+    x: &[f64; 4],
+    qd: &[f64; 5],
+) {
+    c.reset(x, qd);
+    if v.boolean(p.reference_from_plant) {
+        c.state.xm = [x[0], x[1], 0.0, 0.0];
+    }
+}
+
 /// True if any gain or reference state is not finite: the loop has diverged.
 pub fn state_is_finite(s: &ControllerState) -> bool {
     s.k.iter()

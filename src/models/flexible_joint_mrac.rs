@@ -98,7 +98,13 @@ impl FlexibleJointMracModel {
         let (plant, max_step, x0) = read_plant_parameters(v, &self.vars.plant)?;
         let (trajectory, period) = read_trajectory(v, &self.vars)?;
         let mut controller = controller_io::build(v, &self.vars.controller)?;
-        controller.reset(&x0, &trajectory.sample(start_time));
+        controller_io::start(
+            &mut controller,
+            v,
+            &self.vars.controller,
+            &x0,
+            &trajectory.sample(start_time),
+        );
         Ok(Running {
             plant,
             max_step,

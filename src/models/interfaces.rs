@@ -116,6 +116,7 @@ pub struct ControllerParameterVars {
     pub khat: RealVar,
     pub omega_sector: RealVar,
     pub u_max: RealVar,
+    pub reference_from_plant: BoolVar,
 }
 
 pub fn controller_parameters(f: &mut Interface) -> ControllerParameterVars {
@@ -141,6 +142,11 @@ pub fn controller_parameters(f: &mut Interface) -> ControllerParameterVars {
         khat: f.parameter("khat", 28.0, Some("N.m/rad"), "nominal joint stiffness for the initial gains (the paper's k(0) = 28)"),
         omega_sector: f.parameter("Omega", 2.85, Some("rad"), "EFM sector half-width: alpha = sin(Omega)/Omega, must lie in (0, pi)"),
         u_max: f.parameter("uMax", 10.0, Some("N.m"), "torque limit: u is clamped to [-uMax, uMax]"),
+        reference_from_plant: f.bool_parameter(
+            "referenceFromPlant",
+            false,
+            "start the reference model at the measured [x1, x2, 0, 0] instead of at [qd, qd_d1, qd_d2, qd_d3], so e(0) = 0 and the reference model itself carries the arm to qd",
+        ),
     }
 }
 

@@ -48,7 +48,7 @@ impl Model for TsFuzzyMracModel {
     fn initialize(&mut self, v: &mut Values, _start_time: f64) -> Result<(), String> {
         let mut c = controller_io::build(v, &self.par)?;
         let (x, qd) = self.inputs(v);
-        c.reset(&x, &qd);
+        controller_io::start(&mut c, v, &self.par, &x, &qd);
         let out = controller_io::initial_output(&c, &x);
         controller_io::write_outputs(v, &self.out, &c.state, &out);
         self.controller = Some(c);
