@@ -19,15 +19,12 @@
 //! Count: env MISUSE_SEQUENCES (default 100_000 in release, 5_000 in debug builds).
 //! CI: `cargo test --release --test misuse -- --nocapture`.
 //!
-//! KNOWN_BUGS (the test fails on them by default; `MISUSE_TOLERATE_KNOWN=1` tolerates and counts
-//! them so the fuzzer can look for other problems meanwhile):
-//!   #1 fmi2GetBoolean / fmi2SetBoolean with nvr = 0 return fmi2OK in any state: exports.rs loops
-//!      over `vr.chunks(16)`, which is empty for nvr = 0, so `Instance::get_boolean`/`set_boolean`
-//!      (and with them `guard`) are never called.
-//!   #2 FlexibleJointMrac: a tiny positive controlPeriod (e.g. f64::MIN_POSITIVE) is accepted and
-//!      the next fmi2DoStep runs h/controlPeriod controller samples (practically forever): no
-//!      limit like the plant's MAX_SUBSTEPS_PER_STEP. The watchdog aborts the run with the
-//!      sequence to replay; MISUSE_TOLERATE_KNOWN=1 stops generating that value.
+//! Also checked: fmi2GetBoolean/fmi2SetBoolean with nvr = 0 obey the state machine like every
+//! other call; a refused fmi2SetDebugLogging (unknown or null category name) changes no category;
+//! every log line of a call belongs to a category the shadow has enabled, and a call on a live
+//! instance with logCalls on leaves its trace line; a step that would need more than the models'
+//! limits of internal plant steps (maxInternalStep) or controller samples (controlPeriod) is
+//! refused with fmi2Error (tiny positive parameter values such as f64::MIN_POSITIVE included).
 //!
 //! A watchdog aborts the process (printing seed and sequence) if one sequence takes > 20 s.
 
@@ -214,6 +211,9 @@ struct Shadow {
     tainted: bool,
     /// An input was set to a huge value: the step may diverge (fmi2Discard).
     wild: bool,
+    /// Values set for the parameters `maxInternalStep` and `controlPeriod` (None: start value).
+    max_internal_step: Option<f64>,
+    control_period: Option<f64>,
 }
 
 impl Shadow {
@@ -227,6 +227,8 @@ impl Shadow {
             last_ok: Some(0.0),
             tainted: false,
             wild: false,
+            max_internal_step: None,
+            control_period: None,
         }
     }
 }
@@ -266,8 +268,6 @@ struct World<'a> {
     slot_shadow: [Option<Shadow>; N_SLOTS],
     blobs: Vec<Blob>,
     trace: Vec<String>,
-    tolerate_known: bool,
-    known_hits: usize,
     coverage: &'a mut [[usize; 6]; 34],
     /// Model of the instantiated component (even if instantiated with a wrong GUID: None).
     model: usize,
@@ -413,6 +413,14 @@ impl<'a> World<'a> {
             .variable(BaseType::Real, vr)
             .and_then(|v| v.start)
             .unwrap_or(0.0);
+        // A tiny positive step limit / sample period: the next step must be refused (fmi2Error),
+        // not run for hours. Boosted for these two parameters so the case is actually reached.
+        let limit = info
+            .variable(BaseType::Real, vr)
+            .is_some_and(|v| v.name == "maxInternalStep" || v.name == "controlPeriod");
+        if limit && self.rng.chance(0.1) {
+            return f64::MIN_POSITIVE;
+        }
         match self.rng.below(100) {
             0..=44 => self.rng.unit() * 2.0 - 1.0,
             45..=64 => start * (0.5 + 1.5 * self.rng.unit()),
@@ -420,18 +428,9 @@ impl<'a> World<'a> {
             75..=78 => self
                 .rng
                 .pick(&[f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -f64::NAN]),
-            79..=90 => self.rng.pick(&[
-                1e300,
-                -1e300,
-                1e10,
-                -1e10,
-                f64::MAX,
-                if self.tolerate_known {
-                    1e-3
-                } else {
-                    f64::MIN_POSITIVE
-                },
-            ]),
+            79..=90 => self
+                .rng
+                .pick(&[1e300, -1e300, 1e10, -1e10, f64::MAX, f64::MIN_POSITIVE]),
             91..=95 => 0.0,
             _ => -start,
         }
@@ -464,6 +463,47 @@ impl<'a> World<'a> {
                 self,
                 format!("{op:?} returned fmi2Error without an error log line"),
             );
+        }
+    }
+
+    /// Every log line of a call is in a category the shadow has enabled (as it was before the
+    /// call: the trace line is written first, and a refused fmi2SetDebugLogging changes nothing),
+    /// under the category of its status; a call on a live instance with logCalls on is traced.
+    fn check_log_filter(&self, live: bool, lines_before: usize, enabled: [bool; 5]) {
+        let bad = {
+            let lines = self.log.lines.lock().unwrap();
+            let new = &lines[lines_before.min(lines.len())..];
+            let mut traced = false;
+            let mut bad = None;
+            for l in new {
+                let k = match l.status {
+                    OK => 4,
+                    WARNING => 0,
+                    DISCARD => 1,
+                    ERROR => 2,
+                    _ => 3,
+                };
+                if l.category == LOG_CATEGORIES[4] {
+                    traced = true;
+                }
+                if !live || l.category != LOG_CATEGORIES[k] || !enabled[k] {
+                    bad = Some(format!(
+                        "log line [{}] {:?} in category {:?}, shadow categories on {:?} (live {live})",
+                        status_name(l.status),
+                        l.message,
+                        l.category,
+                        enabled
+                    ));
+                    break;
+                }
+            }
+            if bad.is_none() && live && enabled[4] && !traced {
+                bad = Some("logCalls is on but the call left no trace line".into());
+            }
+            bad
+        };
+        if let Some(msg) = bad {
+            fail(self, msg);
         }
     }
 
@@ -628,6 +668,8 @@ impl<'a> World<'a> {
         let (c, live) = self.component();
         let legal = live && (allowed(op) & self.sh.as_ref().unwrap().state) != 0;
         let info = self.info();
+        let lines_before = self.log.lines.lock().unwrap().len();
+        let enabled_before = self.log_enabled;
         // `valid`: the arguments are valid (only meaningful if legal). `ok`: statuses accepted
         // for a legal call with valid arguments.
         let mut valid = true;
@@ -641,7 +683,12 @@ impl<'a> World<'a> {
             Setup(f64, Option<f64>),
             Reset,
             Exit,
-            Taint { tainted: bool, wild: bool },
+            Taint {
+                tainted: bool,
+                wild: bool,
+                max_internal_step: Option<f64>,
+                control_period: Option<f64>,
+            },
             SlotFrom(usize, Shadow),
             SlotFree(usize),
             Restore(Shadow),
@@ -674,9 +721,7 @@ impl<'a> World<'a> {
                             let k = self.rng.below(LOG_CATEGORIES.len());
                             owned.push(CString::new(LOG_CATEGORIES[k]).unwrap());
                             ptrs.push(owned.last().unwrap().as_ptr());
-                            if !unknown_seen {
-                                indices.push(k);
-                            }
+                            indices.push(k);
                         }
                     }
                 }
@@ -690,17 +735,14 @@ impl<'a> World<'a> {
                         if null_array { null() } else { ptrs.as_ptr() },
                     )
                 };
-                if null_array || null_seen {
+                if null_array || null_seen || unknown_seen {
+                    // Refused as a whole: no category changes, not even the names before the
+                    // bad one (checked by the log-line filter check below).
                     valid = false;
                 } else {
-                    if unknown_seen {
-                        valid = false;
-                    }
                     if n == 0 {
                         indices = vec![5];
                     }
-                    // Categories before an unknown name are applied (observed implementation
-                    // behaviour: fmi2SetDebugLogging is not atomic).
                     if legal {
                         self.apply_logging(on, &indices);
                     }
@@ -878,6 +920,8 @@ impl<'a> World<'a> {
                 valid = !null_vr && !null_val && known;
                 let mut tainted = false;
                 let mut wild = false;
+                let mut max_internal_step = None;
+                let mut control_period = None;
                 for &vr in &vrs {
                     if !info.settable(base, vr, stepping) {
                         valid = false;
@@ -892,6 +936,11 @@ impl<'a> World<'a> {
                                 valid = false;
                             }
                             if let Some(var) = info.variable(BaseType::Real, vr) {
+                                match var.name.as_str() {
+                                    "maxInternalStep" => max_internal_step = Some(v),
+                                    "controlPeriod" => control_period = Some(v),
+                                    _ => {}
+                                }
                                 if var.causality
                                     == tsfuzzy_fmu::models::variables::Causality::Parameter
                                     && v.to_bits() != var.start.unwrap_or(0.0).to_bits()
@@ -972,7 +1021,12 @@ impl<'a> World<'a> {
                         };
                     }
                 }
-                after = After::Taint { tainted, wild };
+                after = After::Taint {
+                    tainted,
+                    wild,
+                    max_internal_step,
+                    control_period,
+                };
             }
             Op::GetFmuState => {
                 let r = self.rng.below(10);
@@ -1295,6 +1349,8 @@ impl<'a> World<'a> {
                     || past_stop
                 {
                     valid = false;
+                } else if self.step_refused(&sh, h) {
+                    ok = vec![ERROR];
                 } else if huge {
                     ok = vec![OK, DISCARD, ERROR];
                 } else if sh.tainted || sh.wild {
@@ -1389,25 +1445,13 @@ impl<'a> World<'a> {
             "{desc} -> {} (legal {legal}, valid args {valid})",
             status_name(got)
         ));
+        self.check_log_filter(live, lines_before, enabled_before);
         if !live {
             self.check(op, got, &[ERROR], false, errors_before);
             return;
         }
         self.coverage[op as usize][got.clamp(0, 5) as usize] += 1;
         let expect: Vec<Status> = if !legal || !valid { vec![ERROR] } else { ok };
-        // Known bug #1 (see KNOWN_BUGS): fmi2GetBoolean/fmi2SetBoolean with nvr = 0 skip the
-        // state-machine guard. Only tolerated with MISUSE_TOLERATE_KNOWN=1, and counted.
-        if !legal
-            && got == OK
-            && matches!(op, Op::GetBoolean | Op::SetBoolean)
-            && self.tolerate_known
-            && self.trace.last().is_some_and(|t| t.contains("([]"))
-        {
-            self.known_hits += 1;
-            self.trace
-                .push("  (known bug #1 tolerated; shadow state unchanged)".into());
-            return;
-        }
         self.check(op, got, &expect, true, errors_before);
         if got == ERROR {
             self.enter_error();
@@ -1425,9 +1469,20 @@ impl<'a> World<'a> {
             }
             After::Reset => *sh = Shadow::new(sh.model),
             After::Exit => sh.state = STEP_COMPLETE,
-            After::Taint { tainted, wild } => {
+            After::Taint {
+                tainted,
+                wild,
+                max_internal_step,
+                control_period,
+            } => {
                 sh.tainted |= tainted;
                 sh.wild |= wild;
+                if max_internal_step.is_some() {
+                    sh.max_internal_step = max_internal_step;
+                }
+                if control_period.is_some() {
+                    sh.control_period = control_period;
+                }
             }
             After::SlotFrom(i, s) => self.slot_shadow[i] = Some(s),
             After::SlotFree(i) => self.slot_shadow[i] = None,
@@ -1443,6 +1498,26 @@ impl<'a> World<'a> {
                 }
             }
         }
+    }
+
+    /// The models refuse (fmi2Error, before integrating anything) a step that would need more
+    /// than 1e7 internal plant steps of maxInternalStep (flexible_joint.rs check_substeps) or
+    /// more than 1e7 controller samples of controlPeriod (flexible_joint_mrac.rs check_samples).
+    /// Both parameters are fixed, so the values set before initialization are the ones in use.
+    fn step_refused(&self, sh: &Shadow, h: f64) -> bool {
+        let iface = self.info().iface;
+        let value = |set: Option<f64>, name: &str| {
+            iface
+                .by_name(name)
+                .map(|v| set.unwrap_or(v.start.unwrap_or(0.0)))
+        };
+        let substeps = value(sh.max_internal_step, "maxInternalStep").is_some_and(|m| {
+            let n = (h / m * (1.0 - 1e-12)).ceil();
+            m > 0.0 && n > 1e7
+        });
+        let samples =
+            value(sh.control_period, "controlPeriod").is_some_and(|p| p > 0.0 && h / p > 1e7);
+        substeps || samples
     }
 
     fn apply_logging(&mut self, on: bool, indices: &[usize]) {
@@ -1476,8 +1551,6 @@ fn random_call_sequences_follow_the_state_machine() {
     let count = env_u64("MISUSE_SEQUENCES").unwrap_or(default);
     let first = env_u64("MISUSE_FIRST").unwrap_or(0);
     let models = models();
-    let tolerate_known = std::env::var("MISUSE_TOLERATE_KNOWN").is_ok_and(|v| v == "1");
-    let mut known_hits = 0usize;
     let mut coverage = [[0usize; 6]; 34];
     eprintln!(
         "misuse: MISUSE_SEED={seed} MISUSE_SEQUENCES={count} MISUSE_FIRST={first} over {} models {:?}",
@@ -1561,8 +1634,6 @@ fn random_call_sequences_follow_the_state_machine() {
             slot_shadow: [None, None, None],
             blobs: Vec::new(),
             trace: vec![format!("sequence {index} of MISUSE_SEED={seed}")],
-            tolerate_known,
-            known_hits: 0,
             coverage: &mut coverage,
             model: 0,
         };
@@ -1584,7 +1655,6 @@ fn random_call_sequences_follow_the_state_machine() {
             }
             w.trace.len()
         }));
-        known_hits += w.known_hits;
         match run {
             Ok(n) => calls += n,
             Err(e) => {
@@ -1606,11 +1676,6 @@ fn random_call_sequences_follow_the_state_machine() {
         }
     }
     CURRENT.store(u64::MAX, Ordering::Relaxed);
-    if tolerate_known {
-        eprintln!(
-            "misuse: MISUSE_TOLERATE_KNOWN=1: known bug #1 hit {known_hits} times (tolerated)"
-        );
-    }
     eprintln!("misuse: returns per function [OK, Warning, Discard, Error, Fatal, Pending]:");
     for op in ALL_OPS {
         let c = coverage[op as usize];
