@@ -1,7 +1,7 @@
 //! documentation/index.html of each FMU: what the model computes, how a master drives it, and
 //! the table of its variables, generated from the same interface table as the XML.
 
-use super::variables::{Causality, Interface, VarType};
+use super::variables::Interface;
 
 fn model_text(model_identifier: &str) -> &'static str {
     match model_identifier {
@@ -21,17 +21,8 @@ fn escape(s: &str) -> String {
 pub fn index_html(iface: &Interface, guid: &str) -> String {
     let mut rows = String::new();
     for v in &iface.variables {
-        let causality = match v.causality {
-            Causality::Parameter => "parameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-        };
-        let ty = match &v.var_type {
-            VarType::Real => "Real".to_string(),
-            VarType::Integer => "Integer".to_string(),
-            VarType::Boolean => "Boolean".to_string(),
-            VarType::Enumeration(e) => format!("Enumeration {}", e.name),
-        };
+        let causality = v.causality.as_str();
+        let ty = v.var_type.display_name();
         let start = v.start.map_or(String::new(), |s| format!("{s}"));
         rows.push_str(&format!(
             "<tr><td><code>{}</code></td><td>{causality}</td><td>{ty}</td><td>{}</td><td>{start}</td><td>{}</td><td>{}</td></tr>\n",
@@ -55,17 +46,8 @@ pub fn markdown_table(iface: &Interface) -> String {
         "| name | causality | type | start | unit | description |\n|---|---|---|---|---|---|\n",
     );
     for v in &iface.variables {
-        let causality = match v.causality {
-            Causality::Parameter => "parameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-        };
-        let ty = match &v.var_type {
-            VarType::Real => "Real".to_string(),
-            VarType::Integer => "Integer".to_string(),
-            VarType::Boolean => "Boolean".to_string(),
-            VarType::Enumeration(e) => e.name.to_string(),
-        };
+        let causality = v.causality.as_str();
+        let ty = v.var_type.display_name();
         let start = v.start.map_or(String::new(), |s| format!("{s}"));
         s.push_str(&format!(
             "| `{}` | {causality} | {ty} | {start} | {} | {} |\n",

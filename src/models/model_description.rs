@@ -4,7 +4,7 @@
 //! change only in fmi2DoStep), and every calculated output in InitialUnknowns.
 
 use super::log_categories::LOG_CATEGORIES;
-use super::variables::{BaseType, Causality, Initial, Interface, VarType, Variability, UNITS};
+use super::variables::{BaseType, Causality, Initial, Interface, VarType, UNITS};
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -359,21 +359,9 @@ fn document(iface: &Interface) -> Fmi {
             name: v.name.clone(),
             value_reference: v.value_reference,
             description: v.description.clone(),
-            causality: match v.causality {
-                Causality::Parameter => "parameter",
-                Causality::Input => "input",
-                Causality::Output => "output",
-            },
-            variability: match v.variability {
-                Variability::Fixed => "fixed",
-                Variability::Tunable => "tunable",
-                Variability::Discrete => "discrete",
-                Variability::Continuous => "continuous",
-            },
-            initial: v.initial.map(|i| match i {
-                Initial::Exact => "exact",
-                Initial::Calculated => "calculated",
-            }),
+            causality: v.causality.as_str(),
+            variability: v.variability.as_str(),
+            initial: v.initial.map(Initial::as_str),
             ty,
         });
     }

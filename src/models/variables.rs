@@ -12,6 +12,17 @@ pub enum Causality {
     Output,
 }
 
+impl Causality {
+    /// The attribute value in modelDescription.xml.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Variability {
     Fixed,
@@ -20,10 +31,30 @@ pub enum Variability {
     Continuous,
 }
 
+impl Variability {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Initial {
     Exact,
     Calculated,
+}
+
+impl Initial {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Initial::Exact => "exact",
+            Initial::Calculated => "calculated",
+        }
+    }
 }
 
 /// An FMI 2.0 enumeration type (declared once in TypeDefinitions, referenced by name).
@@ -43,6 +74,16 @@ pub enum VarType {
 }
 
 impl VarType {
+    /// The type as a reader sees it: Real, Integer, Boolean or the enumeration's name.
+    pub fn display_name(&self) -> &'static str {
+        match self {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+            VarType::Boolean => "Boolean",
+            VarType::Enumeration(e) => e.name,
+        }
+    }
+
     /// The FMI base type whose value-reference space (and fmi2Get/Set function) the variable uses.
     pub fn base(&self) -> BaseType {
         match self {
