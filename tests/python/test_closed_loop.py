@@ -10,7 +10,8 @@ Acceptance criteria (product spec):
 * the same from the default rest at π/6: RMS over 5–30 s ≤ 0.02 rad (0–30 s only recorded);
 * regulation from rest at π/6: max |x1| over t ≥ 5 s ≤ 1e-3 rad;
 * peak |u| ≤ 5 N·m in all of these;
-* 300 s tracking: every gain component's max |θ| over [150, 300] ≤ 1.1 × its max over [0, 150];
+* 300 s tracking: every gain component's max |θ| over [150, 300] ≤ 1.1 × its max over [0, 150],
+  and the gains averaged over one period of qd drift by ≤ 10 % between t = 150 s and t = 300 s;
 * the controller runs on its own 1 ms grid: fmpy's default (coarse) output step gives the same
   x1 at the common time points to ≤ 1e-6 rad;
 * the adaptive gains move away from K(0); e1 and V stay finite.
@@ -175,6 +176,20 @@ def test_gains_bounded_over_300_s(runs, record_property):
     report(record_property, "rms_track0_EFM_150_300", err_rms(r, 150.0))
     report(record_property, "peak_u_300s", float(np.abs(r["u"]).max()))
     assert not bad, "gains grow in the second half: " + ", ".join(bad)
+    # Secular drift, free of the ripple M(t) and the sine impose: gains averaged over one period of
+    # qd (2 pi s) at the start and at the end of the second half; relative change per component
+    # and of the whole gain vector <= 10 %.
+    period = 2.0 * np.pi
+    early, late = (t >= 150.0) & (t < 150.0 + period), t > 300.0 - period
+    theta = np.array([r[g] for g in cosim.GAIN_NAMES])
+    used = np.abs(theta).max(axis=1) > 0.0
+    m_early, m_late = theta[used][:, early].mean(axis=1), theta[used][:, late].mean(axis=1)
+    per_component = np.abs(m_late - m_early) / np.abs(m_early)
+    vector = float(np.linalg.norm(m_late - m_early) / np.linalg.norm(m_early))
+    report(record_property, "gain_mean_drift_max_component", float(per_component.max()))
+    report(record_property, "gain_mean_drift_vector", vector)
+    assert per_component.max() <= 0.10, f"period-mean gain drift {per_component.max():.3f} > 10 %"
+    assert vector <= 0.10
     assert np.abs(r["u"]).max() <= U_MAX
 
 
