@@ -1,15 +1,16 @@
 # Sourced by the other scripts: create the pinned Python venv on first use, then activate it.
-# Re-installs when python/requirements.txt changes (its hash is stored in the venv).
+# Re-installs when python/requirements.txt or constraints.txt change (their hash is kept in the venv).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 req="$root/python/requirements.txt"
+constraints="$root/python/constraints.txt"  # every transitive package pinned (pip freeze)
 stamp="$root/.venv/.requirements.sha256"
-want="$(sha256sum "$req" | cut -d' ' -f1)"
+want="$(cat "$req" "$constraints" | sha256sum | cut -d' ' -f1)"
 if [ ! -x "$root/.venv/bin/python" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
     echo "==> creating Python venv .venv from python/requirements.txt"
     python3 -m venv "$root/.venv"
     "$root/.venv/bin/pip" install --quiet --upgrade pip
-    "$root/.venv/bin/pip" install --quiet -r "$req"
+    "$root/.venv/bin/pip" install --quiet -r "$req" -c "$constraints"
     echo "$want" > "$stamp"
 fi
 # shellcheck disable=SC1091

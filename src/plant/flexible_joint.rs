@@ -82,7 +82,14 @@ impl FlexibleJointParams {
     /// Right-hand side of Eq. (27) with torque u.
     #[inline]
     pub fn derivatives(&self, t: f64, x: &[f64; 4], u: f64) -> [f64; 4] {
-        let gravity_torque = self.mass(t) * self.gravity * self.length * x[0].sin();
+        self.derivatives_with_mass(self.mass(t), x, u)
+    }
+
+    /// Right-hand side of Eq. (27) for a given current link mass (the integrator evaluates
+    /// M(t) itself, more cheaply than one `sin` per stage).
+    #[inline]
+    pub fn derivatives_with_mass(&self, mass: f64, x: &[f64; 4], u: f64) -> [f64; 4] {
+        let gravity_torque = mass * self.gravity * self.length * x[0].sin();
         let spring_torque = self.stiffness * (x[0] - x[2]);
         [
             x[1],

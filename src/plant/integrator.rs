@@ -15,8 +15,9 @@ pub fn substep_count(h: f64, max_step: f64) -> u64 {
     }
 }
 
+/// One RK4 step; `masses` is M(t), M(t + h/2), M(t + h).
 #[inline]
-fn rk4_step(p: &FlexibleJointParams, t: f64, x: &[f64; 4], u: f64, h: f64) -> [f64; 4] {
+fn rk4_step(p: &FlexibleJointParams, masses: [f64; 3], x: &[f64; 4], u: f64, h: f64) -> [f64; 4] {
     let axpy = |a: &[f64; 4], s: f64, b: &[f64; 4]| -> [f64; 4] {
         [
             a[0] + s * b[0],
@@ -25,10 +26,11 @@ fn rk4_step(p: &FlexibleJointParams, t: f64, x: &[f64; 4], u: f64, h: f64) -> [f
             a[3] + s * b[3],
         ]
     };
-    let k1 = p.derivatives(t, x, u);
-    let k2 = p.derivatives(t + 0.5 * h, &axpy(x, 0.5 * h, &k1), u);
-    let k3 = p.derivatives(t + 0.5 * h, &axpy(x, 0.5 * h, &k2), u);
-    let k4 = p.derivatives(t + h, &axpy(x, h, &k3), u);
+    let [m0, m_mid, m1] = masses;
+    let k1 = p.derivatives_with_mass(m0, x, u);
+    let k2 = p.derivatives_with_mass(m_mid, &axpy(x, 0.5 * h, &k1), u);
+    let k3 = p.derivatives_with_mass(m_mid, &axpy(x, 0.5 * h, &k2), u);
+    let k4 = p.derivatives_with_mass(m1, &axpy(x, h, &k3), u);
     let mut out = *x;
     for i in 0..4 {
         out[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
@@ -38,6 +40,9 @@ fn rk4_step(p: &FlexibleJointParams, t: f64, x: &[f64; 4], u: f64, h: f64) -> [f
 
 /// Advance the state from t over h with torque u held, in `substep_count(h, max_step)` RK4 steps.
 /// Sub-step times are computed as t + i·dt (not accumulated) so long runs do not drift.
+/// M(t) at the mid-point and end of each sub-step comes from rotating (sin, cos) of Mfreq·t_i by
+/// Mfreq·dt/2: one `sin_cos` per sub-step instead of three `sin` (the plant's cost is mostly trig),
+/// exact at each sub-step start so no rounding accumulates.
 pub fn advance(
     p: &FlexibleJointParams,
     t: f64,
@@ -48,9 +53,24 @@ pub fn advance(
 ) -> [f64; 4] {
     let n = substep_count(h, max_step);
     let dt = h / n as f64;
+    let w = p.mass_frequency;
+    let (s_half, c_half) = (0.5 * w * dt).sin_cos();
+    let (m_mean, m_amp) = (p.mass_mean, p.mass_amplitude);
     let mut state = *x;
     for i in 0..n {
-        state = rk4_step(p, t + i as f64 * dt, &state, u, dt);
+        let masses = if m_amp == 0.0 {
+            [m_mean; 3]
+        } else {
+            let (s0, c0) = (w * (t + i as f64 * dt)).sin_cos();
+            let (s_mid, c_mid) = (s0 * c_half + c0 * s_half, c0 * c_half - s0 * s_half);
+            let s_end = s_mid * c_half + c_mid * s_half;
+            [
+                m_mean + m_amp * s0,
+                m_mean + m_amp * s_mid,
+                m_mean + m_amp * s_end,
+            ]
+        };
+        state = rk4_step(p, masses, &state, u, dt);
     }
     state
 }
@@ -58,6 +78,44 @@ pub fn advance(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Textbook RK4 evaluating M(t) with its own `sin` at every stage.
+    fn naive_rk4(p: &FlexibleJointParams, t: f64, x: &[f64; 4], u: f64, h: f64) -> [f64; 4] {
+        let axpy = |a: &[f64; 4], s: f64, b: &[f64; 4]| {
+            [
+                a[0] + s * b[0],
+                a[1] + s * b[1],
+                a[2] + s * b[2],
+                a[3] + s * b[3],
+            ]
+        };
+        let k1 = p.derivatives(t, x, u);
+        let k2 = p.derivatives(t + 0.5 * h, &axpy(x, 0.5 * h, &k1), u);
+        let k3 = p.derivatives(t + 0.5 * h, &axpy(x, 0.5 * h, &k2), u);
+        let k4 = p.derivatives(t + h, &axpy(x, h, &k3), u);
+        std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+    }
+
+    #[test]
+    fn rotated_mass_matches_textbook_rk4() {
+        let p = FlexibleJointParams::default();
+        let (mut a, mut b) = ([0.5, 0.0, 0.6, 0.0], [0.5, 0.0, 0.6, 0.0]);
+        for k in 0..5000 {
+            let t = k as f64 * 1e-3;
+            a = advance(&p, t, &a, 0.3, 1e-3, 1e-4);
+            for i in 0..10 {
+                b = naive_rk4(&p, t + i as f64 * 1e-4, &b, 0.3, 1e-4);
+            }
+        }
+        for i in 0..4 {
+            assert!(
+                (a[i] - b[i]).abs() < 1e-10 * (1.0 + b[i].abs()),
+                "{i}: {} vs {}",
+                a[i],
+                b[i]
+            );
+        }
+    }
 
     #[test]
     fn substeps_tile_the_step() {
