@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJoint" guid="{a60a64d2-9359-d002-8969-bf442f1c361d}" description="Single-link flexible-joint arm, Eq. (27), with time-varying link mass; torque held over each communication step, RK4" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJoint" guid="{c5469dd7-6a49-02d2-e65e-5b636c257df5}" description="Single-link flexible-joint arm, Eq. (27), with time-varying link mass; torque held over each communication step, RK4" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FlexibleJoint" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -58,28 +58,28 @@
     <ScalarVariable name="M" valueReference="5" description="current link mass M(t)" causality="output" variability="continuous" initial="calculated">
       <Real unit="kg"/>
     </ScalarVariable>
-    <ScalarVariable name="I" valueReference="6" description="link inertia about the joint axis" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="I" valueReference="6" description="link inertia about the joint axis" causality="parameter" variability="tunable" initial="exact">
       <Real unit="kg.m2" start="0.03"/>
     </ScalarVariable>
-    <ScalarVariable name="J" valueReference="7" description="rotor inertia" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="J" valueReference="7" description="rotor inertia" causality="parameter" variability="tunable" initial="exact">
       <Real unit="kg.m2" start="0.004"/>
     </ScalarVariable>
-    <ScalarVariable name="L" valueReference="8" description="distance from the joint axis to the link centre of mass" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="L" valueReference="8" description="distance from the joint axis to the link centre of mass" causality="parameter" variability="tunable" initial="exact">
       <Real unit="m" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="g" valueReference="9" description="gravitational acceleration" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="g" valueReference="9" description="gravitational acceleration" causality="parameter" variability="tunable" initial="exact">
       <Real unit="m/s2" start="9.8"/>
     </ScalarVariable>
-    <ScalarVariable name="k" valueReference="10" description="true joint stiffness" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="k" valueReference="10" description="true joint stiffness" causality="parameter" variability="tunable" initial="exact">
       <Real unit="N.m/rad" start="31"/>
     </ScalarVariable>
-    <ScalarVariable name="M0" valueReference="11" description="mean link mass" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="M0" valueReference="11" description="mean link mass" causality="parameter" variability="tunable" initial="exact">
       <Real unit="kg" start="0.2687"/>
     </ScalarVariable>
-    <ScalarVariable name="Mamp" valueReference="12" description="amplitude of the link-mass variation M(t) = M0 + Mamp sin(Mfreq t)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="Mamp" valueReference="12" description="amplitude of the link-mass variation M(t) = M0 + Mamp sin(Mfreq t)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="kg" start="0.15"/>
     </ScalarVariable>
-    <ScalarVariable name="Mfreq" valueReference="13" description="angular frequency of the link-mass variation" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="Mfreq" valueReference="13" description="angular frequency of the link-mass variation" causality="parameter" variability="tunable" initial="exact">
       <Real unit="rad/s" start="9.42477796076938"/>
     </ScalarVariable>
     <ScalarVariable name="x0[1]" valueReference="14" description="initial link angle" causality="parameter" variability="fixed" initial="exact">

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJointMrac" guid="{0c79df4c-956f-96de-6a43-8dd938563457}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJointMrac" guid="{eef7236e-2eb1-c73d-b930-c726ab0f5b18}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FlexibleJointMrac" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -148,28 +148,28 @@
     <ScalarVariable name="qd" valueReference="27" description="desired link angle" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="I" valueReference="28" description="link inertia about the joint axis" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="I" valueReference="28" description="link inertia about the joint axis" causality="parameter" variability="tunable" initial="exact">
       <Real unit="kg.m2" start="0.03"/>
     </ScalarVariable>
-    <ScalarVariable name="J" valueReference="29" description="rotor inertia" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="J" valueReference="29" description="rotor inertia" causality="parameter" variability="tunable" initial="exact">
       <Real unit="kg.m2" start="0.004"/>
     </ScalarVariable>
-    <ScalarVariable name="L" valueReference="30" description="distance from the joint axis to the link centre of mass" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="L" valueReference="30" description="distance from the joint axis to the link centre of mass" causality="parameter" variability="tunable" initial="exact">
       <Real unit="m" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="g" valueReference="31" description="gravitational acceleration" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="g" valueReference="31" description="gravitational acceleration" causality="parameter" variability="tunable" initial="exact">
       <Real unit="m/s2" start="9.8"/>
     </ScalarVariable>
-    <ScalarVariable name="k" valueReference="32" description="true joint stiffness" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="k" valueReference="32" description="true joint stiffness" causality="parameter" variability="tunable" initial="exact">
       <Real unit="N.m/rad" start="31"/>
     </ScalarVariable>
-    <ScalarVariable name="M0" valueReference="33" description="mean link mass" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="M0" valueReference="33" description="mean link mass" causality="parameter" variability="tunable" initial="exact">
       <Real unit="kg" start="0.2687"/>
     </ScalarVariable>
-    <ScalarVariable name="Mamp" valueReference="34" description="amplitude of the link-mass variation M(t) = M0 + Mamp sin(Mfreq t)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="Mamp" valueReference="34" description="amplitude of the link-mass variation M(t) = M0 + Mamp sin(Mfreq t)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="kg" start="0.15"/>
     </ScalarVariable>
-    <ScalarVariable name="Mfreq" valueReference="35" description="angular frequency of the link-mass variation" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="Mfreq" valueReference="35" description="angular frequency of the link-mass variation" causality="parameter" variability="tunable" initial="exact">
       <Real unit="rad/s" start="9.42477796076938"/>
     </ScalarVariable>
     <ScalarVariable name="x0[1]" valueReference="36" description="initial link angle" causality="parameter" variability="fixed" initial="exact">
@@ -190,19 +190,19 @@
     <ScalarVariable name="fuzzyModel" valueReference="0" description="TS rule base: 1 = EFM (exact sector, 2 rules), 2 = LFM (linearization, 3 rules)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="FuzzyModel" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="adaptive" valueReference="0" description="adapt the PDC gains online; false = fixed nominal-gain PDC baseline" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="adaptive" valueReference="0" description="adapt the PDC gains online; false = fixed nominal-gain PDC baseline" causality="parameter" variability="tunable" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
     <ScalarVariable name="omega0" valueReference="41" description="reference-model speed: characteristic polynomial s^4 + 5w s^3 + 10w^2 s^2 + 10w^3 s + 4w^4 (w = 1 is the paper's Eq. 39)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" start="20"/>
     </ScalarVariable>
-    <ScalarVariable name="gammaBar" valueReference="42" description="normalised adaptation gain; the law uses gamma = gammaBar omega0^5 / bhat" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="gammaBar" valueReference="42" description="normalised adaptation gain; the law uses gamma = gammaBar omega0^5 / bhat" causality="parameter" variability="tunable" initial="exact">
       <Real start="100"/>
     </ScalarVariable>
-    <ScalarVariable name="sigma" valueReference="43" description="sigma-modification rate pulling the gains toward their initial values" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="sigma" valueReference="43" description="sigma-modification rate pulling the gains toward their initial values" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1/s" start="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="normalized" valueReference="1" description="divide the adaptive law by 1 + z'Gphi z + gr r^2 (normalised gradient)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="normalized" valueReference="1" description="divide the adaptive law by 1 + z'Gphi z + gr r^2 (normalised gradient)" causality="parameter" variability="tunable" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
     <ScalarVariable name="Q1[1]" valueReference="44" description="Q1 diagonal entry 1 of the Lyapunov equation A1'P1 + P1A1 = -Q1 (omega0 = 1 model)" causality="parameter" variability="fixed" initial="exact">
@@ -238,7 +238,7 @@
     <ScalarVariable name="Omega" valueReference="54" description="EFM sector half-width: alpha = sin(Omega)/Omega, must lie in (0, pi)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" start="2.85"/>
     </ScalarVariable>
-    <ScalarVariable name="uMax" valueReference="55" description="torque limit: u is clamped to [-uMax, uMax]" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="uMax" valueReference="55" description="torque limit: u is clamped to [-uMax, uMax]" causality="parameter" variability="tunable" initial="exact">
       <Real unit="N.m" start="10"/>
     </ScalarVariable>
     <ScalarVariable name="referenceFromPlant" valueReference="2" description="start the reference model at the measured [x1, x2, 0, 0] instead of at [qd, qd_d1, qd_d2, qd_d3], so e(0) = 0 and the reference model itself carries the arm to qd" causality="parameter" variability="fixed" initial="exact">

@@ -34,7 +34,7 @@ use common::*;
 use std::ffi::{c_char, c_int, CStr, CString};
 use std::ptr::{null, null_mut};
 use tsfuzzy_fmu::fmi2::instance::SNAPSHOT_MAGIC;
-use tsfuzzy_fmu::models::variables::BaseType;
+use tsfuzzy_fmu::models::variables::{BaseType, Causality, Interface};
 
 // ------------------------------------------------------------------ PRNG (splitmix64)
 
@@ -214,6 +214,9 @@ struct Shadow {
     /// Values set for the parameters `maxInternalStep` and `controlPeriod` (None: start value).
     max_internal_step: Option<f64>,
     control_period: Option<f64>,
+    /// Every Real value written by an accepted fmi2SetReal (the others hold their start value).
+    /// Exact: models only write outputs, and a refused set writes nothing.
+    reals: std::collections::BTreeMap<Vr, f64>,
 }
 
 impl Shadow {
@@ -229,8 +232,39 @@ impl Shadow {
             wild: false,
             max_internal_step: None,
             control_period: None,
+            reals: std::collections::BTreeMap::new(),
         }
     }
+
+    /// The instance's current value of Real `vr` as far as the shadow knows.
+    fn real(&self, info: &ModelInfo, vr: Vr) -> f64 {
+        self.reals.get(&vr).copied().unwrap_or_else(|| {
+            info.variable(BaseType::Real, vr)
+                .and_then(|v| v.start)
+                .unwrap_or(0.0)
+        })
+    }
+}
+
+/// Would the model refuse its tunable parameters with these Real values (`value` by name)?
+/// Mirrors FlexibleJointParams::validate (plant) and ControllerConfig::validate (controller) for
+/// the tunable ones; the fixed parameters were validated at fmi2ExitInitializationMode and
+/// cannot change afterwards. (Non-finite values never get this far.)
+fn tuning_refused(iface: &Interface, value: impl Fn(&str) -> f64) -> bool {
+    let plant = iface.by_name("I").is_some() && {
+        let (i, j, l, k, m0, mamp) = (
+            value("I"),
+            value("J"),
+            value("L"),
+            value("k"),
+            value("M0"),
+            value("Mamp"),
+        );
+        i <= 0.0 || j <= 0.0 || k < 0.0 || l < 0.0 || m0 < 0.0 || mamp.abs() > m0
+    };
+    let controller = iface.by_name("uMax").is_some()
+        && (value("uMax") <= 0.0 || value("gammaBar") < 0.0 || value("sigma") < 0.0);
+    plant || controller
 }
 
 const LOG_CATEGORIES: [&str; 6] = [
@@ -269,6 +303,8 @@ struct World<'a> {
     blobs: Vec<Blob>,
     trace: Vec<String>,
     coverage: &'a mut [[usize; 6]; 34],
+    /// Sets of tunable parameters in stepComplete with valid arguments: [accepted, refused].
+    tuning: &'a mut [usize; 2],
     /// Model of the instantiated component (even if instantiated with a wrong GUID: None).
     model: usize,
 }
@@ -336,6 +372,7 @@ impl<'a> World<'a> {
                 DoStep,
                 DoStep,
                 SetReal,
+                SetBoolean,
                 GetReal,
                 GetBoolean,
                 GetFmuState,
@@ -688,6 +725,7 @@ impl<'a> World<'a> {
                 wild: bool,
                 max_internal_step: Option<f64>,
                 control_period: Option<f64>,
+                reals: Vec<(Vr, f64)>,
             },
             SlotFrom(usize, Shadow),
             SlotFree(usize),
@@ -696,6 +734,9 @@ impl<'a> World<'a> {
             Step(f64),
         }
         let mut after = After::Nothing;
+        // After a set of tunable parameters: the values fmi2GetReal/fmi2GetBoolean must then
+        // return for these value references (the written ones, or the previous ones if refused).
+        let mut verify: Option<(BaseType, Vec<Vr>, Vec<f64>)> = None;
         let stepping = self.sh.as_ref().is_some_and(|s| s.state == STEP_COMPLETE);
         match op {
             Op::SetDebugLogging => {
@@ -887,6 +928,22 @@ impl<'a> World<'a> {
                 };
                 desc = format!("{op:?}({vrs:?}, null vr {null_vr}, null value {null_val})");
                 valid = !(null_vr || null_val || !known || (op == Op::GetString && n > 0));
+                if got == OK && op == Op::GetReal && legal {
+                    // Inputs and parameters hold what the shadow says was last written.
+                    let sh = self.sh.as_ref().unwrap();
+                    for (&vr, &x) in vrs.iter().zip(&reals) {
+                        let settable = info
+                            .variable(BaseType::Real, vr)
+                            .is_some_and(|v| v.causality != Causality::Output);
+                        let want = sh.real(info, vr);
+                        if settable && x.to_bits() != want.to_bits() {
+                            fail(
+                                self,
+                                format!("fmi2GetReal: value reference {vr} = {x}, the shadow has {want}"),
+                            );
+                        }
+                    }
+                }
                 if got == OK && op == Op::GetBoolean && ints.iter().any(|&b| b != 0 && b != 1) {
                     fail(
                         self,
@@ -901,9 +958,13 @@ impl<'a> World<'a> {
                     _ => BaseType::Real,
                 };
                 let prefer: Vec<Vr> = match base {
-                    BaseType::Real if stepping && !info.real_inputs.is_empty() => {
-                        info.real_inputs.clone()
-                    }
+                    BaseType::Real if stepping => info
+                        .real_inputs
+                        .iter()
+                        .chain(&info.real_params)
+                        .copied()
+                        .filter(|&vr| info.settable(BaseType::Real, vr, true))
+                        .collect(),
                     BaseType::Real => info
                         .real_inputs
                         .iter()
@@ -922,11 +983,19 @@ impl<'a> World<'a> {
                 let mut wild = false;
                 let mut max_internal_step = None;
                 let mut control_period = None;
+                let mut written: Vec<(Vr, f64)> = Vec::new();
                 for &vr in &vrs {
                     if !info.settable(base, vr, stepping) {
                         valid = false;
                     }
                 }
+                // Between steps a set touching a (tunable) parameter makes the model re-validate
+                // all parameters; if it refuses, the call is an fmi2Error that writes nothing.
+                let tuning = stepping
+                    && vrs.iter().any(|&vr| {
+                        info.variable(base, vr)
+                            .is_some_and(|v| v.causality == Causality::Parameter)
+                    });
                 let vp = if null_vr { null() } else { vrs.as_ptr() };
                 match op {
                     Op::SetReal => {
@@ -941,18 +1010,41 @@ impl<'a> World<'a> {
                                     "controlPeriod" => control_period = Some(v),
                                     _ => {}
                                 }
-                                if var.causality
-                                    == tsfuzzy_fmu::models::variables::Causality::Parameter
+                                if var.causality == Causality::Parameter
                                     && v.to_bits() != var.start.unwrap_or(0.0).to_bits()
                                 {
                                     tainted = true;
                                 }
-                                if var.causality == tsfuzzy_fmu::models::variables::Causality::Input
-                                    && v.abs() > 10.0
-                                {
+                                if var.causality == Causality::Input && v.abs() > 10.0 {
                                     wild = true;
                                 }
                             }
+                        }
+                        written = vrs.iter().copied().zip(vals.iter().copied()).collect();
+                        if legal && valid && tuning {
+                            let sh = self.sh.as_ref().unwrap();
+                            let value = |name: &str| {
+                                let vr = info.iface.by_name(name).unwrap().value_reference;
+                                // the last write of this call wins
+                                written
+                                    .iter()
+                                    .rev()
+                                    .find(|w| w.0 == vr)
+                                    .map_or_else(|| sh.real(info, vr), |w| w.1)
+                            };
+                            let refused = tuning_refused(info.iface, value);
+                            ok = vec![if refused { ERROR } else { OK }];
+                            let expect = vrs
+                                .iter()
+                                .map(|&vr| {
+                                    if refused {
+                                        sh.real(info, vr)
+                                    } else {
+                                        written.iter().rev().find(|w| w.0 == vr).unwrap().1
+                                    }
+                                })
+                                .collect();
+                            verify = Some((BaseType::Real, vrs.clone(), expect));
                         }
                         desc = format!("fmi2SetReal({vrs:?}, {vals:?}, null vr {null_vr}, null value {null_val})");
                         got = unsafe {
@@ -992,6 +1084,18 @@ impl<'a> World<'a> {
                             .iter()
                             .map(|_| self.rng.pick(&[0, 1, 1, 0, 2, -1]))
                             .collect();
+                        if legal && valid && tuning {
+                            // No rule involves a Boolean, and the Real parameters in use were
+                            // validated already: always accepted.
+                            let expect = vrs
+                                .iter()
+                                .map(|&vr| {
+                                    let k = vrs.iter().rposition(|&x| x == vr).unwrap();
+                                    (vals[k] != 0) as i32 as f64
+                                })
+                                .collect();
+                            verify = Some((BaseType::Boolean, vrs.clone(), expect));
+                        }
                         desc = format!("fmi2SetBoolean({vrs:?}, {vals:?}, null vr {null_vr}, null value {null_val})");
                         got = unsafe {
                             (api.set_boolean)(
@@ -1026,6 +1130,7 @@ impl<'a> World<'a> {
                     wild,
                     max_internal_step,
                     control_period,
+                    reals: written,
                 };
             }
             Op::GetFmuState => {
@@ -1453,6 +1558,10 @@ impl<'a> World<'a> {
         self.coverage[op as usize][got.clamp(0, 5) as usize] += 1;
         let expect: Vec<Status> = if !legal || !valid { vec![ERROR] } else { ok };
         self.check(op, got, &expect, true, errors_before);
+        if let Some((base, vrs, want)) = verify {
+            self.tuning[(got == ERROR) as usize] += 1;
+            self.verify_values(base, &vrs, &want);
+        }
         if got == ERROR {
             self.enter_error();
             return;
@@ -1474,7 +1583,9 @@ impl<'a> World<'a> {
                 wild,
                 max_internal_step,
                 control_period,
+                reals,
             } => {
+                sh.reals.extend(reals);
                 sh.tainted |= tainted;
                 sh.wild |= wild;
                 if max_internal_step.is_some() {
@@ -1497,6 +1608,43 @@ impl<'a> World<'a> {
                     sh.last_ok = None;
                 }
             }
+        }
+    }
+
+    /// fmi2GetReal/fmi2GetBoolean (legal in every state after a set between steps, including
+    /// the error state) return `want` for `vrs`.
+    fn verify_values(&mut self, base: BaseType, vrs: &[Vr], want: &[f64]) {
+        let api = api();
+        let mut reals = vec![f64::NAN; vrs.len()];
+        let mut bools = vec![-7i32; vrs.len()];
+        let s = unsafe {
+            if base == BaseType::Real {
+                (api.get_real)(self.c, vrs.as_ptr(), vrs.len(), reals.as_mut_ptr())
+            } else {
+                (api.get_boolean)(self.c, vrs.as_ptr(), vrs.len(), bools.as_mut_ptr())
+            }
+        };
+        let got: Vec<f64> = if base == BaseType::Real {
+            reals
+        } else {
+            bools.iter().map(|&b| b as f64).collect()
+        };
+        self.trace.push(format!(
+            "  check {base:?} {vrs:?} = {got:?} -> {}",
+            status_name(s)
+        ));
+        let same = got
+            .iter()
+            .zip(want)
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+        if s != OK || !same {
+            fail(
+                self,
+                format!(
+                    "after the set, {base:?} values {vrs:?} are {got:?} ({}), expected {want:?}",
+                    status_name(s)
+                ),
+            );
         }
     }
 
@@ -1552,6 +1700,7 @@ fn random_call_sequences_follow_the_state_machine() {
     let first = env_u64("MISUSE_FIRST").unwrap_or(0);
     let models = models();
     let mut coverage = [[0usize; 6]; 34];
+    let mut tuning = [0usize; 2];
     eprintln!(
         "misuse: MISUSE_SEED={seed} MISUSE_SEQUENCES={count} MISUSE_FIRST={first} over {} models {:?}",
         models.len(),
@@ -1635,6 +1784,7 @@ fn random_call_sequences_follow_the_state_machine() {
             blobs: Vec::new(),
             trace: vec![format!("sequence {index} of MISUSE_SEED={seed}")],
             coverage: &mut coverage,
+            tuning: &mut tuning,
             model: 0,
         };
         let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
@@ -1683,6 +1833,14 @@ fn random_call_sequences_follow_the_state_machine() {
             eprintln!("  {op:?}: {c:?}");
         }
     }
+    eprintln!(
+        "misuse: sets of tunable parameters between steps: {} accepted, {} refused",
+        tuning[0], tuning[1]
+    );
+    assert!(
+        count < 1000 || (tuning[0] > 0 && tuning[1] > 0),
+        "the fuzzer never had a tunable parameter set accepted and refused: {tuning:?}"
+    );
     for (op, st) in [
         (Op::DoStep, OK),
         (Op::ExitInit, OK),

@@ -80,6 +80,34 @@ impl Controller {
         })
     }
 
+    /// Change the tuning (adaptation on/off, γ̄, σ, normalisation, torque limit) in the middle
+    /// of a run, keeping gains, reference model and differentiator. The design fields (rule base,
+    /// ω0, Q1, nominal plant, Ω) define the initial gains and P, so they may not change here.
+    pub fn retune(&mut self, config: ControllerConfig) -> Result<(), String> {
+        let c = &self.config;
+        let same_design = config.fuzzy_model == c.fuzzy_model
+            && config.omega0 == c.omega0
+            && config.q1_diag == c.q1_diag
+            && config.nominal == c.nominal
+            && config.omega_sector == c.omega_sector;
+        if !same_design {
+            return Err(
+                "only adaptive, gammaBar, sigma, normalized and uMax can change during a run"
+                    .into(),
+            );
+        }
+        config.validate()?;
+        self.law = AdaptiveLaw::new(
+            config.gamma_bar,
+            config.omega0,
+            config.nominal.input_gain(),
+            config.sigma,
+            config.normalized,
+        );
+        self.config = config;
+        Ok(())
+    }
+
     /// The configuration the controller was built from.
     pub fn config(&self) -> &ControllerConfig {
         &self.config

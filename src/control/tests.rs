@@ -294,3 +294,32 @@ fn matched_linear_plant_lyapunov_function_never_increases_and_error_vanishes() {
         );
     }
 }
+
+#[test]
+fn retune_keeps_the_state_and_refuses_design_changes() {
+    let mut c = Controller::new(ControllerConfig::default()).expect("default config");
+    c.reset(&[0.1, 0.0, 0.1, 0.0], &[0.0; 5]);
+    c.step(&[0.1, 0.0, 0.1, 0.0], &[0.0; 5], 1e-3);
+    let state = c.state;
+    let tuned = ControllerConfig {
+        adaptive: false,
+        gamma_bar: 10.0,
+        u_max: 3.0,
+        ..ControllerConfig::default()
+    };
+    c.retune(tuned).expect("tuning knobs may change");
+    assert_eq!(c.state, state);
+    assert_eq!(c.config().u_max, 3.0);
+    let redesigned = ControllerConfig {
+        omega0: 10.0,
+        ..tuned
+    };
+    assert!(c.retune(redesigned).is_err());
+    assert!(c
+        .retune(ControllerConfig {
+            u_max: -1.0,
+            ..tuned
+        })
+        .is_err());
+    assert_eq!(c.config().u_max, 3.0, "a refused retune changes nothing");
+}

@@ -6,7 +6,7 @@ use super::model::{Model, ModelSpec, StepError};
 use super::state_machine::{Call, State};
 use super::types::Status;
 use super::values::{check_integer, Directory, Values};
-use crate::models::variables::{BaseType, Interface, Variable};
+use crate::models::variables::{BaseType, Causality, Interface, Variable};
 
 /// Marks a live instance so a stale or foreign pointer is refused instead of used.
 pub const INSTANCE_MAGIC: u64 = 0x5453_465a_5a59_494e;
@@ -271,6 +271,29 @@ impl Instance {
         Ok(())
     }
 
+    /// A copy of the values, taken only when a write between steps touches a (tunable)
+    /// parameter, so that setting inputs stays allocation-free.
+    fn backup_if_tuning(&self, base: BaseType, vrs: &[u32]) -> Option<Values> {
+        let tuning = self.state == State::StepComplete
+            && vrs.iter().any(|&vr| {
+                self.variable(base, vr)
+                    .is_some_and(|v| v.causality == Causality::Parameter)
+            });
+        tuning.then(|| self.values.clone())
+    }
+
+    /// The model checks the retuned parameters; if it refuses them every written value is put
+    /// back (and the instance enters the error state, as after any fmi2Error).
+    fn commit_tuning(&mut self, previous: Values, function: &str) -> Status {
+        match self.model.parameters_changed(&mut self.values) {
+            Ok(()) => Status::Ok,
+            Err(e) => {
+                self.values = previous;
+                self.fail(&format!("{function}: {e}; nothing was set"))
+            }
+        }
+    }
+
     pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Status {
         if let Err(s) = self.check_settable(BaseType::Real, vrs, "fmi2SetReal") {
             return s;
@@ -283,10 +306,14 @@ impl Instance {
                 "fmi2SetReal: value {v} for {name} is not finite; nothing was set"
             ));
         }
+        let backup = self.backup_if_tuning(BaseType::Real, vrs);
         for (&vr, &v) in vrs.iter().zip(vals) {
             self.values.reals[vr as usize] = v;
         }
-        Status::Ok
+        match backup {
+            Some(previous) => self.commit_tuning(previous, "fmi2SetReal"),
+            None => Status::Ok,
+        }
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], vals: &[i32]) -> Status {
@@ -310,10 +337,14 @@ impl Instance {
         if let Err(s) = self.check_settable(BaseType::Boolean, vrs, "fmi2SetBoolean") {
             return s;
         }
+        let backup = self.backup_if_tuning(BaseType::Boolean, vrs);
         for (&vr, &v) in vrs.iter().zip(vals) {
             self.values.booleans[vr as usize] = v != 0;
         }
-        Status::Ok
+        match backup {
+            Some(previous) => self.commit_tuning(previous, "fmi2SetBoolean"),
+            None => Status::Ok,
+        }
     }
 
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {

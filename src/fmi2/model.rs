@@ -26,6 +26,14 @@ pub trait Model: Send {
     /// Advance from t to t + h (h > 0 and finite, checked by the caller). No allocation on success.
     fn do_step(&mut self, values: &mut Values, t: f64, h: f64) -> Result<(), StepError>;
 
+    /// A master changed tunable parameters between steps (already written to `values`): check
+    /// them and update what was precomputed from them, keeping the dynamic state. On Err the
+    /// layer restores the previous values.
+    fn parameters_changed(&mut self, values: &mut Values) -> Result<(), String> {
+        let _ = values;
+        Ok(())
+    }
+
     /// Number of f64 words of internal state (beyond `values`) for FMU-state serialization.
     fn internal_len(&self) -> usize;
     fn save_internal(&self, out: &mut [f64]);

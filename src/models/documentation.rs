@@ -1,7 +1,7 @@
 //! documentation/index.html of each FMU: what the model computes, how a master drives it, and
 //! the table of its variables, generated from the same interface table as the XML.
 
-use super::variables::Interface;
+use super::variables::{Causality, Interface, Variable};
 
 fn model_text(model_identifier: &str) -> &'static str {
     match model_identifier {
@@ -9,6 +9,14 @@ fn model_text(model_identifier: &str) -> &'static str {
         "TsFuzzyMrac" => include_str!("doc/TsFuzzyMrac.html"),
         "FlexibleJointMrac" => include_str!("doc/FlexibleJointMrac.html"),
         _ => "",
+    }
+}
+
+/// "input", "output", "parameter (fixed)" or "parameter (tunable)".
+fn kind(v: &Variable) -> String {
+    match v.causality {
+        Causality::Parameter => format!("parameter ({})", v.variability.as_str()),
+        c => c.as_str().to_string(),
     }
 }
 
@@ -21,7 +29,7 @@ fn escape(s: &str) -> String {
 pub fn index_html(iface: &Interface, guid: &str) -> String {
     let mut rows = String::new();
     for v in &iface.variables {
-        let causality = v.causality.as_str();
+        let causality = kind(v);
         let ty = v.var_type.display_name();
         let start = v.start.map_or(String::new(), |s| format!("{s}"));
         rows.push_str(&format!(
@@ -46,7 +54,7 @@ pub fn markdown_table(iface: &Interface) -> String {
         "| name | causality | type | start | unit | description |\n|---|---|---|---|---|---|\n",
     );
     for v in &iface.variables {
-        let causality = v.causality.as_str();
+        let causality = kind(v);
         let ty = v.var_type.display_name();
         let start = v.start.map_or(String::new(), |s| format!("{s}"));
         s.push_str(&format!(

@@ -104,6 +104,11 @@ impl Model for FlexibleJointModel {
         Ok(())
     }
 
+    fn parameters_changed(&mut self, v: &mut Values) -> Result<(), String> {
+        self.params = read_plant_parameters(v, &self.par)?.0;
+        Ok(())
+    }
+
     fn internal_len(&self) -> usize {
         0
     }

@@ -185,6 +185,16 @@ impl Model for FlexibleJointMracModel {
         Ok(())
     }
 
+    fn parameters_changed(&mut self, v: &mut Values) -> Result<(), String> {
+        let plant = read_plant_parameters(v, &self.vars.plant)?.0;
+        let config = controller_io::read_config(v, &self.vars.controller)?;
+        if let Some(r) = self.running.as_mut() {
+            r.controller.retune(config)?;
+            r.plant = plant;
+        }
+        Ok(())
+    }
+
     fn internal_len(&self) -> usize {
         ControllerState::LEN + EXTRA_LEN
     }

@@ -56,14 +56,14 @@ pub struct PlantParameterVars {
 pub fn plant_parameters(f: &mut Interface) -> PlantParameterVars {
     let kgm2 = Some("kg.m2");
     PlantParameterVars {
-        i: f.parameter("I", 0.03, kgm2, "link inertia about the joint axis"),
-        j: f.parameter("J", 0.004, kgm2, "rotor inertia"),
-        l: f.parameter("L", 1.0, Some("m"), "distance from the joint axis to the link centre of mass"),
-        g: f.parameter("g", 9.8, Some("m/s2"), "gravitational acceleration"),
-        k: f.parameter("k", 31.0, Some("N.m/rad"), "true joint stiffness"),
-        m0: f.parameter("M0", 0.2687, Some("kg"), "mean link mass"),
-        mamp: f.parameter("Mamp", 0.15, Some("kg"), "amplitude of the link-mass variation M(t) = M0 + Mamp sin(Mfreq t)"),
-        mfreq: f.parameter("Mfreq", 3.0 * PI, Some("rad/s"), "angular frequency of the link-mass variation"),
+        i: f.tunable_parameter("I", 0.03, kgm2, "link inertia about the joint axis"),
+        j: f.tunable_parameter("J", 0.004, kgm2, "rotor inertia"),
+        l: f.tunable_parameter("L", 1.0, Some("m"), "distance from the joint axis to the link centre of mass"),
+        g: f.tunable_parameter("g", 9.8, Some("m/s2"), "gravitational acceleration"),
+        k: f.tunable_parameter("k", 31.0, Some("N.m/rad"), "true joint stiffness"),
+        m0: f.tunable_parameter("M0", 0.2687, Some("kg"), "mean link mass"),
+        mamp: f.tunable_parameter("Mamp", 0.15, Some("kg"), "amplitude of the link-mass variation M(t) = M0 + Mamp sin(Mfreq t)"),
+        mfreq: f.tunable_parameter("Mfreq", 3.0 * PI, Some("rad/s"), "angular frequency of the link-mass variation"),
         x0: [
             f.parameter("x0[1]", PI / 6.0, Some("rad"), "initial link angle"),
             f.parameter("x0[2]", 0.0, Some("rad/s"), "initial link velocity"),
@@ -123,11 +123,11 @@ pub fn controller_parameters(f: &mut Interface) -> ControllerParameterVars {
     let kgm2 = Some("kg.m2");
     ControllerParameterVars {
         fuzzy_model: f.enum_parameter("fuzzyModel", FUZZY_MODEL, 1, "TS rule base: 1 = EFM (exact sector, 2 rules), 2 = LFM (linearization, 3 rules)"),
-        adaptive: f.bool_parameter("adaptive", true, "adapt the PDC gains online; false = fixed nominal-gain PDC baseline"),
+        adaptive: f.tunable_bool_parameter("adaptive", true, "adapt the PDC gains online; false = fixed nominal-gain PDC baseline"),
         omega0: f.parameter("omega0", 20.0, Some("rad/s"), "reference-model speed: characteristic polynomial s^4 + 5w s^3 + 10w^2 s^2 + 10w^3 s + 4w^4 (w = 1 is the paper's Eq. 39)"),
-        gamma_bar: f.parameter("gammaBar", 100.0, None, "normalised adaptation gain; the law uses gamma = gammaBar omega0^5 / bhat"),
-        sigma: f.parameter("sigma", 0.1, Some("1/s"), "sigma-modification rate pulling the gains toward their initial values"),
-        normalized: f.bool_parameter("normalized", false, "divide the adaptive law by 1 + z'Gphi z + gr r^2 (normalised gradient)"),
+        gamma_bar: f.tunable_parameter("gammaBar", 100.0, None, "normalised adaptation gain; the law uses gamma = gammaBar omega0^5 / bhat"),
+        sigma: f.tunable_parameter("sigma", 0.1, Some("1/s"), "sigma-modification rate pulling the gains toward their initial values"),
+        normalized: f.tunable_bool_parameter("normalized", false, "divide the adaptive law by 1 + z'Gphi z + gr r^2 (normalised gradient)"),
         q1: [
             f.parameter("Q1[1]", 1.0, None, "Q1 diagonal entry 1 of the Lyapunov equation A1'P1 + P1A1 = -Q1 (omega0 = 1 model)"),
             f.parameter("Q1[2]", 1.0, None, "Q1 diagonal entry 2"),
@@ -141,7 +141,7 @@ pub fn controller_parameters(f: &mut Interface) -> ControllerParameterVars {
         mhat: f.parameter("Mhat", 0.2687, Some("kg"), "nominal link mass for the initial gains"),
         khat: f.parameter("khat", 28.0, Some("N.m/rad"), "nominal joint stiffness for the initial gains (the paper's k(0) = 28)"),
         omega_sector: f.parameter("Omega", 2.85, Some("rad"), "EFM sector half-width: alpha = sin(Omega)/Omega, must lie in (0, pi)"),
-        u_max: f.parameter("uMax", 10.0, Some("N.m"), "torque limit: u is clamped to [-uMax, uMax]"),
+        u_max: f.tunable_parameter("uMax", 10.0, Some("N.m"), "torque limit: u is clamped to [-uMax, uMax]"),
         reference_from_plant: f.bool_parameter(
             "referenceFromPlant",
             false,

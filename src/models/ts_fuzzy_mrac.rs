@@ -73,6 +73,14 @@ impl Model for TsFuzzyMracModel {
         Ok(())
     }
 
+    fn parameters_changed(&mut self, v: &mut Values) -> Result<(), String> {
+        let config = controller_io::read_config(v, &self.par)?;
+        match self.controller.as_mut() {
+            Some(c) => c.retune(config),
+            None => Ok(()),
+        }
+    }
+
     fn internal_len(&self) -> usize {
         ControllerState::LEN
     }

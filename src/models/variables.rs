@@ -324,6 +324,37 @@ impl Interface {
         ))
     }
 
+    /// A tunable Real parameter: a master may change it between steps; the model re-checks it.
+    pub fn tunable_parameter(
+        &mut self,
+        name: impl Into<String>,
+        start: f64,
+        unit: Option<&'static str>,
+        description: impl Into<String>,
+    ) -> RealVar {
+        let r = self.parameter(name, start, unit, description);
+        self.mark_tunable();
+        r
+    }
+
+    /// A tunable Boolean parameter.
+    pub fn tunable_bool_parameter(
+        &mut self,
+        name: impl Into<String>,
+        start: bool,
+        description: impl Into<String>,
+    ) -> BoolVar {
+        let b = self.bool_parameter(name, start, description);
+        self.mark_tunable();
+        b
+    }
+
+    fn mark_tunable(&mut self) {
+        if let Some(v) = self.variables.last_mut() {
+            v.variability = Variability::Tunable;
+        }
+    }
+
     /// A fixed Boolean parameter.
     pub fn bool_parameter(
         &mut self,

@@ -115,10 +115,11 @@ def test_non_finite_input_names_the_variable(fj, slaves, value):
     assert any(" u " in f" {m} ".replace(":", " ").replace(",", " ") for m in msgs), msgs
 
 
-def test_fixed_parameter_refused_after_initialization(fj, slaves):
+@pytest.mark.parametrize("name", ["x0[1]", "maxInternalStep"])
+def test_fixed_parameter_refused_after_initialization(fj, slaves, name):
     """variability="fixed" parameters may only be set before fmi2ExitInitializationMode."""
     s = slaves.new(fj, init=True)
-    expect_error(s.setReal, [FJ_VR["k"]], [30.0])
+    expect_error(s.setReal, [FJ_VR[name]], [0.2])
 
 
 def test_setting_an_output_is_refused(fj, slaves):

@@ -186,13 +186,15 @@ PY_PLANT_SOURCE = textwrap.dedent('''
             self.register_variable(Real("M", causality=Fmi2Causality.output, variability=cont,
                                         initial=Fmi2Initial.calculated))
 
-            def par(name, getter, setter):
+            def par(name, getter, setter, variability=fixed):
                 self.register_variable(Real(name, causality=Fmi2Causality.parameter,
-                                            variability=fixed, initial=Fmi2Initial.exact,
+                                            variability=variability, initial=Fmi2Initial.exact,
                                             getter=getter, setter=setter))
 
+            # The physical parameters are tunable, as in FlexibleJoint (read at every step).
             for n in DEFAULTS:
-                par(n, lambda n=n: self.p[n], lambda v, n=n: self.p.__setitem__(n, v))
+                par(n, lambda n=n: self.p[n], lambda v, n=n: self.p.__setitem__(n, v),
+                    Fmi2Variability.tunable)
             for i in range(4):
                 par(f"x0[{i + 1}]", lambda i=i: self.x0[i],
                     lambda v, i=i: self.x0.__setitem__(i, v))
