@@ -161,7 +161,7 @@ impl Model for FlexibleJointMracModel {
                 let qd = r.trajectory.sample(sample_at);
                 let out = r.controller.step(&r.x, &qd, r.period);
                 if !out.u.is_finite() || !controller_io::state_is_finite(&r.controller.state) {
-                    return Err(self.diverged(v, sample_at));
+                    return Err(self.diverged(sample_at));
                 }
                 r.u = out.u;
                 r.next_sample += 1;
@@ -171,7 +171,7 @@ impl Model for FlexibleJointMracModel {
             let seg_end = if next < end - tol { next } else { end };
             let x = advance(&r.plant, r.time, &r.x, r.u, seg_end - r.time, r.max_step);
             if x.iter().any(|c| !c.is_finite()) {
-                return Err(self.diverged(v, r.time));
+                return Err(self.diverged(r.time));
             }
             r.x = x;
             r.time = seg_end;
@@ -255,7 +255,7 @@ impl Model for FlexibleJointMracModel {
 
 impl FlexibleJointMracModel {
     /// The loop diverged: keep the last finite outputs and report where they are valid.
-    fn diverged(&self, _v: &mut Values, at: f64) -> StepError {
+    fn diverged(&self, at: f64) -> StepError {
         let last = self.running.as_ref().map_or(at, |r| r.time);
         StepError::Discard {
             message: format!(
