@@ -122,11 +122,11 @@ def fmt(v: float) -> str:
     return f"{v:.3g}" if abs(v) < 1e4 else f"{v:.2e}"
 
 
-def table(rows: list[tuple[Scenario, dict, dict, float]]) -> str:
+def table(rows: list[tuple[Scenario, dict, float]]) -> str:
     head = ("| scenario | RMS(x1-qd) 0-10 s [rad] | RMS 0-30 s [rad] | final error [rad] | peak abs(u) [N.m] "
             "| RMS(x1-xm1) 0-30 s [rad] | gain change ‖θ(T)-θ(0)‖/‖θ(0)‖ | two-FMU vs closed loop, max abs(dx1) [rad] |")
     lines = [head, "|" + "---|" * 8]
-    for s, m, m2, diff in rows:
+    for s, m, diff in rows:
         if m.get("diverged") and "rms10" not in m:
             lines.append(f"| {s.name} | diverged: {m['diverged'][:60]} | | | | | | |")
             continue
@@ -155,7 +155,7 @@ def plot(results: dict[str, dict]) -> None:
         for n, style in zip(names, ["-", "--"]):
             r = get(n)
             if r is not None:
-                ax.plot(r["time"], r["x[1]"], style, label=f"x1, {n.split()[-1] if 'fixed' not in n else 'fixed PDC'}")
+                ax.plot(r["time"], r["x[1]"], style, label="x1, " + ("fixed PDC" if "fixed" in n else "adaptive"))
                 ref = r
         if ref is not None:
             ax.plot(ref["time"], ref["qd"], ":", color="k", label="reference qd")
@@ -227,7 +227,7 @@ def main() -> int:
             if not r.get("diverged") and not r2.get("diverged"):
                 n = min(len(r["time"]), len(r2["time"]))
                 diff = float(np.max(np.abs(r["x[1]"][:n] - r2["x1"][:n])))
-        rows.append((s, m, None, diff))
+        rows.append((s, m, diff))
         results[s.name] = r
         status = "diverged" if m.get("diverged") else f"RMS 0-30 s {m['rms30']:.4f} rad"
         print(f"[{i:2d}/{len(all_s)}] {s.name:48s} {status:28s} ({time.perf_counter() - t0:.1f} s)", flush=True)
