@@ -160,23 +160,36 @@ def plot(results: dict[str, dict]) -> None:
         if ref is not None:
             ax.plot(ref["time"], ref["qd"], ":", color="k", label="reference qd")
         ax.set(title=title, xlabel="t [s]", ylabel="link angle [rad]")
+        if "Regulation" in title:
+            ax.set_xlim(0.0, 2.0)  # the transient; afterwards x1 = 0 to round-off
         ax.legend()
         ax.grid(True)
         fig.tight_layout()
         fig.savefig(RESULTS / fname, dpi=110)
         plt.close(fig)
-    for fname, title, task in [("fig5_regulation_error.png", "Regulation error x1 - qd", "regulation"),
-                               ("fig8_tracking_error.png", "Tracking error x1 - qd", "tracking")]:
-        fig, ax = plt.subplots(figsize=(8, 4))
+    for fname, title, task in [("fig5_regulation_error.png", "Regulation", "regulation"),
+                               ("fig8_tracking_error.png", "Tracking", "tracking")]:
+        # Top: x1 - qd (the paper's error plots); bottom: x1 - xm1, the model-following error that
+        # adaptation acts on, with and without adaptation.
+        fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
         for model, style in (("EFM", "-"), ("LFM", ":")):
             r = get(f"{task} {model} adaptive")
             if r is not None:
-                ax.plot(r["time"], r["x[1]"] - r["qd"], style, label=model)
-        ax.set(title=title + " (adaptive)", xlabel="t [s]", ylabel="error [rad]")
+                axes[0].plot(r["time"], r["x[1]"] - r["qd"], style, label=model)
+            for kind, lw in (("adaptive", 1.2), ("fixed PDC", 0.6)):
+                r = get(f"{task} {model} {kind}")
+                if r is not None:
+                    axes[1].plot(r["time"], r["e1"], style, lw=lw, label=f"{model} {kind}")
+        axes[0].set(title=f"{title} error x1 - qd (adaptive)", ylabel="error [rad]")
+        axes[1].set(title="model-following error x1 - xm1", xlabel="t [s]", ylabel="error [rad]")
         if task == "tracking":
-            ax.set_ylim(-0.06, 0.06)
-        ax.legend()
-        ax.grid(True)
+            axes[0].set_ylim(-0.06, 0.06)
+            axes[1].set_ylim(-0.3, 0.3)
+        else:
+            axes[1].set_xlim(0.0, 2.0)
+        for ax in axes:
+            ax.legend(fontsize=8)
+            ax.grid(True)
         fig.tight_layout()
         fig.savefig(RESULTS / fname, dpi=110)
         plt.close(fig)
