@@ -17,6 +17,8 @@ pub struct AdaptiveLaw {
     pub sigma: f64,
     /// Normalise by 1 + zᵀΓ_φz + γ_r r².
     pub normalized: bool,
+    /// Rules in use: rows beyond stay exactly 0 (EFM has 2 of the MAX_RULES rows), so skip them.
+    pub rules: usize,
 }
 
 /// Time derivatives of the gains.
@@ -38,6 +40,15 @@ impl AdaptiveLaw {
             gamma_r: w2 * w2 * w2 * w2,
             sigma,
             normalized,
+            rules: MAX_RULES,
+        }
+    }
+
+    /// The same law restricted to the first `rules` rule rows.
+    pub fn with_rules(self, rules: usize) -> Self {
+        Self {
+            rules: rules.min(MAX_RULES),
+            ..self
         }
     }
 
@@ -65,7 +76,7 @@ impl AdaptiveLaw {
             k: [[0.0; 4]; MAX_RULES],
             l: [0.0; MAX_RULES],
         };
-        for j in 0..MAX_RULES {
+        for j in 0..self.rules {
             let g = self.gamma * m[j] * s / n;
             for i in 0..4 {
                 out.k[j][i] = g * self.gamma_phi[i] * z[i] - self.sigma * (k[j][i] - k0[j][i]);

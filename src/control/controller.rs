@@ -59,7 +59,8 @@ impl Controller {
         ];
         let (k0, l0) = matching_gains(&config, &rules, &c);
         let b_hat = config.nominal.input_gain();
-        let law = AdaptiveLaw::new(config.gamma_bar, w, b_hat, config.sigma, config.normalized);
+        let law = AdaptiveLaw::new(config.gamma_bar, w, b_hat, config.sigma, config.normalized)
+            .with_rules(rules.n_rules());
         let state = ControllerState {
             k: k0,
             l: l0,
@@ -103,7 +104,8 @@ impl Controller {
             config.nominal.input_gain(),
             config.sigma,
             config.normalized,
-        );
+        )
+        .with_rules(self.rules.n_rules());
         self.config = config;
         Ok(())
     }
@@ -185,7 +187,8 @@ impl Controller {
             z[3] - st.xm[3],
         ];
         let m = self.rules.weights(z[0]);
-        let u = pdc_torque(&m, &st.k, &st.l, &z, r).clamp(-self.config.u_max, self.config.u_max);
+        let n = self.rules.n_rules();
+        let u = pdc_torque(&m, &st.k, &st.l, &z, r, n).clamp(-self.config.u_max, self.config.u_max);
 
         let mut next = st;
         if self.config.adaptive {
@@ -193,7 +196,7 @@ impl Controller {
             let d = self
                 .law
                 .rates(&m, s, &z, r, &st.k, &st.l, &self.k0, &self.l0);
-            for j in 0..MAX_RULES {
+            for j in 0..n {
                 for i in 0..4 {
                     next.k[j][i] += h * d.k[j][i];
                 }
@@ -214,7 +217,7 @@ impl Controller {
     }
 }
 
-/// u = Σ m_j(−K_j·z + L_j r), before saturation.
+/// u = Σ m_j(−K_j·z + L_j r) over the first `rules` rules, before saturation.
 #[inline]
 pub fn pdc_torque(
     m: &[f64; MAX_RULES],
@@ -222,9 +225,10 @@ pub fn pdc_torque(
     l: &[f64; MAX_RULES],
     z: &[f64; 4],
     r: f64,
+    rules: usize,
 ) -> f64 {
     let mut u = 0.0;
-    for j in 0..MAX_RULES {
+    for j in 0..rules.min(MAX_RULES) {
         let kz: f64 = (0..4).map(|i| k[j][i] * z[i]).sum();
         u += m[j] * (l[j] * r - kz);
     }

@@ -168,7 +168,7 @@ impl MatchedLoop<'_> {
         let c = self.ctl.reference_coefficients();
         let r = reference_input(&c, &self.traj.sample(t));
         let m = self.ctl.weights(x.z[0]);
-        let u = pdc_torque(&m, &x.k, &x.l, &x.z, r);
+        let u = pdc_torque(&m, &x.k, &x.l, &x.z, r, MAX_RULES);
         let e: [f64; 4] = std::array::from_fn(|i| x.z[i] - x.xm[i]);
         let pb = self.ctl.error_weight();
         let s: f64 = (0..4).map(|i| pb[i] * e[i]).sum();
