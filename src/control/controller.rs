@@ -130,11 +130,6 @@ impl Controller {
         self.c
     }
 
-    /// P of the reference model (A_mᵀP + PA_m = −ω0⁴·D Q1 D).
-    pub fn lyapunov_matrix(&self) -> Mat4 {
-        self.p
-    }
-
     /// B_mᵀP, the weight of the error in the adaptive law.
     pub fn error_weight(&self) -> [f64; 4] {
         self.pb

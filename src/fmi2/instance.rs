@@ -435,8 +435,4 @@ impl Instance {
         self.values.clone_from(&s.values);
         self.model = s.model.box_clone();
     }
-
-    pub fn values(&self) -> &Values {
-        &self.values
-    }
 }

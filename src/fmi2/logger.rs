@@ -41,10 +41,6 @@ impl Log {
         log
     }
 
-    pub fn instance_name(&self) -> &str {
-        self.instance_name.to_str().unwrap_or("?")
-    }
-
     /// fmi2SetDebugLogging: no categories means all of them.
     pub fn set_categories(&mut self, on: bool, categories: &[&str]) -> Result<(), String> {
         if categories.is_empty() {

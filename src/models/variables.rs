@@ -426,13 +426,6 @@ impl Interface {
         ))
     }
 
-    /// Look a variable up by base type and value reference.
-    pub fn find(&self, base: BaseType, value_reference: u32) -> Option<&Variable> {
-        self.variables
-            .iter()
-            .find(|v| v.var_type.base() == base && v.value_reference == value_reference)
-    }
-
     /// Look a variable up by name.
     pub fn by_name(&self, name: &str) -> Option<&Variable> {
         self.variables.iter().find(|v| v.name == name)
