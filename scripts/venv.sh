@@ -15,3 +15,10 @@ if [ ! -x "$root/.venv/bin/python" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$wan
 fi
 # shellcheck disable=SC1091
 source "$root/.venv/bin/activate"
+# cargo-zigbuild (pinned) lets `cargo fmu` link the library against glibc 2.17 with the venv's
+# ziglang (python/requirements.txt); see docs/portability.md. Installed once into ~/.cargo/bin.
+zigbuild_version=0.24.1
+if [ "$(cargo-zigbuild -V 2>/dev/null)" != "cargo-zigbuild $zigbuild_version" ]; then
+    echo "==> installing cargo-zigbuild $zigbuild_version (cargo install --locked)"
+    cargo install --quiet --locked --version "$zigbuild_version" cargo-zigbuild
+fi
