@@ -24,6 +24,7 @@ use std::time::Duration;
 use tsfuzzy_fmu::control::{Controller, ControllerConfig, FuzzyModel, Trajectory};
 use tsfuzzy_fmu::fmi2::exports::*;
 use tsfuzzy_fmu::fmi2::types::{CallbackFunctions, Fmi2Component, Status, FMI2_FALSE};
+use tsfuzzy_fmu::fmi2Instantiate;
 use tsfuzzy_fmu::models::registry;
 use tsfuzzy_fmu::plant::FlexibleJointParams;
 

@@ -35,7 +35,7 @@ fn main() {
                 .real_params
                 .iter()
                 .map(|&vr| {
-                    m.variable(tsfuzzy_fmu::models::variables::BaseType::Real, vr)
+                    m.variable(tsfuzzy_fmu::fmi::BaseType::Real, vr)
                         .and_then(|v| v.start)
                         .unwrap_or(0.0)
                 })

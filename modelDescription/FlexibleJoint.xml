@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJoint" guid="{c5469dd7-6a49-02d2-e65e-5b636c257df5}" description="Single-link flexible-joint arm, Eq. (27), with time-varying link mass; torque held over each communication step, RK4" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJoint" guid="{1cfce892-6ecd-254a-5347-79d135d367b7}" description="Single-link flexible-joint arm, Eq. (27), with time-varying link mass; torque held over each communication step, RK4" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FlexibleJoint" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -59,22 +59,22 @@
       <Real unit="kg"/>
     </ScalarVariable>
     <ScalarVariable name="I" valueReference="6" description="link inertia about the joint axis" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="kg.m2" start="0.03"/>
+      <Real unit="kg.m2" start="0.03" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="J" valueReference="7" description="rotor inertia" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="kg.m2" start="0.004"/>
+      <Real unit="kg.m2" start="0.004" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="L" valueReference="8" description="distance from the joint axis to the link centre of mass" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="m" start="1"/>
+      <Real unit="m" start="1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="g" valueReference="9" description="gravitational acceleration" causality="parameter" variability="tunable" initial="exact">
       <Real unit="m/s2" start="9.8"/>
     </ScalarVariable>
     <ScalarVariable name="k" valueReference="10" description="true joint stiffness" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="N.m/rad" start="31"/>
+      <Real unit="N.m/rad" start="31" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="M0" valueReference="11" description="mean link mass" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="kg" start="0.2687"/>
+      <Real unit="kg" start="0.2687" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Mamp" valueReference="12" description="amplitude of the link-mass variation M(t) = M0 + Mamp sin(Mfreq t)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="kg" start="0.15"/>
@@ -95,7 +95,7 @@
       <Real unit="rad/s" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="maxInternalStep" valueReference="18" description="longest RK4 step; each communication step is split into equal steps no longer than this" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" start="0.0001"/>
+      <Real unit="s" start="0.0001" min="0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

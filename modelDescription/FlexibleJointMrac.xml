@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJointMrac" guid="{eef7236e-2eb1-c73d-b930-c726ab0f5b18}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJointMrac" guid="{7fc55253-cc48-63d1-c8de-97fb165d6e0a}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FlexibleJointMrac" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -149,22 +149,22 @@
       <Real unit="rad"/>
     </ScalarVariable>
     <ScalarVariable name="I" valueReference="28" description="link inertia about the joint axis" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="kg.m2" start="0.03"/>
+      <Real unit="kg.m2" start="0.03" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="J" valueReference="29" description="rotor inertia" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="kg.m2" start="0.004"/>
+      <Real unit="kg.m2" start="0.004" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="L" valueReference="30" description="distance from the joint axis to the link centre of mass" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="m" start="1"/>
+      <Real unit="m" start="1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="g" valueReference="31" description="gravitational acceleration" causality="parameter" variability="tunable" initial="exact">
       <Real unit="m/s2" start="9.8"/>
     </ScalarVariable>
     <ScalarVariable name="k" valueReference="32" description="true joint stiffness" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="N.m/rad" start="31"/>
+      <Real unit="N.m/rad" start="31" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="M0" valueReference="33" description="mean link mass" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="kg" start="0.2687"/>
+      <Real unit="kg" start="0.2687" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Mamp" valueReference="34" description="amplitude of the link-mass variation M(t) = M0 + Mamp sin(Mfreq t)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="kg" start="0.15"/>
@@ -185,7 +185,7 @@
       <Real unit="rad/s" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="maxInternalStep" valueReference="40" description="longest RK4 step; each communication step is split into equal steps no longer than this" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" start="0.0001"/>
+      <Real unit="s" start="0.0001" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="fuzzyModel" valueReference="0" description="TS rule base: 1 = EFM (exact sector, 2 rules), 2 = LFM (linearization, 3 rules)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="FuzzyModel" start="1"/>
@@ -194,52 +194,52 @@
       <Boolean start="true"/>
     </ScalarVariable>
     <ScalarVariable name="omega0" valueReference="41" description="reference-model speed: characteristic polynomial s^4 + 5w s^3 + 10w^2 s^2 + 10w^3 s + 4w^4 (w = 1 is the paper's Eq. 39)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" start="20"/>
+      <Real unit="rad/s" start="20" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="gammaBar" valueReference="42" description="normalised adaptation gain; the law uses gamma = gammaBar omega0^5 / bhat" causality="parameter" variability="tunable" initial="exact">
-      <Real start="100"/>
+      <Real start="100" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="sigma" valueReference="43" description="sigma-modification rate pulling the gains toward their initial values" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="1/s" start="0.1"/>
+      <Real unit="1/s" start="0.1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="normalized" valueReference="1" description="divide the adaptive law by 1 + z'Gphi z + gr r^2 (normalised gradient)" causality="parameter" variability="tunable" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
     <ScalarVariable name="Q1[1]" valueReference="44" description="Q1 diagonal entry 1 of the Lyapunov equation A1'P1 + P1A1 = -Q1 (omega0 = 1 model)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1"/>
+      <Real start="1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Q1[2]" valueReference="45" description="Q1 diagonal entry 2" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1"/>
+      <Real start="1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Q1[3]" valueReference="46" description="Q1 diagonal entry 3" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1"/>
+      <Real start="1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Q1[4]" valueReference="47" description="Q1 diagonal entry 4" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1"/>
+      <Real start="1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Ihat" valueReference="48" description="nominal link inertia for the initial gains" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="0.03"/>
+      <Real unit="kg.m2" start="0.03" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Jhat" valueReference="49" description="nominal rotor inertia for the initial gains" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="0.004"/>
+      <Real unit="kg.m2" start="0.004" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Lhat" valueReference="50" description="nominal centre-of-mass distance for the initial gains" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="1"/>
+      <Real unit="m" start="1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="ghat" valueReference="51" description="nominal gravity for the initial gains" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s2" start="9.8"/>
+      <Real unit="m/s2" start="9.8" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Mhat" valueReference="52" description="nominal link mass for the initial gains" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" start="0.2687"/>
+      <Real unit="kg" start="0.2687" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="khat" valueReference="53" description="nominal joint stiffness for the initial gains (the paper's k(0) = 28)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.m/rad" start="28"/>
+      <Real unit="N.m/rad" start="28" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Omega" valueReference="54" description="EFM sector half-width: alpha = sin(Omega)/Omega, must lie in (0, pi)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" start="2.85"/>
+      <Real unit="rad" start="2.85" min="0" max="3.141592653589793"/>
     </ScalarVariable>
     <ScalarVariable name="uMax" valueReference="55" description="torque limit: u is clamped to [-uMax, uMax]" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="N.m" start="10"/>
+      <Real unit="N.m" start="10" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="referenceFromPlant" valueReference="2" description="start the reference model at the measured [x1, x2, 0, 0] instead of at [qd, qd_d1, qd_d2, qd_d3], so e(0) = 0 and the reference model itself carries the arm to qd" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
@@ -254,10 +254,10 @@
       <Real unit="rad/s" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="qdRiseTime" valueReference="58" description="duration of the smooth step's rise" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" start="2"/>
+      <Real unit="s" start="2" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="controlPeriod" valueReference="59" description="fixed sample period of the internal controller, whatever the communication step" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" start="0.001"/>
+      <Real unit="s" start="0.001" min="0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

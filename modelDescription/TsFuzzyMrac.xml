@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="TsFuzzyMrac" guid="{5a7301ec-eb16-c420-143b-8186788fe238}" description="Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data, one sample per fmi2DoStep" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="TsFuzzyMrac" guid="{0fb4382d-dfe9-385c-63f1-248a6a27ddfe}" description="Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data, one sample per fmi2DoStep" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="TsFuzzyMrac" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -157,52 +157,52 @@
       <Boolean start="true"/>
     </ScalarVariable>
     <ScalarVariable name="omega0" valueReference="31" description="reference-model speed: characteristic polynomial s^4 + 5w s^3 + 10w^2 s^2 + 10w^3 s + 4w^4 (w = 1 is the paper's Eq. 39)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" start="20"/>
+      <Real unit="rad/s" start="20" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="gammaBar" valueReference="32" description="normalised adaptation gain; the law uses gamma = gammaBar omega0^5 / bhat" causality="parameter" variability="tunable" initial="exact">
-      <Real start="100"/>
+      <Real start="100" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="sigma" valueReference="33" description="sigma-modification rate pulling the gains toward their initial values" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="1/s" start="0.1"/>
+      <Real unit="1/s" start="0.1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="normalized" valueReference="1" description="divide the adaptive law by 1 + z'Gphi z + gr r^2 (normalised gradient)" causality="parameter" variability="tunable" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
     <ScalarVariable name="Q1[1]" valueReference="34" description="Q1 diagonal entry 1 of the Lyapunov equation A1'P1 + P1A1 = -Q1 (omega0 = 1 model)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1"/>
+      <Real start="1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Q1[2]" valueReference="35" description="Q1 diagonal entry 2" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1"/>
+      <Real start="1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Q1[3]" valueReference="36" description="Q1 diagonal entry 3" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1"/>
+      <Real start="1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Q1[4]" valueReference="37" description="Q1 diagonal entry 4" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1"/>
+      <Real start="1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Ihat" valueReference="38" description="nominal link inertia for the initial gains" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="0.03"/>
+      <Real unit="kg.m2" start="0.03" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Jhat" valueReference="39" description="nominal rotor inertia for the initial gains" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="0.004"/>
+      <Real unit="kg.m2" start="0.004" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Lhat" valueReference="40" description="nominal centre-of-mass distance for the initial gains" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="1"/>
+      <Real unit="m" start="1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="ghat" valueReference="41" description="nominal gravity for the initial gains" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s2" start="9.8"/>
+      <Real unit="m/s2" start="9.8" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Mhat" valueReference="42" description="nominal link mass for the initial gains" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" start="0.2687"/>
+      <Real unit="kg" start="0.2687" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="khat" valueReference="43" description="nominal joint stiffness for the initial gains (the paper's k(0) = 28)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.m/rad" start="28"/>
+      <Real unit="N.m/rad" start="28" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Omega" valueReference="44" description="EFM sector half-width: alpha = sin(Omega)/Omega, must lie in (0, pi)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" start="2.85"/>
+      <Real unit="rad" start="2.85" min="0" max="3.141592653589793"/>
     </ScalarVariable>
     <ScalarVariable name="uMax" valueReference="45" description="torque limit: u is clamped to [-uMax, uMax]" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="N.m" start="10"/>
+      <Real unit="N.m" start="10" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="referenceFromPlant" valueReference="2" description="start the reference model at the measured [x1, x2, 0, 0] instead of at [qd, qd_d1, qd_d2, qd_d3], so e(0) = 0 and the reference model itself carries the arm to qd" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>

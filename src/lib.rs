@@ -1,7 +1,13 @@
 //! Adaptive Takagi-Sugeno fuzzy model-reference control of a flexible-joint arm, shipped as
 //! FMI 2.0 Co-Simulation FMUs. See README.md for the architecture.
 
+#![deny(unsafe_op_in_unsafe_fn)]
+
 pub mod control;
+pub mod fmi;
 pub mod fmi2;
 pub mod models;
 pub mod plant;
+
+// The FMI 2.0 layer knows no model: it receives the table of shipped models here.
+fmi2_instantiate!(models::registry::MODELS);

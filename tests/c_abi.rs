@@ -8,7 +8,7 @@ mod common;
 use common::*;
 use std::ffi::{c_char, CString};
 use std::ptr::{null, null_mut};
-use tsfuzzy_fmu::models::variables::BaseType;
+use tsfuzzy_fmu::fmi::BaseType;
 
 const H: f64 = 1e-3;
 

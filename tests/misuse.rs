@@ -33,8 +33,8 @@ mod common;
 use common::*;
 use std::ffi::{c_char, c_int, CStr, CString};
 use std::ptr::{null, null_mut};
+use tsfuzzy_fmu::fmi::{BaseType, Causality, Interface};
 use tsfuzzy_fmu::fmi2::instance::SNAPSHOT_MAGIC;
-use tsfuzzy_fmu::models::variables::{BaseType, Causality, Interface};
 
 // ------------------------------------------------------------------ PRNG (splitmix64)
 

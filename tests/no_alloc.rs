@@ -15,10 +15,11 @@ use std::cell::Cell;
 use std::ffi::{c_int, CString};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
+use tsfuzzy_fmu::fmi::{BaseType, Causality};
 use tsfuzzy_fmu::fmi2::exports::*;
 use tsfuzzy_fmu::fmi2::types::{CallbackFunctions, Fmi2Component, Status, FMI2_FALSE};
+use tsfuzzy_fmu::fmi2Instantiate;
 use tsfuzzy_fmu::models::registry::{self, MODELS};
-use tsfuzzy_fmu::models::variables::{BaseType, Causality};
 
 struct CountingAlloc;
 

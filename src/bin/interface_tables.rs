@@ -1,14 +1,8 @@
-//! Prints every FMU's variable table as Markdown (the README's interface section).
+//! Prints every FMU's variable table as Markdown: the README's "FMU interfaces" section below
+//! its introduction (`tests/readme_tables.rs` checks the README against this output).
 
-use tsfuzzy_fmu::models::{documentation, interfaces};
+use tsfuzzy_fmu::models::documentation;
 
 fn main() {
-    for iface in interfaces::all() {
-        println!(
-            "#### {}\n\n{}\n{}",
-            iface.model_identifier,
-            iface.description,
-            documentation::markdown_table(&iface)
-        );
-    }
+    print!("{}", documentation::readme_tables());
 }

@@ -4,7 +4,8 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use tsfuzzy_fmu::models::{documentation, interfaces, registry};
+use tsfuzzy_fmu::fmi::Interface;
+use tsfuzzy_fmu::models::{documentation, registry};
 use zip::write::SimpleFileOptions;
 
 /// `cargo run` builds the library only as an rlib: build the cdylib explicitly, same profile.
@@ -37,12 +38,7 @@ fn library_path() -> Result<PathBuf, String> {
     }
 }
 
-fn pack(
-    root: &Path,
-    out_dir: &Path,
-    lib: &[u8],
-    iface: &tsfuzzy_fmu::models::variables::Interface,
-) -> Result<PathBuf, String> {
+fn pack(root: &Path, out_dir: &Path, lib: &[u8], iface: &Interface) -> Result<PathBuf, String> {
     let id = iface.model_identifier;
     let xml = std::fs::read_to_string(root.join("modelDescription").join(format!("{id}.xml")))
         .map_err(|e| format!("{id}.xml: {e}"))?;
@@ -77,11 +73,8 @@ fn main() {
         std::fs::create_dir_all(&out_dir).map_err(|e| e.to_string())?;
         build_library(root)?;
         let lib = std::fs::read(library_path()?).map_err(|e| e.to_string())?;
-        for iface in interfaces::all() {
-            if registry::by_identifier(iface.model_identifier).is_none() {
-                continue;
-            }
-            let path = pack(root, &out_dir, &lib, &iface)?;
+        for spec in registry::MODELS {
+            let path = pack(root, &out_dir, &lib, (spec.interface)())?;
             println!("wrote {}", path.display());
         }
         Ok(())

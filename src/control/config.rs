@@ -1,5 +1,8 @@
-//! Controller parameters, their defaults and their validation. Validation names each parameter by
-//! its FMU variable name so that the FMI layer can pass the message straight to the user.
+//! Controller parameters, their defaults and their validation. Defaults and ranges come from the
+//! FMU's variable declarations (`crate::models::declarations`), so each is written once; the
+//! messages name the parameter by its FMU variable name so the FMI layer can pass them on.
+
+use crate::models::declarations::CONTROLLER_PARAMETERS as P;
 
 /// Which Takagi–Sugeno rule base approximates the gravity term sin(x1).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -31,12 +34,12 @@ impl Default for NominalPlant {
     /// The paper's nominal values: k̂ = 28 against a true k = 31, M̂ = M0.
     fn default() -> Self {
         Self {
-            link_inertia: 0.03,
-            rotor_inertia: 0.004,
-            length: 1.0,
-            gravity: 9.8,
-            mass: 0.2687,
-            stiffness: 28.0,
+            link_inertia: P.ihat.real_start(),
+            rotor_inertia: P.jhat.real_start(),
+            length: P.lhat.real_start(),
+            gravity: P.ghat.real_start(),
+            mass: P.mhat.real_start(),
+            stiffness: P.khat.real_start(),
         }
     }
 }
@@ -82,78 +85,57 @@ impl Default for ControllerConfig {
     /// The tuned working point of ERRATA "A formulation that works".
     fn default() -> Self {
         Self {
-            fuzzy_model: FuzzyModel::Efm,
-            adaptive: true,
-            omega0: 20.0,
-            gamma_bar: 100.0,
-            sigma: 0.1,
-            normalized: false,
-            q1_diag: [1.0; 4],
+            fuzzy_model: FuzzyModel::from_item(P.fuzzy_model.int_start())
+                .unwrap_or(FuzzyModel::Efm),
+            adaptive: P.adaptive.bool_start(),
+            omega0: P.omega0.real_start(),
+            gamma_bar: P.gamma_bar.real_start(),
+            sigma: P.sigma.real_start(),
+            normalized: P.normalized.bool_start(),
+            q1_diag: P.q1.map(|d| d.real_start()),
             nominal: NominalPlant::default(),
-            omega_sector: 2.85,
-            u_max: 10.0,
+            omega_sector: P.omega_sector.real_start(),
+            u_max: P.u_max.real_start(),
         }
     }
 }
 
 impl ControllerConfig {
-    /// Refuse parameters the design cannot use. Each message starts with the FMU parameter name.
+    /// Refuse parameters the design cannot use: each value against its declared range. Each
+    /// message starts with the FMU parameter name.
     pub fn validate(&self) -> Result<(), String> {
         let n = &self.nominal;
-        let scalars = [
-            ("omega0", self.omega0),
-            ("gammaBar", self.gamma_bar),
-            ("sigma", self.sigma),
-            ("Omega", self.omega_sector),
-            ("uMax", self.u_max),
-            ("Ihat", n.link_inertia),
-            ("Jhat", n.rotor_inertia),
-            ("Lhat", n.length),
-            ("ghat", n.gravity),
-            ("Mhat", n.mass),
-            ("khat", n.stiffness),
+        let checks = [
+            (P.omega0, self.omega0),
+            (P.gamma_bar, self.gamma_bar),
+            (P.sigma, self.sigma),
+            (P.omega_sector, self.omega_sector),
+            (P.u_max, self.u_max),
+            (P.ihat, n.link_inertia),
+            (P.jhat, n.rotor_inertia),
+            (P.lhat, n.length),
+            (P.ghat, n.gravity),
+            (P.mhat, n.mass),
+            (P.khat, n.stiffness),
         ];
-        for (name, v) in scalars {
-            if !v.is_finite() {
-                return Err(format!("{name} = {v} is not finite"));
-            }
+        for (decl, v) in checks {
+            decl.check(v)?;
         }
-        for (i, &q) in self.q1_diag.iter().enumerate() {
-            if !q.is_finite() || q <= 0.0 {
-                return Err(format!("Q1[{i}] = {q} must be finite and > 0"));
-            }
-        }
-        let positive = [
-            ("omega0", self.omega0),
-            ("uMax", self.u_max),
-            ("Ihat", n.link_inertia),
-            ("Jhat", n.rotor_inertia),
-            ("khat", n.stiffness),
-        ];
-        for (name, v) in positive {
-            if v <= 0.0 {
-                return Err(format!("{name} = {v} must be > 0"));
-            }
-        }
-        let non_negative = [
-            ("gammaBar", self.gamma_bar),
-            ("sigma", self.sigma),
-            ("Lhat", n.length),
-            ("ghat", n.gravity),
-            ("Mhat", n.mass),
-        ];
-        for (name, v) in non_negative {
-            if v < 0.0 {
-                return Err(format!("{name} = {v} must be >= 0"));
-            }
-        }
-        if !(self.omega_sector > 0.0 && self.omega_sector < std::f64::consts::PI) {
-            return Err(format!(
-                "Omega = {} must lie in (0, pi): sin(x)/x must stay positive on the sector",
-                self.omega_sector
-            ));
+        for (decl, &q) in P.q1.iter().zip(&self.q1_diag) {
+            decl.check(q)?;
         }
         Ok(())
+    }
+}
+
+impl FuzzyModel {
+    /// The rule base of the FMU's `fuzzyModel` enumeration item (1 = EFM, 2 = LFM).
+    pub fn from_item(item: i32) -> Option<FuzzyModel> {
+        match item {
+            1 => Some(FuzzyModel::Efm),
+            2 => Some(FuzzyModel::Lfm),
+            _ => None,
+        }
     }
 }
 
@@ -196,7 +178,7 @@ mod tests {
                     q1_diag: [1.0, 1.0, 0.0, 1.0],
                     ..base
                 },
-                "Q1[2]",
+                "Q1[3]",
             ),
             (
                 ControllerConfig {

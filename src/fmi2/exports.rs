@@ -1,20 +1,28 @@
 //! The 34 FMI 2.0 functions with C linkage. Each converts C pointers to Rust slices (refusing
 //! null arrays), runs the operation inside `catch_unwind` so no panic crosses the C boundary,
-//! and maps the result to an fmi2Status.
+//! and maps the result to an fmi2Status. Families of functions that differ only in their C
+//! type (get/set, status queries, unsupported parts) are stamped from one body each.
+//!
+//! `fmi2Instantiate` is the one function that needs the model table; the crate root generates
+//! it with `fmi2_instantiate!(TABLE)`, so this layer never names a model.
 
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
 use super::instance::{Instance, Snapshot, INSTANCE_MAGIC, SNAPSHOT_MAGIC};
 use super::logger::{emit, Log};
+use super::model::ModelSpec;
 use super::serialization;
 use super::state_machine::{Call, State};
 use super::types::*;
-use crate::models::registry;
 use std::ffi::{c_char, c_int, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 /// Runs `f` on the instance behind `c`, or answers fmi2Error for a null/stale component.
-fn with_instance(
+///
+/// # Safety
+/// `c` is null or a pointer returned by `fmi2Instantiate` (possibly freed since: the magic
+/// word catches that common misuse, best effort).
+pub unsafe fn with_instance(
     c: Fmi2Component,
     function: &'static str,
     f: impl FnOnce(&mut Instance) -> Status,
@@ -23,12 +31,14 @@ fn with_instance(
         return Status::Error;
     }
     let p = c as *mut Instance;
-    // SAFETY: a non-null component is a pointer we returned from fmi2Instantiate. Reading the
-    // magic word before forming a reference catches the common misuse of a freed or foreign
-    // pointer (best effort: a wild pointer cannot be detected in general).
-    if unsafe { std::ptr::addr_of!((*p).magic).read_unaligned() } != INSTANCE_MAGIC {
+    // SAFETY: a non-null component is a pointer we returned from fmi2Instantiate; reading the
+    // magic word unaligned, before forming a reference, is valid for any such pointer.
+    let magic = unsafe { std::ptr::addr_of!((*p).magic).read_unaligned() };
+    if magic != INSTANCE_MAGIC {
         return Status::Error;
     }
+    // SAFETY: the magic word says this is a live Instance; FMI forbids concurrent calls on one
+    // instance, so this is the only reference for the duration of the call.
     let inst = unsafe { &mut *p };
     if inst.state == State::Fatal && function != "fmi2FreeInstance" {
         return Status::Fatal;
@@ -50,23 +60,26 @@ fn with_instance(
 }
 
 /// A slice from a C array, or None if the pointer is null while n > 0.
-unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        Some(&[])
-    } else if p.is_null() {
-        None
-    } else {
-        Some(std::slice::from_raw_parts(p, n))
+///
+/// # Safety
+/// A non-null `p` points to `n` initialized elements that outlive `'a` and are not written.
+pub unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+    match (n, p.is_null()) {
+        (0, _) => Some(&[]),
+        (_, true) => None,
+        // SAFETY: non-null with n elements, by the caller's contract.
+        _ => Some(unsafe { std::slice::from_raw_parts(p, n) }),
     }
 }
 
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        Some(&mut [])
-    } else if p.is_null() {
-        None
-    } else {
-        Some(std::slice::from_raw_parts_mut(p, n))
+/// # Safety
+/// A non-null `p` points to `n` elements writable for `'a` and not aliased.
+pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+    match (n, p.is_null()) {
+        (0, _) => Some(&mut []),
+        (_, true) => None,
+        // SAFETY: non-null with n writable elements, by the caller's contract.
+        _ => Some(unsafe { std::slice::from_raw_parts_mut(p, n) }),
     }
 }
 
@@ -74,7 +87,106 @@ fn null_array(inst: &mut Instance, function: &str) -> Status {
     inst.fail(&format!("{function}: null array with nvr > 0"))
 }
 
-// ---------------------------------------------------------------- inquiry
+/// fmi2GetXXX: value references in, values out.
+unsafe fn get<T>(
+    c: Fmi2Component,
+    function: &'static str,
+    (vr, n, value): (*const Fmi2ValueReference, usize, *mut T),
+    op: fn(&mut Instance, &[u32], &mut [T]) -> Status,
+) -> Status {
+    // SAFETY: the caller (the export) passes the master's component and arrays of n elements.
+    unsafe {
+        with_instance(c, function, |inst| {
+            match (slice(vr, n), slice_mut(value, n)) {
+                (Some(vr), Some(out)) => op(inst, vr, out),
+                _ => null_array(inst, function),
+            }
+        })
+    }
+}
+
+/// fmi2SetXXX: value references and values in.
+unsafe fn set<T>(
+    c: Fmi2Component,
+    function: &'static str,
+    (vr, n, value): (*const Fmi2ValueReference, usize, *const T),
+    op: fn(&mut Instance, &[u32], &[T]) -> Status,
+) -> Status {
+    // SAFETY: the caller (the export) passes the master's component and arrays of n elements.
+    unsafe {
+        with_instance(c, function, |inst| match (slice(vr, n), slice(value, n)) {
+            (Some(vr), Some(v)) => op(inst, vr, v),
+            _ => null_array(inst, function),
+        })
+    }
+}
+
+macro_rules! get_set {
+    ($($get:ident, $set:ident: $T:ty => $getter:ident, $setter:ident;)*) => {$(
+        #[no_mangle]
+        pub unsafe extern "C" fn $get(
+            c: Fmi2Component,
+            vr: *const Fmi2ValueReference,
+            n: usize,
+            value: *mut $T,
+        ) -> Status {
+            // SAFETY: FMI requires vr and value to hold n elements; `get` checks null.
+            unsafe { get(c, stringify!($get), (vr, n, value), Instance::$getter) }
+        }
+
+        #[no_mangle]
+        pub unsafe extern "C" fn $set(
+            c: Fmi2Component,
+            vr: *const Fmi2ValueReference,
+            n: usize,
+            value: *const $T,
+        ) -> Status {
+            // SAFETY: FMI requires vr and value to hold n elements; `set` checks null.
+            unsafe { set(c, stringify!($set), (vr, n, value), Instance::$setter) }
+        }
+    )*};
+}
+
+get_set! {
+    fmi2GetReal, fmi2SetReal: Fmi2Real => get_real, set_real;
+    fmi2GetInteger, fmi2SetInteger: Fmi2Integer => get_integer, set_integer;
+    fmi2GetBoolean, fmi2SetBoolean: Fmi2Boolean => get_boolean, set_boolean;
+}
+
+/// fmi2GetString / fmi2SetString: no model has String variables, so any reference is unknown.
+macro_rules! no_strings {
+    ($($name:ident($ptr:ty) => $call:ident;)*) => {$(
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            c: Fmi2Component,
+            vr: *const Fmi2ValueReference,
+            n: usize,
+            value: $ptr,
+        ) -> Status {
+            let function = stringify!($name);
+            // SAFETY: FMI requires vr to hold n elements; value is only checked for null.
+            unsafe {
+                with_instance(c, function, |inst| {
+                    if let Err(s) = inst.guard(Call::$call, function) {
+                        return s;
+                    }
+                    match (slice(vr, n), n > 0 && value.is_null()) {
+                        (Some([]), false) => Status::Ok,
+                        (Some([bad, ..]), false) => inst.fail(&format!("{function}: unknown value reference {bad} (this model has no String variables)")),
+                        _ => null_array(inst, function),
+                    }
+                })
+            }
+        }
+    )*};
+}
+
+no_strings! {
+    fmi2GetString(*mut Fmi2String) => Get;
+    fmi2SetString(*const Fmi2String) => Set;
+}
+
+// ---------------------------------------------------------------- inquiry and life cycle
 
 #[no_mangle]
 pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
@@ -93,57 +205,58 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     n: usize,
     categories: *const Fmi2String,
 ) -> Status {
-    with_instance(c, "fmi2SetDebugLogging", |inst| {
-        if let Err(s) = inst.guard(Call::SetDebugLogging, "fmi2SetDebugLogging") {
-            return s;
-        }
-        let Some(ptrs) = slice(categories, n) else {
-            return inst.fail("fmi2SetDebugLogging: null categories with nCategories > 0");
-        };
-        let mut names = Vec::with_capacity(n);
-        for &p in ptrs {
-            if p.is_null() {
+    let function = "fmi2SetDebugLogging";
+    // SAFETY: FMI requires categories to hold n NUL-terminated strings (each checked for null).
+    unsafe {
+        with_instance(c, function, |inst| {
+            if let Err(s) = inst.guard(Call::SetDebugLogging, function) {
+                return s;
+            }
+            let Some(ptrs) = slice(categories, n) else {
+                return inst.fail("fmi2SetDebugLogging: null categories with nCategories > 0");
+            };
+            if ptrs.iter().any(|p| p.is_null()) {
                 return inst.fail("fmi2SetDebugLogging: null category name");
             }
-            names.push(CStr::from_ptr(p).to_string_lossy().into_owned());
-        }
-        let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-        match inst.log.set_categories(logging_on != FMI2_FALSE, &refs) {
-            Ok(()) => Status::Ok,
-            Err(e) => inst.fail(&e),
-        }
-    })
+            let names: Vec<String> = ptrs
+                .iter()
+                .map(|&p| CStr::from_ptr(p).to_string_lossy().into_owned())
+                .collect();
+            let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+            match inst.log.set_categories(logging_on != FMI2_FALSE, &refs) {
+                Ok(()) => Status::Ok,
+                Err(e) => inst.fail(&e),
+            }
+        })
+    }
 }
 
-// ---------------------------------------------------------------- life cycle
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2Instantiate(
+/// fmi2Instantiate for a model table; generated by `fmi2_instantiate!`.
+///
+/// # Safety
+/// The arguments of fmi2Instantiate: each string null or NUL-terminated, `functions` null or
+/// valid for the duration of the call.
+pub unsafe fn instantiate(
+    table: &'static [ModelSpec],
     instance_name: Fmi2String,
     fmu_type: c_int,
     guid: Fmi2String,
-    _resource_location: Fmi2String,
     functions: *const CallbackFunctions,
-    _visible: Fmi2Boolean,
     logging_on: Fmi2Boolean,
 ) -> Fmi2Component {
     let result = catch_unwind(AssertUnwindSafe(|| {
         // Copy the callbacks now: the struct is only guaranteed valid during this call.
-        let callbacks = if functions.is_null() {
-            CallbackFunctions {
+        // SAFETY: null or valid for this call (caller's contract); both strings likewise.
+        let (callbacks, name, guid) = unsafe {
+            let callbacks = functions.as_ref().copied().unwrap_or(CallbackFunctions {
                 logger: None,
                 allocate_memory: None,
                 free_memory: None,
                 step_finished: None,
                 component_environment: std::ptr::null_mut(),
-            }
-        } else {
-            *functions
-        };
-        let name = if instance_name.is_null() {
-            None
-        } else {
-            Some(CStr::from_ptr(instance_name).to_owned())
+            });
+            let owned = |s: Fmi2String| (!s.is_null()).then(|| CStr::from_ptr(s).to_owned());
+            (callbacks, owned(instance_name), owned(guid))
         };
         let report = |msg: &str| {
             let fallback = CString::new("?").unwrap_or_default();
@@ -167,24 +280,52 @@ pub unsafe extern "C" fn fmi2Instantiate(
             report("fmi2Instantiate: only fmi2CoSimulation is supported (this FMU has no Model Exchange interface)");
             return std::ptr::null_mut();
         }
-        if guid.is_null() {
+        let Some(guid) = guid else {
             report("fmi2Instantiate: fmuGUID is null");
             return std::ptr::null_mut();
-        }
-        let guid = CStr::from_ptr(guid).to_string_lossy();
-        let Some(spec) = registry::by_guid(&guid) else {
+        };
+        let guid = guid.to_string_lossy();
+        let Some(spec) = ModelSpec::find(table, &guid) else {
             report(&format!(
                 "fmi2Instantiate: GUID {guid} matches no model of this binary (modelDescription.xml and binary disagree)"
             ));
             return std::ptr::null_mut();
         };
-        let inst = Box::new(Instance::new(
-            spec,
-            Log::new(callbacks, name, logging_on != FMI2_FALSE),
-        ));
-        Box::into_raw(inst) as Fmi2Component
+        let log = Log::new(callbacks, name, logging_on != FMI2_FALSE);
+        Box::into_raw(Box::new(Instance::new(spec, log))) as Fmi2Component
     }));
     result.unwrap_or(std::ptr::null_mut())
+}
+
+/// Generates the exported `fmi2Instantiate` for a table of `ModelSpec`s.
+#[macro_export]
+macro_rules! fmi2_instantiate {
+    ($table:expr) => {
+        #[no_mangle]
+        #[allow(non_snake_case, clippy::missing_safety_doc)]
+        pub unsafe extern "C" fn fmi2Instantiate(
+            instance_name: $crate::fmi2::types::Fmi2String,
+            fmu_type: ::std::ffi::c_int,
+            guid: $crate::fmi2::types::Fmi2String,
+            _resource_location: $crate::fmi2::types::Fmi2String,
+            functions: *const $crate::fmi2::types::CallbackFunctions,
+            _visible: $crate::fmi2::types::Fmi2Boolean,
+            logging_on: $crate::fmi2::types::Fmi2Boolean,
+        ) -> $crate::fmi2::types::Fmi2Component {
+            let table: &'static [$crate::fmi2::model::ModelSpec] = $table;
+            // SAFETY: the master's arguments, forwarded unchanged under the same contract.
+            unsafe {
+                $crate::fmi2::exports::instantiate(
+                    table,
+                    instance_name,
+                    fmu_type,
+                    guid,
+                    functions,
+                    logging_on,
+                )
+            }
+        }
+    };
 }
 
 #[no_mangle]
@@ -194,9 +335,13 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
     }
     let _ = catch_unwind(AssertUnwindSafe(|| {
         let inst = c as *mut Instance;
-        if (*inst).magic == INSTANCE_MAGIC {
-            (*inst).magic = 0;
-            drop(Box::from_raw(inst));
+        // SAFETY: a component from fmi2Instantiate (Box::into_raw); the magic word, cleared
+        // here, refuses a second free of the same pointer.
+        unsafe {
+            if (*inst).magic == INSTANCE_MAGIC {
+                (*inst).magic = 0;
+                drop(Box::from_raw(inst));
+            }
         }
     }));
 }
@@ -210,247 +355,150 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     stop_time_defined: Fmi2Boolean,
     stop_time: Fmi2Real,
 ) -> Status {
-    with_instance(c, "fmi2SetupExperiment", |inst| {
-        let tol = (tolerance_defined != FMI2_FALSE).then_some(tolerance);
-        let stop = (stop_time_defined != FMI2_FALSE).then_some(stop_time);
-        inst.setup_experiment(tol, start_time, stop)
-    })
+    let tol = (tolerance_defined != FMI2_FALSE).then_some(tolerance);
+    let stop = (stop_time_defined != FMI2_FALSE).then_some(stop_time);
+    // SAFETY: the master's component; the other arguments are plain values.
+    unsafe {
+        with_instance(c, "fmi2SetupExperiment", |inst| {
+            inst.setup_experiment(tol, start_time, stop)
+        })
+    }
+}
+
+/// Functions that take only the component and run one `Instance` operation.
+macro_rules! component_only {
+    ($($name:ident => $op:expr;)*) => {$(
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(c: Fmi2Component) -> Status {
+            // SAFETY: the master's component, checked by `with_instance`.
+            unsafe { with_instance(c, stringify!($name), $op) }
+        }
+    )*};
+}
+
+component_only! {
+    fmi2EnterInitializationMode => Instance::enter_initialization_mode;
+    fmi2ExitInitializationMode => Instance::exit_initialization_mode;
+    fmi2Terminate => Instance::terminate;
+    fmi2Reset => Instance::reset;
+    // fmi2DoStep never returns fmi2Pending, so there is never a step to cancel.
+    fmi2CancelStep => |inst: &mut Instance| {
+        inst.guard(Call::CancelStep, "fmi2CancelStep").map_or_else(|s| s, |()| Status::Ok)
+    };
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Status {
-    with_instance(
-        c,
-        "fmi2EnterInitializationMode",
-        Instance::enter_initialization_mode,
-    )
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Status {
-    with_instance(
-        c,
-        "fmi2ExitInitializationMode",
-        Instance::exit_initialization_mode,
-    )
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Status {
-    with_instance(c, "fmi2Terminate", Instance::terminate)
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Status {
-    with_instance(c, "fmi2Reset", Instance::reset)
-}
-
-// ---------------------------------------------------------------- get / set
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetReal(
+pub unsafe extern "C" fn fmi2DoStep(
     c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    n: usize,
-    value: *mut Fmi2Real,
+    t: Fmi2Real,
+    h: Fmi2Real,
+    _no_set_prior: Fmi2Boolean,
 ) -> Status {
-    with_instance(c, "fmi2GetReal", |inst| {
-        match (slice(vr, n), slice_mut(value, n)) {
-            (Some(vr), Some(out)) => inst.get_real(vr, out),
-            _ => null_array(inst, "fmi2GetReal"),
-        }
-    })
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetInteger(
-    c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    n: usize,
-    value: *mut Fmi2Integer,
-) -> Status {
-    with_instance(c, "fmi2GetInteger", |inst| {
-        match (slice(vr, n), slice_mut(value, n)) {
-            (Some(vr), Some(out)) => inst.get_integer(vr, out),
-            _ => null_array(inst, "fmi2GetInteger"),
-        }
-    })
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetBoolean(
-    c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    n: usize,
-    value: *mut Fmi2Boolean,
-) -> Status {
-    with_instance(c, "fmi2GetBoolean", |inst| {
-        match (slice(vr, n), slice_mut(value, n)) {
-            (Some(vr), Some(out)) => inst.get_boolean(vr, out),
-            _ => null_array(inst, "fmi2GetBoolean"),
-        }
-    })
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetString(
-    c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    n: usize,
-    value: *mut Fmi2String,
-) -> Status {
-    with_instance(c, "fmi2GetString", |inst| {
-        if let Err(s) = inst.guard(Call::Get, "fmi2GetString") {
-            return s;
-        }
-        match (slice(vr, n), slice_mut(value, n)) {
-            (Some(vr), Some(_)) => match vr.first() {
-                None => Status::Ok,
-                Some(bad) => inst.fail(&format!("fmi2GetString: unknown value reference {bad} (this model has no String variables)")),
-            },
-            _ => null_array(inst, "fmi2GetString"),
-        }
-    })
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetReal(
-    c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    n: usize,
-    value: *const Fmi2Real,
-) -> Status {
-    with_instance(c, "fmi2SetReal", |inst| {
-        match (slice(vr, n), slice(value, n)) {
-            (Some(vr), Some(v)) => inst.set_real(vr, v),
-            _ => null_array(inst, "fmi2SetReal"),
-        }
-    })
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetInteger(
-    c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    n: usize,
-    value: *const Fmi2Integer,
-) -> Status {
-    with_instance(c, "fmi2SetInteger", |inst| {
-        match (slice(vr, n), slice(value, n)) {
-            (Some(vr), Some(v)) => inst.set_integer(vr, v),
-            _ => null_array(inst, "fmi2SetInteger"),
-        }
-    })
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetBoolean(
-    c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    n: usize,
-    value: *const Fmi2Boolean,
-) -> Status {
-    with_instance(c, "fmi2SetBoolean", |inst| {
-        match (slice(vr, n), slice(value, n)) {
-            (Some(vr), Some(v)) => inst.set_boolean(vr, v),
-            _ => null_array(inst, "fmi2SetBoolean"),
-        }
-    })
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetString(
-    c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    n: usize,
-    value: *const Fmi2String,
-) -> Status {
-    with_instance(c, "fmi2SetString", |inst| {
-        if let Err(s) = inst.guard(Call::Set, "fmi2SetString") {
-            return s;
-        }
-        match (slice(vr, n), slice(value, n)) {
-            (Some(vr), Some(_)) => match vr.first() {
-                None => Status::Ok,
-                Some(bad) => inst.fail(&format!("fmi2SetString: unknown value reference {bad} (this model has no String variables)")),
-            },
-            _ => null_array(inst, "fmi2SetString"),
-        }
-    })
+    // SAFETY: the master's component; t and h are plain values.
+    unsafe { with_instance(c, "fmi2DoStep", |inst| inst.do_step(t, h)) }
 }
 
 // ---------------------------------------------------------------- FMU state
 
+/// The snapshot behind an FMU-state pointer, or None if it is null or not ours.
+///
+/// # Safety
+/// `state` is null or a pointer this library returned as an FMU state (possibly freed since).
 unsafe fn snapshot_ref<'a>(state: Fmi2FmuState) -> Option<&'a mut Snapshot> {
-    if state.is_null() {
-        return None;
-    }
     let p = state as *mut Snapshot;
-    (std::ptr::addr_of!((*p).magic).read_unaligned() == SNAPSHOT_MAGIC).then(|| &mut *p)
+    // SAFETY: non-null states are our boxed Snapshots; the magic word is read unaligned before
+    // a reference is formed, and cleared when the state is freed.
+    unsafe {
+        (!p.is_null() && std::ptr::addr_of!((*p).magic).read_unaligned() == SNAPSHOT_MAGIC)
+            .then(|| &mut *p)
+    }
+}
+
+/// Runs `f` for an FMU-state function after its state-machine guard.
+unsafe fn with_state_call(
+    c: Fmi2Component,
+    call: Call,
+    function: &'static str,
+    f: impl FnOnce(&mut Instance) -> Status,
+) -> Status {
+    // SAFETY: the master's component, checked by `with_instance`.
+    unsafe {
+        with_instance(c, function, |inst| match inst.guard(call, function) {
+            Err(s) => s,
+            Ok(()) => f(inst),
+        })
+    }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
-    with_instance(c, "fmi2GetFMUstate", |inst| {
-        if let Err(s) = inst.guard(Call::GetFmuState, "fmi2GetFMUstate") {
-            return s;
-        }
-        if state.is_null() {
-            return inst.fail("fmi2GetFMUstate: FMUstate pointer is null");
-        }
-        match snapshot_ref(*state) {
-            Some(existing) => inst.snapshot_into(existing),
-            None if (*state).is_null() => {
-                *state = Box::into_raw(Box::new(inst.snapshot())) as Fmi2FmuState
+    // SAFETY: FMI requires state to point to null or to a state from this library.
+    unsafe {
+        with_state_call(c, Call::GetFmuState, "fmi2GetFMUstate", |inst| {
+            if state.is_null() {
+                return inst.fail("fmi2GetFMUstate: FMUstate pointer is null");
             }
-            None => {
-                return inst
-                    .fail("fmi2GetFMUstate: *FMUstate is neither null nor a state of this library")
+            match snapshot_ref(*state) {
+                Some(existing) => inst.snapshot_into(existing),
+                None if (*state).is_null() => {
+                    *state = Box::into_raw(Box::new(inst.snapshot())) as Fmi2FmuState
+                }
+                None => {
+                    return inst.fail(
+                        "fmi2GetFMUstate: *FMUstate is neither null nor a state of this library",
+                    )
+                }
             }
-        }
-        Status::Ok
-    })
+            Status::Ok
+        })
+    }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Status {
-    with_instance(c, "fmi2SetFMUstate", |inst| {
-        if let Err(s) = inst.guard(Call::SetFmuState, "fmi2SetFMUstate") {
-            return s;
-        }
-        match snapshot_ref(state) {
-            Some(s) if s.model_identifier_matches(inst) => {
-                inst.restore(s);
-                Status::Ok
-            }
-            Some(_) => inst.fail("fmi2SetFMUstate: the state belongs to another model"),
-            None => inst.fail("fmi2SetFMUstate: FMUstate is null or not a state of this library"),
-        }
-    })
+    // SAFETY: FMI requires state to be a state from this library (checked by its magic).
+    unsafe {
+        with_state_call(
+            c,
+            Call::SetFmuState,
+            "fmi2SetFMUstate",
+            |inst| match snapshot_ref(state) {
+                Some(s) if s.model_identifier_matches(inst) => {
+                    inst.restore(s);
+                    Status::Ok
+                }
+                Some(_) => inst.fail("fmi2SetFMUstate: the state belongs to another model"),
+                None => {
+                    inst.fail("fmi2SetFMUstate: FMUstate is null or not a state of this library")
+                }
+            },
+        )
+    }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
-    with_instance(c, "fmi2FreeFMUstate", |inst| {
-        if let Err(s) = inst.guard(Call::FreeFmuState, "fmi2FreeFMUstate") {
-            return s;
-        }
-        if state.is_null() {
-            return inst.fail("fmi2FreeFMUstate: FMUstate pointer is null");
-        }
-        if (*state).is_null() {
-            return Status::Ok;
-        }
-        match snapshot_ref(*state) {
-            Some(s) => {
-                s.magic = 0;
-                drop(Box::from_raw(s as *mut Snapshot));
-                *state = std::ptr::null_mut();
-                Status::Ok
+    // SAFETY: FMI requires state to point to null or to a state from this library; a freed
+    // state's magic is cleared and *state nulled, so it is not freed twice.
+    unsafe {
+        with_state_call(c, Call::FreeFmuState, "fmi2FreeFMUstate", |inst| {
+            if state.is_null() {
+                return inst.fail("fmi2FreeFMUstate: FMUstate pointer is null");
             }
-            None => inst.fail("fmi2FreeFMUstate: not a state of this library"),
-        }
-    })
+            if (*state).is_null() {
+                return Status::Ok;
+            }
+            match snapshot_ref(*state) {
+                Some(s) => {
+                    s.magic = 0;
+                    drop(Box::from_raw(s as *mut Snapshot));
+                    *state = std::ptr::null_mut();
+                    Status::Ok
+                }
+                None => inst.fail("fmi2FreeFMUstate: not a state of this library"),
+            }
+        })
+    }
 }
 
 #[no_mangle]
@@ -459,18 +507,19 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     state: Fmi2FmuState,
     size: *mut usize,
 ) -> Status {
-    with_instance(c, "fmi2SerializedFMUstateSize", |inst| {
-        if let Err(s) = inst.guard(Call::SerializedFmuStateSize, "fmi2SerializedFMUstateSize") {
-            return s;
-        }
-        match (snapshot_ref(state), size.is_null()) {
-            (Some(s), false) => {
-                *size = serialization::serialize(s, inst.spec.guid()).len();
-                Status::Ok
+    let function = "fmi2SerializedFMUstateSize";
+    // SAFETY: FMI requires size to be writable; state is checked by its magic.
+    unsafe {
+        with_state_call(c, Call::SerializedFmuStateSize, function, |inst| {
+            match (snapshot_ref(state), size.is_null()) {
+                (Some(s), false) => {
+                    *size = serialization::serialize(s, inst.spec.guid).len();
+                    Status::Ok
+                }
+                _ => inst.fail("fmi2SerializedFMUstateSize: FMUstate or size is null or invalid"),
             }
-            _ => inst.fail("fmi2SerializedFMUstateSize: FMUstate or size is null or invalid"),
-        }
-    })
+        })
+    }
 }
 
 #[no_mangle]
@@ -480,21 +529,27 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     bytes: *mut Fmi2Byte,
     size: usize,
 ) -> Status {
-    with_instance(c, "fmi2SerializeFMUstate", |inst| {
-        if let Err(s) = inst.guard(Call::SerializeFmuState, "fmi2SerializeFMUstate") {
-            return s;
-        }
-        let Some(s) = snapshot_ref(state) else {
-            return inst
-                .fail("fmi2SerializeFMUstate: FMUstate is null or not a state of this library");
-        };
-        let data = serialization::serialize(s, inst.spec.guid());
-        if size < data.len() || bytes.is_null() {
-            return inst.fail(&format!("fmi2SerializeFMUstate: buffer of {size} bytes is null or smaller than the {} needed", data.len()));
-        }
-        std::ptr::copy_nonoverlapping(data.as_ptr(), bytes as *mut u8, data.len());
-        Status::Ok
-    })
+    // SAFETY: FMI requires bytes to hold size bytes; we write only after checking the length.
+    unsafe {
+        with_state_call(
+            c,
+            Call::SerializeFmuState,
+            "fmi2SerializeFMUstate",
+            |inst| {
+                let Some(s) = snapshot_ref(state) else {
+                    return inst.fail(
+                        "fmi2SerializeFMUstate: FMUstate is null or not a state of this library",
+                    );
+                };
+                let data = serialization::serialize(s, inst.spec.guid);
+                if size < data.len() || bytes.is_null() {
+                    return inst.fail(&format!("fmi2SerializeFMUstate: buffer of {size} bytes is null or smaller than the {} needed", data.len()));
+                }
+                std::ptr::copy_nonoverlapping(data.as_ptr(), bytes as *mut u8, data.len());
+                Status::Ok
+            },
+        )
+    }
 }
 
 #[no_mangle]
@@ -504,234 +559,110 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     state: *mut Fmi2FmuState,
 ) -> Status {
-    with_instance(c, "fmi2DeSerializeFMUstate", |inst| {
-        if let Err(s) = inst.guard(Call::DeSerializeFmuState, "fmi2DeSerializeFMUstate") {
-            return s;
-        }
-        if state.is_null() {
-            return inst.fail("fmi2DeSerializeFMUstate: FMUstate pointer is null");
-        }
-        let Some(buf) = slice(bytes as *const u8, size) else {
-            return inst.fail("fmi2DeSerializeFMUstate: serializedState is null");
-        };
-        match serialization::deserialize(buf, inst.spec, inst.spec.guid()) {
-            Ok(snap) => {
-                if let Some(old) = snapshot_ref(*state) {
-                    *old = snap;
-                } else {
-                    *state = Box::into_raw(Box::new(snap)) as Fmi2FmuState;
+    // SAFETY: FMI requires bytes to hold size bytes and state to point to null or our state.
+    unsafe {
+        with_state_call(
+            c,
+            Call::DeSerializeFmuState,
+            "fmi2DeSerializeFMUstate",
+            |inst| {
+                if state.is_null() {
+                    return inst.fail("fmi2DeSerializeFMUstate: FMUstate pointer is null");
                 }
-                Status::Ok
-            }
-            Err(e) => inst.fail(&format!("fmi2DeSerializeFMUstate: {e}")),
-        }
-    })
+                let Some(buf) = slice(bytes as *const u8, size) else {
+                    return inst.fail("fmi2DeSerializeFMUstate: serializedState is null");
+                };
+                match serialization::deserialize(buf, inst.spec, inst.spec.guid) {
+                    Ok(snap) => {
+                        match snapshot_ref(*state) {
+                            Some(old) => *old = snap,
+                            None => *state = Box::into_raw(Box::new(snap)) as Fmi2FmuState,
+                        }
+                        Status::Ok
+                    }
+                    Err(e) => inst.fail(&format!("fmi2DeSerializeFMUstate: {e}")),
+                }
+            },
+        )
+    }
 }
 
 // ---------------------------------------------------------------- unsupported optional parts
 
-fn unsupported(inst: &mut Instance, call: Call, function: &str, what: &str) -> Status {
-    if let Err(s) = inst.guard(call, function) {
-        return s;
-    }
-    inst.fail(&format!("{function}: {what} is not supported by this FMU"))
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
-    c: Fmi2Component,
-    _unknown: *const Fmi2ValueReference,
-    _n_unknown: usize,
-    _known: *const Fmi2ValueReference,
-    _n_known: usize,
-    _dv_known: *const Fmi2Real,
-    _dv_unknown: *mut Fmi2Real,
-) -> Status {
-    with_instance(c, "fmi2GetDirectionalDerivative", |inst| {
-        unsupported(
-            inst,
-            Call::GetDirectionalDerivative,
-            "fmi2GetDirectionalDerivative",
-            "providesDirectionalDerivative",
-        )
-    })
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
-    c: Fmi2Component,
-    _vr: *const Fmi2ValueReference,
-    _n: usize,
-    _order: *const Fmi2Integer,
-    _value: *const Fmi2Real,
-) -> Status {
-    with_instance(c, "fmi2SetRealInputDerivatives", |inst| {
-        unsupported(
-            inst,
-            Call::SetRealInputDerivatives,
-            "fmi2SetRealInputDerivatives",
-            "canInterpolateInputs",
-        )
-    })
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
-    c: Fmi2Component,
-    _vr: *const Fmi2ValueReference,
-    _n: usize,
-    _order: *const Fmi2Integer,
-    _value: *mut Fmi2Real,
-) -> Status {
-    with_instance(c, "fmi2GetRealOutputDerivatives", |inst| {
-        unsupported(
-            inst,
-            Call::GetRealOutputDerivatives,
-            "fmi2GetRealOutputDerivatives",
-            "maxOutputDerivativeOrder > 0",
-        )
-    })
-}
-
-// ---------------------------------------------------------------- co-simulation
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2DoStep(
-    c: Fmi2Component,
-    t: Fmi2Real,
-    h: Fmi2Real,
-    _no_set_prior: Fmi2Boolean,
-) -> Status {
-    with_instance(c, "fmi2DoStep", |inst| inst.do_step(t, h))
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Status {
-    with_instance(c, "fmi2CancelStep", |inst| {
-        // fmi2DoStep never returns fmi2Pending, so there is never a step to cancel.
-        match inst.guard(Call::CancelStep, "fmi2CancelStep") {
-            Err(s) => s,
-            Ok(()) => Status::Ok,
-        }
-    })
-}
-
-fn status_query(
-    inst: &mut Instance,
-    function: &str,
-    kind: c_int,
-    answer: impl FnOnce(&Instance, c_int) -> bool,
-) -> Status {
-    if let Err(s) = inst.guard(Call::GetStatus, function) {
-        return s;
-    }
-    if answer(inst, kind) {
-        Status::Ok
-    } else {
-        inst.log.log(
-            Status::Discard,
-            &format!("{function}: status kind {kind} is not available"),
-        );
-        Status::Discard
-    }
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetStatus(
-    c: Fmi2Component,
-    kind: c_int,
-    value: *mut Status,
-) -> Status {
-    with_instance(c, "fmi2GetStatus", |inst| {
-        if value.is_null() {
-            return inst.fail("fmi2GetStatus: value is null");
-        }
-        status_query(inst, "fmi2GetStatus", kind, |inst, kind| {
-            if kind == FMI2_DO_STEP_STATUS {
-                *value = if inst.state == State::StepFailed {
-                    Status::Discard
-                } else {
-                    Status::Ok
-                };
-                true
-            } else {
-                false
+macro_rules! unsupported {
+    ($($name:ident($($arg:ident: $t:ty),*) => $call:ident, $what:literal;)*) => {$(
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(c: Fmi2Component, $($arg: $t),*) -> Status {
+            let function = stringify!($name);
+            // SAFETY: the master's component; the other arguments are never read.
+            unsafe {
+                with_state_call(c, Call::$call, function, |inst| {
+                    inst.fail(&format!("{function}: {} is not supported by this FMU", $what))
+                })
             }
-        })
-    })
+        }
+    )*};
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealStatus(
-    c: Fmi2Component,
-    kind: c_int,
-    value: *mut Fmi2Real,
-) -> Status {
-    with_instance(c, "fmi2GetRealStatus", |inst| {
-        if value.is_null() {
-            return inst.fail("fmi2GetRealStatus: value is null");
-        }
-        status_query(inst, "fmi2GetRealStatus", kind, |inst, kind| {
-            if kind == FMI2_LAST_SUCCESSFUL_TIME {
-                *value = inst.last_successful_time();
-                true
-            } else {
-                false
+unsupported! {
+    fmi2GetDirectionalDerivative(
+        _u: *const Fmi2ValueReference, _nu: usize, _k: *const Fmi2ValueReference, _nk: usize,
+        _dk: *const Fmi2Real, _du: *mut Fmi2Real
+    ) => GetDirectionalDerivative, "providesDirectionalDerivative";
+    fmi2SetRealInputDerivatives(
+        _vr: *const Fmi2ValueReference, _n: usize, _order: *const Fmi2Integer, _v: *const Fmi2Real
+    ) => SetRealInputDerivatives, "canInterpolateInputs";
+    fmi2GetRealOutputDerivatives(
+        _vr: *const Fmi2ValueReference, _n: usize, _order: *const Fmi2Integer, _v: *mut Fmi2Real
+    ) => GetRealOutputDerivatives, "maxOutputDerivativeOrder > 0";
+}
+
+// ---------------------------------------------------------------- status queries
+
+macro_rules! status_queries {
+    ($($name:ident($T:ty) => $answer:expr;)*) => {$(
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(c: Fmi2Component, kind: c_int, value: *mut $T) -> Status {
+            let function = stringify!($name);
+            let answer: fn(&Instance, c_int) -> Option<$T> = $answer;
+            // SAFETY: FMI requires value to be writable (checked for null first).
+            unsafe {
+                with_instance(c, function, |inst| {
+                    if value.is_null() {
+                        return inst.fail(&format!("{function}: value is null"));
+                    }
+                    if let Err(s) = inst.guard(Call::GetStatus, function) {
+                        return s;
+                    }
+                    match answer(inst, kind) {
+                        Some(v) => {
+                            value.write(v);
+                            Status::Ok
+                        }
+                        None => {
+                            let msg = format!("{function}: status kind {kind} is not available");
+                            inst.log.log(Status::Discard, &msg);
+                            Status::Discard
+                        }
+                    }
+                })
             }
-        })
-    })
+        }
+    )*};
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(
-    c: Fmi2Component,
-    kind: c_int,
-    value: *mut Fmi2Integer,
-) -> Status {
-    with_instance(c, "fmi2GetIntegerStatus", |inst| {
-        if value.is_null() {
-            return inst.fail("fmi2GetIntegerStatus: value is null");
-        }
-        status_query(inst, "fmi2GetIntegerStatus", kind, |_, _| false)
-    })
+fn failed(inst: &Instance) -> bool {
+    inst.state == State::StepFailed
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(
-    c: Fmi2Component,
-    kind: c_int,
-    value: *mut Fmi2Boolean,
-) -> Status {
-    with_instance(c, "fmi2GetBooleanStatus", |inst| {
-        if value.is_null() {
-            return inst.fail("fmi2GetBooleanStatus: value is null");
-        }
-        status_query(inst, "fmi2GetBooleanStatus", kind, |inst, kind| {
-            if kind == FMI2_TERMINATED {
-                // After a discarded (diverged) step the slave cannot go on: ask the master to stop.
-                *value = if inst.state == State::StepFailed {
-                    FMI2_TRUE
-                } else {
-                    FMI2_FALSE
-                };
-                true
-            } else {
-                false
-            }
-        })
-    })
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetStringStatus(
-    c: Fmi2Component,
-    kind: c_int,
-    value: *mut Fmi2String,
-) -> Status {
-    with_instance(c, "fmi2GetStringStatus", |inst| {
-        if value.is_null() {
-            return inst.fail("fmi2GetStringStatus: value is null");
-        }
-        status_query(inst, "fmi2GetStringStatus", kind, |_, _| false)
-    })
+status_queries! {
+    fmi2GetStatus(Status) => |inst, kind| (kind == FMI2_DO_STEP_STATUS)
+        .then(|| if failed(inst) { Status::Discard } else { Status::Ok });
+    fmi2GetRealStatus(Fmi2Real) => |inst, kind| (kind == FMI2_LAST_SUCCESSFUL_TIME)
+        .then(|| inst.last_successful_time());
+    fmi2GetIntegerStatus(Fmi2Integer) => |_, _| None;
+    // After a discarded (diverged) step the slave cannot go on: ask the master to stop.
+    fmi2GetBooleanStatus(Fmi2Boolean) => |inst, kind| (kind == FMI2_TERMINATED)
+        .then(|| if failed(inst) { FMI2_TRUE } else { FMI2_FALSE });
+    fmi2GetStringStatus(Fmi2String) => |_, _| None;
 }

@@ -6,7 +6,8 @@ use super::model::{Model, ModelSpec, StepError};
 use super::state_machine::{Call, State};
 use super::types::Status;
 use super::values::{check_integer, Directory, Values};
-use crate::models::variables::{BaseType, Causality, Interface, Variable};
+use crate::fmi::interface::{Interface, Variable};
+use crate::fmi::vocabulary::{BaseType, Causality};
 
 /// Marks a live instance so a stale or foreign pointer is refused instead of used.
 pub const INSTANCE_MAGIC: u64 = 0x5453_465a_5a59_494e;

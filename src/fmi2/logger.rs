@@ -2,22 +2,17 @@
 //! variadic call with "%s" so a '%' in a message can never be read as a format directive.
 
 use super::types::{CallbackFunctions, Status};
-use crate::models::log_categories::LOG_CATEGORIES;
+use crate::fmi::log_category::LogCategory;
 use std::ffi::CString;
 
-const WARNING: usize = 0;
-const DISCARD: usize = 1;
-const ERROR: usize = 2;
-const FATAL: usize = 3;
-const CALLS: usize = 4;
-const ALL: usize = 5;
+const N: usize = LogCategory::COUNT;
 
 /// A copy of the master's callbacks and instance name, plus the enabled categories.
 #[derive(Clone)]
 pub struct Log {
     callbacks: CallbackFunctions,
     instance_name: CString,
-    enabled: [bool; LOG_CATEGORIES.len()],
+    enabled: [bool; N],
 }
 
 // The component environment is an opaque pointer owned by the master, handed back unchanged;
@@ -26,9 +21,14 @@ unsafe impl Send for Log {}
 
 impl Log {
     pub fn new(callbacks: CallbackFunctions, instance_name: CString, logging_on: bool) -> Self {
-        let mut enabled = [false; LOG_CATEGORIES.len()];
-        for e in &mut enabled[WARNING..=FATAL] {
-            *e = true;
+        let mut enabled = [false; N];
+        for c in [
+            LogCategory::StatusWarning,
+            LogCategory::StatusDiscard,
+            LogCategory::StatusError,
+            LogCategory::StatusFatal,
+        ] {
+            enabled[c.index()] = true;
         }
         let mut log = Self {
             callbacks,
@@ -36,7 +36,7 @@ impl Log {
             enabled,
         };
         if logging_on {
-            log.enabled = [true; LOG_CATEGORIES.len()];
+            log.enabled = [true; N];
         }
         log
     }
@@ -44,55 +44,50 @@ impl Log {
     /// fmi2SetDebugLogging: no categories means all of them.
     pub fn set_categories(&mut self, on: bool, categories: &[&str]) -> Result<(), String> {
         if categories.is_empty() {
-            self.enabled = [on; LOG_CATEGORIES.len()];
+            self.enabled = [on; N];
             return Ok(());
         }
         // Applied to a copy so a call naming an unknown category changes nothing.
         let mut enabled = self.enabled;
         for name in categories {
-            let index = LOG_CATEGORIES
-                .iter()
-                .position(|(n, _)| n == name)
-                .ok_or_else(|| {
-                    format!(
-                        "fmi2SetDebugLogging: unknown log category \"{name}\"; nothing was changed"
-                    )
-                })?;
-            if index == ALL {
-                enabled = [on; LOG_CATEGORIES.len()];
+            let category = LogCategory::by_name(name).ok_or_else(|| {
+                format!("fmi2SetDebugLogging: unknown log category \"{name}\"; nothing was changed")
+            })?;
+            if category == LogCategory::All {
+                enabled = [on; N];
             } else {
-                enabled[index] = on;
+                enabled[category.index()] = on;
             }
         }
         self.enabled = enabled;
         Ok(())
     }
 
-    fn category_for(status: Status) -> usize {
+    fn category_for(status: Status) -> LogCategory {
         match status {
-            Status::Ok | Status::Pending => CALLS,
-            Status::Warning => WARNING,
-            Status::Discard => DISCARD,
-            Status::Error => ERROR,
-            Status::Fatal => FATAL,
+            Status::Ok | Status::Pending => LogCategory::Calls,
+            Status::Warning => LogCategory::StatusWarning,
+            Status::Discard => LogCategory::StatusDiscard,
+            Status::Error => LogCategory::StatusError,
+            Status::Fatal => LogCategory::StatusFatal,
         }
     }
 
     /// Whether a trace of calls is wanted (lets callers skip formatting when it is not).
     pub fn tracing(&self) -> bool {
-        self.enabled[CALLS]
+        self.enabled[LogCategory::Calls.index()]
     }
 
     pub fn log(&self, status: Status, message: &str) {
         let category = Self::category_for(status);
-        if !self.enabled[category] {
+        if !self.enabled[category.index()] {
             return;
         }
         emit(
             &self.callbacks,
             &self.instance_name,
             status,
-            LOG_CATEGORIES[category].0,
+            category.name(),
             message,
         );
     }

@@ -1,10 +1,12 @@
-//! The generic FMI 2.0 Co-Simulation layer: the only module that knows C. Independent of any
-//! model: models plug in through the `Model` trait and the registry in `crate::models`.
+//! The FMI 2.0 Co-Simulation layer: the only module that knows C. It knows no model: the crate
+//! root hands it the table of models (`fmi2_exports!`), each a `ModelSpec` with its GUID,
+//! interface and constructor, and models plug in through the `Model` trait.
 
 pub mod exports;
 pub mod instance;
 pub mod logger;
 pub mod model;
+pub mod model_description;
 pub mod serialization;
 pub mod state_machine;
 pub mod types;

@@ -2,7 +2,7 @@
 //! communication step, and save/restore what is not held in its variable values.
 
 use super::values::Values;
-use crate::models::variables::Interface;
+use crate::fmi::interface::Interface;
 
 /// Why a step did not complete.
 #[derive(Debug, Clone, PartialEq)]
@@ -50,16 +50,18 @@ pub trait Model: Send {
     fn box_clone(&self) -> Box<dyn Model>;
 }
 
-/// A model the library can instantiate: its identity, interface and constructor.
+/// A model the library can instantiate: its identity, the GUID of its modelDescription.xml,
+/// its interface and constructor. The layer receives a table of these from the crate root.
 pub struct ModelSpec {
     pub model_identifier: &'static str,
+    pub guid: &'static str,
     pub interface: fn() -> &'static Interface,
     pub create: fn() -> Box<dyn Model>,
 }
 
 impl ModelSpec {
-    /// The GUID build.rs computed for this model's modelDescription.xml.
-    pub fn guid(&self) -> &'static str {
-        crate::models::registry::guid_of(self.model_identifier)
+    /// The model of `table` whose GUID is `guid` (fmi2Instantiate picks the model this way).
+    pub fn find(table: &'static [ModelSpec], guid: &str) -> Option<&'static ModelSpec> {
+        table.iter().find(|m| !guid.is_empty() && m.guid == guid)
     }
 }

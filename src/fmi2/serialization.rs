@@ -10,7 +10,7 @@ use super::instance::{Snapshot, SNAPSHOT_MAGIC};
 use super::model::ModelSpec;
 use super::state_machine::State;
 use super::values::Values;
-use crate::models::variables::BaseType;
+use crate::fmi::vocabulary::BaseType;
 
 const MAGIC: &[u8; 8] = b"TSFZSTAT";
 pub const FORMAT_VERSION: u32 = 1;

@@ -1,7 +1,9 @@
 //! The value of every variable of an instance, indexed by value reference, with the checks a
 //! master's fmi2Set/fmi2Get call needs: known reference, settable in this state, finite number.
 
-use crate::models::variables::{BaseType, BoolVar, IntVar, Interface, RealVar, VarType, Variable};
+use crate::fmi::declaration::{BoolVar, IntVar, RealVar};
+use crate::fmi::interface::{Interface, Variable};
+use crate::fmi::vocabulary::{BaseType, VarType};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Values {

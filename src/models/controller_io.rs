@@ -1,22 +1,16 @@
 //! Reading controller parameters from an FMU's values and writing its outputs back: shared by
 //! the controller FMU and the closed-loop FMU so both expose the controller identically.
 
-use super::interfaces::{ControllerOutputVars, ControllerParameterVars, GAIN_ROWS};
+use super::declarations::{ControllerOutputVars, ControllerParameterVars, GAIN_ROWS};
 use crate::control::{
     Controller, ControllerConfig, ControllerOutput, ControllerState, FuzzyModel, NominalPlant,
 };
 use crate::fmi2::values::Values;
 
 pub fn read_config(v: &Values, p: &ControllerParameterVars) -> Result<ControllerConfig, String> {
-    let fuzzy_model = match v.integer(p.fuzzy_model) {
-        1 => FuzzyModel::Efm,
-        2 => FuzzyModel::Lfm,
-        other => {
-            return Err(format!(
-                "parameter fuzzyModel = {other} must be 1 (EFM) or 2 (LFM)"
-            ))
-        }
-    };
+    let item = v.integer(p.fuzzy_model);
+    let fuzzy_model = FuzzyModel::from_item(item)
+        .ok_or_else(|| format!("parameter fuzzyModel = {item} must be 1 (EFM) or 2 (LFM)"))?;
     let config = ControllerConfig {
         fuzzy_model,
         adaptive: v.boolean(p.adaptive),

@@ -1,7 +1,8 @@
 //! documentation/index.html of each FMU: what the model computes, how a master drives it, and
 //! the table of its variables, generated from the same interface table as the XML.
 
-use super::variables::{Causality, Interface, Variable};
+use crate::fmi::interface::{Interface, Variable};
+use crate::fmi::vocabulary::Causality;
 
 fn model_text(model_identifier: &str) -> &'static str {
     match model_identifier {
@@ -62,6 +63,21 @@ pub fn markdown_table(iface: &Interface) -> String {
             v.name,
             v.unit.unwrap_or(""),
             v.description.replace('|', "/")
+        ));
+    }
+    s
+}
+
+/// Every shipped model's heading, description and variable table, as in the README.
+pub fn readme_tables() -> String {
+    let mut s = String::new();
+    for m in super::declarations::ALL {
+        let iface = Interface::new(m).unwrap_or_else(|e| panic!("{e}"));
+        s.push_str(&format!(
+            "#### {}\n\n{}\n{}\n",
+            iface.model_identifier,
+            iface.description,
+            markdown_table(&iface)
         ));
     }
     s

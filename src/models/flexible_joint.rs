@@ -1,8 +1,7 @@
 //! The plant FMU `FlexibleJoint`: torque input held over the communication step, state outputs.
 //! The state lives in the output values x[1..4], so FMU state needs nothing internal.
 
-use super::interfaces::{self, PlantOutputVars, PlantParameterVars};
-use super::variables::RealVar;
+use super::declarations::{FlexibleJointVars, PlantPhysicsVars, PlantStartVars, PLANT_START};
 use crate::fmi2::model::{Model, StepError};
 use crate::fmi2::values::Values;
 use crate::plant::{advance, substep_count, FlexibleJointParams};
@@ -12,9 +11,7 @@ pub const MAX_SUBSTEPS_PER_STEP: u64 = 10_000_000;
 
 #[derive(Clone)]
 pub struct FlexibleJointModel {
-    par: PlantParameterVars,
-    u: RealVar,
-    out: PlantOutputVars,
+    vars: FlexibleJointVars,
     params: FlexibleJointParams,
     max_step: f64,
 }
@@ -27,13 +24,10 @@ impl Default for FlexibleJointModel {
 
 impl FlexibleJointModel {
     pub fn new() -> Self {
-        let (_, par, u, out) = interfaces::flexible_joint();
         Self {
-            par,
-            u,
-            out,
+            vars: FlexibleJointVars::new(),
             params: FlexibleJointParams::default(),
-            max_step: 1e-4,
+            max_step: PLANT_START.max_internal_step.real_start(),
         }
     }
 }
@@ -41,7 +35,8 @@ impl FlexibleJointModel {
 /// Read and check the plant parameters (shared with the closed-loop model).
 pub fn read_plant_parameters(
     v: &Values,
-    par: &PlantParameterVars,
+    par: &PlantPhysicsVars,
+    start: &PlantStartVars,
 ) -> Result<(FlexibleJointParams, f64, [f64; 4]), String> {
     let params = FlexibleJointParams {
         link_inertia: v.real(par.i),
@@ -54,13 +49,9 @@ pub fn read_plant_parameters(
         mass_frequency: v.real(par.mfreq),
     };
     params.validate()?;
-    let max_step = v.real(par.max_internal_step);
-    if !(max_step.is_finite() && max_step > 0.0) {
-        return Err(format!(
-            "parameter maxInternalStep = {max_step} must be > 0"
-        ));
-    }
-    let x0 = par.x0.map(|r| v.real(r));
+    let max_step = v.real(start.max_internal_step);
+    PLANT_START.max_internal_step.check(max_step)?;
+    let x0 = start.x0.map(|r| v.real(r));
     Ok((params, max_step, x0))
 }
 
@@ -77,35 +68,36 @@ pub fn check_substeps(h: f64, max_step: f64) -> Result<(), StepError> {
 
 impl Model for FlexibleJointModel {
     fn initialize(&mut self, v: &mut Values, start_time: f64) -> Result<(), String> {
-        let (params, max_step, x0) = read_plant_parameters(v, &self.par)?;
+        let (params, max_step, x0) =
+            read_plant_parameters(v, &self.vars.physics, &self.vars.start)?;
         self.params = params;
         self.max_step = max_step;
-        for (r, x) in self.out.x.iter().zip(x0) {
+        for (r, x) in self.vars.out.x.iter().zip(x0) {
             v.set_real(*r, x);
         }
-        v.set_real(self.out.m, params.mass(start_time));
+        v.set_real(self.vars.out.m, params.mass(start_time));
         Ok(())
     }
 
     fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), StepError> {
         check_substeps(h, self.max_step)?;
-        let x = self.out.x.map(|r| v.real(r));
-        let next = advance(&self.params, t, &x, v.real(self.u), h, self.max_step);
+        let x = self.vars.out.x.map(|r| v.real(r));
+        let next = advance(&self.params, t, &x, v.real(self.vars.u.u), h, self.max_step);
         if next.iter().any(|c| !c.is_finite()) {
             return Err(StepError::Discard {
                 message: format!("plant state became non-finite in [{t}, {}]", t + h),
                 last_successful_time: t,
             });
         }
-        for (r, x) in self.out.x.iter().zip(next) {
+        for (r, x) in self.vars.out.x.iter().zip(next) {
             v.set_real(*r, x);
         }
-        v.set_real(self.out.m, self.params.mass(t + h));
+        v.set_real(self.vars.out.m, self.params.mass(t + h));
         Ok(())
     }
 
     fn parameters_changed(&mut self, v: &mut Values) -> Result<(), String> {
-        self.params = read_plant_parameters(v, &self.par)?.0;
+        self.params = read_plant_parameters(v, &self.vars.physics, &self.vars.start)?.0;
         Ok(())
     }
 
@@ -123,7 +115,8 @@ impl Model for FlexibleJointModel {
         _buf: &[f64],
     ) -> Result<(), String> {
         if initialized {
-            let (params, max_step, _) = read_plant_parameters(v, &self.par)?;
+            let (params, max_step, _) =
+                read_plant_parameters(v, &self.vars.physics, &self.vars.start)?;
             self.params = params;
             self.max_step = max_step;
         }

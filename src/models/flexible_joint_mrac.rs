@@ -4,8 +4,8 @@
 //! multiple of the period only splits the plant integration at the communication point).
 
 use super::controller_io;
+use super::declarations::{ClosedLoopVars, TRAJECTORY_PARAMETERS};
 use super::flexible_joint::{check_substeps, read_plant_parameters};
-use super::interfaces::{self, ClosedLoopVars};
 use crate::control::{Controller, ControllerState, Trajectory};
 use crate::fmi2::model::{Model, StepError};
 use crate::fmi2::values::Values;
@@ -68,11 +68,13 @@ fn read_trajectory(v: &Values, vars: &ClosedLoopVars) -> Result<(Trajectory, f64
     let trajectory = match v.integer(t.kind) {
         1 => Trajectory::Regulation,
         2 => Trajectory::Sine { amp, freq },
-        3 if rise > 0.0 => Trajectory::SmoothStep {
-            amp,
-            duration: rise,
-        },
-        3 => return Err(format!("parameter qdRiseTime = {rise} must be > 0")),
+        3 => {
+            TRAJECTORY_PARAMETERS.rise_time.check(rise)?;
+            Trajectory::SmoothStep {
+                amp,
+                duration: rise,
+            }
+        }
         other => {
             return Err(format!(
                 "parameter trajectory = {other} must be 1 (regulation), 2 (sine) or 3 (smoothStep)"
@@ -80,22 +82,20 @@ fn read_trajectory(v: &Values, vars: &ClosedLoopVars) -> Result<(Trajectory, f64
         }
     };
     let period = v.real(t.control_period);
-    if !(period.is_finite() && period > 0.0) {
-        return Err(format!("parameter controlPeriod = {period} must be > 0"));
-    }
+    TRAJECTORY_PARAMETERS.control_period.check(period)?;
     Ok((trajectory, period))
 }
 
 impl FlexibleJointMracModel {
     pub fn new() -> Self {
         Self {
-            vars: interfaces::flexible_joint_mrac().1,
+            vars: ClosedLoopVars::new(),
             running: None,
         }
     }
 
     fn build(&self, v: &Values, start_time: f64) -> Result<Running, String> {
-        let (plant, max_step, x0) = read_plant_parameters(v, &self.vars.plant)?;
+        let (plant, max_step, x0) = read_plant_parameters(v, &self.vars.physics, &self.vars.start)?;
         let (trajectory, period) = read_trajectory(v, &self.vars)?;
         let mut controller = controller_io::build(v, &self.vars.controller)?;
         controller_io::start(
@@ -125,7 +125,7 @@ impl FlexibleJointMracModel {
             v.set_real(*vr, x);
         }
         v.set_real(o.m, r.plant.mass(r.time));
-        v.set_real(self.vars.qd, r.trajectory.sample(r.time)[0]);
+        v.set_real(self.vars.qd.qd, r.trajectory.sample(r.time)[0]);
     }
 }
 
@@ -186,7 +186,7 @@ impl Model for FlexibleJointMracModel {
     }
 
     fn parameters_changed(&mut self, v: &mut Values) -> Result<(), String> {
-        let plant = read_plant_parameters(v, &self.vars.plant)?.0;
+        let plant = read_plant_parameters(v, &self.vars.physics, &self.vars.start)?.0;
         let config = controller_io::read_config(v, &self.vars.controller)?;
         if let Some(r) = self.running.as_mut() {
             r.controller.retune(config)?;

@@ -1,15 +1,13 @@
-//! The FMUs: their interfaces (variable tables shared with build.rs) and their `Model` impls,
-//! which wire `control/` and `plant/` to value references.
+//! The FMUs: their variable declarations (shared with build.rs) and their `Model` impls,
+//! which wire `control/` and `plant/` to value references, plus the table of shipped models.
 
 pub mod controller_io;
+pub mod declarations;
 pub mod documentation;
 pub mod flexible_joint;
 pub mod flexible_joint_mrac;
-pub mod interfaces;
-pub mod log_categories;
 pub mod registry;
 pub mod ts_fuzzy_mrac;
-pub mod variables;
 
 #[cfg(test)]
 mod tests;

@@ -1,71 +1,53 @@
-//! Every model this binary serves, found by the GUID the master passes to fmi2Instantiate.
-//! One shared library serves all FMUs; each .fmu carries a copy named after its identifier.
+//! Every model this binary serves: the table handed to the FMI layer (`crate::fmi2_exports!` in
+//! lib.rs), found by the GUID the master passes to fmi2Instantiate. One shared library serves
+//! all FMUs; each .fmu carries a copy named after its identifier.
 
-use super::interfaces;
-use super::variables::Interface;
+use super::declarations::ALL;
+use super::flexible_joint::FlexibleJointModel;
+use super::flexible_joint_mrac::FlexibleJointMracModel;
+use super::ts_fuzzy_mrac::TsFuzzyMracModel;
+use crate::fmi::interface::Interface;
 use crate::fmi2::model::{Model, ModelSpec};
 use std::sync::OnceLock;
 
+// `GUIDS`: the GUID of each model of `declarations::ALL`, in that order, computed by build.rs.
 include!(concat!(env!("OUT_DIR"), "/guids.rs"));
 
-pub fn guid_of(model_identifier: &str) -> &'static str {
-    GUIDS
-        .iter()
-        .find(|(id, _)| *id == model_identifier)
-        .map_or("", |(_, g)| g)
+/// The interface of `declarations::ALL[K]`, expanded once.
+fn interface<const K: usize>() -> &'static Interface {
+    static CELLS: [OnceLock<Interface>; 3] = [OnceLock::new(), OnceLock::new(), OnceLock::new()];
+    CELLS[K].get_or_init(|| {
+        Interface::new(&ALL[K])
+            .unwrap_or_else(|e| panic!("declarations (checked by build.rs): {e}"))
+    })
 }
 
-fn flexible_joint_interface() -> &'static Interface {
-    static I: OnceLock<Interface> = OnceLock::new();
-    I.get_or_init(|| interfaces::flexible_joint().0)
+fn create<M: Model + Default + 'static>() -> Box<dyn Model> {
+    Box::new(M::default())
 }
 
-fn flexible_joint_create() -> Box<dyn Model> {
-    Box::new(super::flexible_joint::FlexibleJointModel::new())
-}
-
-fn ts_fuzzy_mrac_interface() -> &'static Interface {
-    static I: OnceLock<Interface> = OnceLock::new();
-    I.get_or_init(|| interfaces::ts_fuzzy_mrac().0)
-}
-
-fn ts_fuzzy_mrac_create() -> Box<dyn Model> {
-    Box::new(super::ts_fuzzy_mrac::TsFuzzyMracModel::new())
-}
-
-fn flexible_joint_mrac_interface() -> &'static Interface {
-    static I: OnceLock<Interface> = OnceLock::new();
-    I.get_or_init(|| interfaces::flexible_joint_mrac().0)
-}
-
-fn flexible_joint_mrac_create() -> Box<dyn Model> {
-    Box::new(super::flexible_joint_mrac::FlexibleJointMracModel::new())
+const fn spec<const K: usize>(create: fn() -> Box<dyn Model>) -> ModelSpec {
+    ModelSpec {
+        model_identifier: ALL[K].model_identifier,
+        guid: GUIDS[K],
+        interface: interface::<K>,
+        create,
+    }
 }
 
 pub static MODELS: &[ModelSpec] = &[
-    ModelSpec {
-        model_identifier: "FlexibleJoint",
-        interface: flexible_joint_interface,
-        create: flexible_joint_create,
-    },
-    ModelSpec {
-        model_identifier: "TsFuzzyMrac",
-        interface: ts_fuzzy_mrac_interface,
-        create: ts_fuzzy_mrac_create,
-    },
-    ModelSpec {
-        model_identifier: "FlexibleJointMrac",
-        interface: flexible_joint_mrac_interface,
-        create: flexible_joint_mrac_create,
-    },
+    spec::<0>(create::<FlexibleJointModel>),
+    spec::<1>(create::<TsFuzzyMracModel>),
+    spec::<2>(create::<FlexibleJointMracModel>),
 ];
-
-pub fn by_guid(guid: &str) -> Option<&'static ModelSpec> {
-    MODELS.iter().find(|m| !guid.is_empty() && m.guid() == guid)
-}
 
 pub fn by_identifier(model_identifier: &str) -> Option<&'static ModelSpec> {
     MODELS
         .iter()
         .find(|m| m.model_identifier == model_identifier)
+}
+
+/// The GUID of a shipped model ("" if there is none of that name).
+pub fn guid_of(model_identifier: &str) -> &'static str {
+    by_identifier(model_identifier).map_or("", |m| m.guid)
 }

@@ -1,8 +1,8 @@
-//! The FMU interfaces agree with the Rust defaults they describe.
+//! The Rust defaults of `control/` and `plant/` are the declared start values.
 
-use super::interfaces;
-use super::variables::Interface;
+use super::declarations::{FLEXIBLE_JOINT, TS_FUZZY_MRAC};
 use crate::control::ControllerConfig;
+use crate::fmi::interface::Interface;
 use crate::plant::FlexibleJointParams;
 
 fn start(iface: &Interface, name: &str) -> f64 {
@@ -14,7 +14,7 @@ fn start(iface: &Interface, name: &str) -> f64 {
 
 #[test]
 fn controller_defaults_match_the_control_module() {
-    let (iface, ..) = interfaces::ts_fuzzy_mrac();
+    let iface = Interface::new(&TS_FUZZY_MRAC).unwrap();
     let c = ControllerConfig::default();
     let pairs = [
         ("omega0", c.omega0),
@@ -39,7 +39,7 @@ fn controller_defaults_match_the_control_module() {
 
 #[test]
 fn plant_defaults_match_the_plant_module() {
-    let (iface, ..) = interfaces::flexible_joint();
+    let iface = Interface::new(&FLEXIBLE_JOINT).unwrap();
     let p = FlexibleJointParams::default();
     for (name, value) in [
         ("I", p.link_inertia),

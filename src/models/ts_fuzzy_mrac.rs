@@ -4,16 +4,14 @@
 //! hands it to the plant for the same interval (controller first, then plant).
 
 use super::controller_io;
-use super::interfaces::{self, ControllerInputVars, ControllerOutputVars, ControllerParameterVars};
+use super::declarations::TsFuzzyMracVars;
 use crate::control::{Controller, ControllerState};
 use crate::fmi2::model::{Model, StepError};
 use crate::fmi2::values::Values;
 
 #[derive(Clone)]
 pub struct TsFuzzyMracModel {
-    par: ControllerParameterVars,
-    inp: ControllerInputVars,
-    out: ControllerOutputVars,
+    vars: TsFuzzyMracVars,
     controller: Option<Controller>,
 }
 
@@ -25,19 +23,16 @@ impl Default for TsFuzzyMracModel {
 
 impl TsFuzzyMracModel {
     pub fn new() -> Self {
-        let (_, par, inp, out) = interfaces::ts_fuzzy_mrac();
         Self {
-            par,
-            inp,
-            out,
+            vars: TsFuzzyMracVars::new(),
             controller: None,
         }
     }
 
     fn inputs(&self, v: &Values) -> ([f64; 4], [f64; 5]) {
         (
-            self.inp.x.map(|r| v.real(r)),
-            self.inp.qd.map(|r| v.real(r)),
+            self.vars.inp.x.map(|r| v.real(r)),
+            self.vars.inp.qd.map(|r| v.real(r)),
         )
     }
 }
@@ -46,11 +41,11 @@ impl Model for TsFuzzyMracModel {
     /// Builds the controller (Lyapunov solve, initial gains) and starts the reference model at
     /// the trajectory inputs and the differentiator at the measured state set so far.
     fn initialize(&mut self, v: &mut Values, _start_time: f64) -> Result<(), String> {
-        let mut c = controller_io::build(v, &self.par)?;
+        let mut c = controller_io::build(v, &self.vars.par)?;
         let (x, qd) = self.inputs(v);
-        controller_io::start(&mut c, v, &self.par, &x, &qd);
+        controller_io::start(&mut c, v, &self.vars.par, &x, &qd);
         let out = controller_io::initial_output(&c, &x);
-        controller_io::write_outputs(v, &self.out, &c.state, &out);
+        controller_io::write_outputs(v, &self.vars.out, &c.state, &out);
         self.controller = Some(c);
         Ok(())
     }
@@ -69,12 +64,12 @@ impl Model for TsFuzzyMracModel {
                 last_successful_time: t,
             });
         }
-        controller_io::write_outputs(v, &self.out, &c.state, &out);
+        controller_io::write_outputs(v, &self.vars.out, &c.state, &out);
         Ok(())
     }
 
     fn parameters_changed(&mut self, v: &mut Values) -> Result<(), String> {
-        let config = controller_io::read_config(v, &self.par)?;
+        let config = controller_io::read_config(v, &self.vars.par)?;
         match self.controller.as_mut() {
             Some(c) => c.retune(config),
             None => Ok(()),
@@ -107,7 +102,7 @@ impl Model for TsFuzzyMracModel {
             ));
         }
         self.controller = if initialized {
-            let mut c = controller_io::build(v, &self.par)?;
+            let mut c = controller_io::build(v, &self.vars.par)?;
             c.state = ControllerState::read_from(buf);
             Some(c)
         } else {

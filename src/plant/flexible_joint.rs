@@ -1,5 +1,8 @@
 //! Dynamics of the flexible-joint arm. State x = [q1, q̇1, q2, q̇2] (link angle and velocity, motor
 //! angle and velocity); the link mass varies in time as M(t) = M0 + Mamp·sin(Mfreq·t).
+//! Defaults and ranges come from the FMU's declarations (`crate::models::declarations`).
+
+use crate::models::declarations::PLANT_PHYSICS as P;
 
 /// Physical parameters of the arm. Units: kg·m², m, m/s², N·m/rad, kg, rad/s.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,42 +29,35 @@ impl Default for FlexibleJointParams {
     /// The paper's Eq. (42) with the time-varying mass of Section 4.
     fn default() -> Self {
         Self {
-            link_inertia: 0.03,
-            rotor_inertia: 0.004,
-            length: 1.0,
-            gravity: 9.8,
-            stiffness: 31.0,
-            mass_mean: 0.2687,
-            mass_amplitude: 0.15,
-            mass_frequency: 3.0 * std::f64::consts::PI,
+            link_inertia: P.i.real_start(),
+            rotor_inertia: P.j.real_start(),
+            length: P.l.real_start(),
+            gravity: P.g.real_start(),
+            stiffness: P.k.real_start(),
+            mass_mean: P.m0.real_start(),
+            mass_amplitude: P.mamp.real_start(),
+            mass_frequency: P.mfreq.real_start(),
         }
     }
 }
 
 impl FlexibleJointParams {
     /// Refuse parameters for which Eq. (27) is meaningless (division by a non-positive inertia,
-    /// negative stiffness or mass) or not a number.
+    /// negative stiffness or mass) or not a number: each against its declared range, then the
+    /// one condition that couples two parameters.
     pub fn validate(&self) -> Result<(), String> {
-        let named = [
-            ("I", self.link_inertia),
-            ("J", self.rotor_inertia),
-            ("L", self.length),
-            ("g", self.gravity),
-            ("k", self.stiffness),
-            ("M0", self.mass_mean),
-            ("Mamp", self.mass_amplitude),
-            ("Mfreq", self.mass_frequency),
+        let checks = [
+            (P.i, self.link_inertia),
+            (P.j, self.rotor_inertia),
+            (P.l, self.length),
+            (P.g, self.gravity),
+            (P.k, self.stiffness),
+            (P.m0, self.mass_mean),
+            (P.mamp, self.mass_amplitude),
+            (P.mfreq, self.mass_frequency),
         ];
-        for (name, v) in named {
-            if !v.is_finite() {
-                return Err(format!("parameter {name} = {v} is not finite"));
-            }
-        }
-        if self.link_inertia <= 0.0 || self.rotor_inertia <= 0.0 {
-            return Err("inertias I and J must be > 0".into());
-        }
-        if self.stiffness < 0.0 || self.length < 0.0 || self.mass_mean < 0.0 {
-            return Err("k, L and M0 must be >= 0".into());
+        for (decl, v) in checks {
+            decl.check(v)?;
         }
         if self.mass_amplitude.abs() > self.mass_mean {
             return Err(format!(

@@ -11,9 +11,9 @@ use libloading::Library;
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
+use tsfuzzy_fmu::fmi::{BaseType, Causality, Interface, VarType, Variability};
 use tsfuzzy_fmu::fmi2::model::ModelSpec;
 use tsfuzzy_fmu::models::registry;
-use tsfuzzy_fmu::models::variables::{BaseType, Causality, Interface, VarType, Variability};
 
 // ------------------------------------------------------------------ C types (fmi2TypesPlatform.h)
 
@@ -373,11 +373,7 @@ impl ModelInfo {
         (0..self.n_real).collect()
     }
 
-    pub fn variable(
-        &self,
-        base: BaseType,
-        vr: Vr,
-    ) -> Option<&'static tsfuzzy_fmu::models::variables::Variable> {
+    pub fn variable(&self, base: BaseType, vr: Vr) -> Option<&'static tsfuzzy_fmu::fmi::Variable> {
         self.iface
             .variables
             .iter()

@@ -1,0 +1,473 @@
+//! Variables declared once, as `const` data: name, value reference, causality, variability,
+//! initial, type, unit, description, start and range. Everything else derives from these
+//! declarations: the XML, the value-reference dispatch, start values, parameter validation,
+//! the Rust defaults of `control/` and `plant/`, the documentation and the README tables.
+//!
+//! A declaration's value reference is relative to the *block* it belongs to (a group of
+//! variables that several models share, e.g. the plant parameters); a model places each block
+//! at an explicit base per base type, so the value reference a master sees is
+//! `base + declared value reference`, fixed by the declarations and never by their order.
+
+use super::vocabulary::{BaseType, Causality, EnumType, Initial, VarType, Variability};
+
+/// One end of a declared range; `exclusive` refuses the end value itself (the XML's min/max is
+/// inclusive, so it states the closed hull of the range).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bound {
+    pub value: f64,
+    pub exclusive: bool,
+}
+
+/// A scalar, or an array declared by one template (`{1}`, `{2}` in the description stand for
+/// the 1-based indices); elements take consecutive value references in row-major order.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape {
+    Scalar,
+    Vector(u32),
+    Matrix(u32, u32),
+}
+
+impl Shape {
+    pub const fn count(self) -> u32 {
+        match self {
+            Shape::Scalar => 1,
+            Shape::Vector(n) => n,
+            Shape::Matrix(r, c) => r * c,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Decl {
+    pub name: &'static str,
+    /// Relative to the block's base for this variable's base type.
+    pub vr: u32,
+    pub var_type: VarType,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Option<Initial>,
+    /// Booleans as 0/1, Integers and enumerations as their integer value.
+    pub start: Option<f64>,
+    pub unit: Option<&'static str>,
+    pub description: &'static str,
+    pub min: Option<Bound>,
+    pub max: Option<Bound>,
+    /// Appended to the range-violation message (why the range is what it is).
+    pub reason: &'static str,
+    pub shape: Shape,
+}
+
+impl Decl {
+    const fn new(name: &'static str, vr: u32, var_type: VarType, causality: Causality) -> Self {
+        let (variability, initial) = match (causality, var_type) {
+            (Causality::Parameter, _) => (Variability::Fixed, Some(Initial::Exact)),
+            (Causality::Output, VarType::Real) => {
+                (Variability::Continuous, Some(Initial::Calculated))
+            }
+            (Causality::Output, _) => (Variability::Discrete, Some(Initial::Calculated)),
+            (_, VarType::Real) => (Variability::Continuous, None),
+            _ => (Variability::Discrete, None),
+        };
+        Decl {
+            name,
+            vr,
+            var_type,
+            causality,
+            variability,
+            initial,
+            start: None,
+            unit: None,
+            description: "",
+            min: None,
+            max: None,
+            reason: "",
+            shape: Shape::Scalar,
+        }
+    }
+
+    /// A continuous Real input with its start value.
+    pub const fn input(name: &'static str, vr: u32, start: f64) -> Self {
+        Self::new(name, vr, VarType::Real, Causality::Input).start(start)
+    }
+
+    /// A continuous Real output, calculated by the FMU (no start value).
+    pub const fn output(name: &'static str, vr: u32) -> Self {
+        Self::new(name, vr, VarType::Real, Causality::Output)
+    }
+
+    /// A fixed Real parameter.
+    pub const fn parameter(name: &'static str, vr: u32, start: f64) -> Self {
+        Self::new(name, vr, VarType::Real, Causality::Parameter).start(start)
+    }
+
+    /// A fixed Boolean parameter.
+    pub const fn boolean(name: &'static str, vr: u32, start: bool) -> Self {
+        let s = if start { 1.0 } else { 0.0 };
+        Self::new(name, vr, VarType::Boolean, Causality::Parameter).start(s)
+    }
+
+    /// A fixed enumeration parameter; `start` is the 1-based item number.
+    pub const fn enumeration(
+        name: &'static str,
+        vr: u32,
+        ty: &'static EnumType,
+        start: i32,
+    ) -> Self {
+        Self::new(name, vr, VarType::Enumeration(ty), Causality::Parameter).start(start as f64)
+    }
+
+    const fn start(mut self, start: f64) -> Self {
+        self.start = Some(start);
+        self
+    }
+
+    /// A master may change it between steps; the model re-checks it.
+    pub const fn tunable(mut self) -> Self {
+        self.variability = Variability::Tunable;
+        self
+    }
+
+    pub const fn unit(mut self, unit: &'static str) -> Self {
+        self.unit = Some(unit);
+        self
+    }
+
+    pub const fn doc(mut self, description: &'static str) -> Self {
+        self.description = description;
+        self
+    }
+
+    /// Values must be > `min`.
+    pub const fn above(mut self, min: f64) -> Self {
+        self.min = Some(Bound {
+            value: min,
+            exclusive: true,
+        });
+        self
+    }
+
+    /// Values must be >= `min`.
+    pub const fn at_least(mut self, min: f64) -> Self {
+        self.min = Some(Bound {
+            value: min,
+            exclusive: false,
+        });
+        self
+    }
+
+    /// Values must be < `max`.
+    pub const fn below(mut self, max: f64) -> Self {
+        self.max = Some(Bound {
+            value: max,
+            exclusive: true,
+        });
+        self
+    }
+
+    /// Why the range holds, appended to the message that refuses a value.
+    pub const fn because(mut self, reason: &'static str) -> Self {
+        self.reason = reason;
+        self
+    }
+
+    /// An array of `n` elements named `name[i]`.
+    pub const fn vector(mut self, n: u32) -> Self {
+        self.shape = Shape::Vector(n);
+        self
+    }
+
+    /// A `rows` x `cols` array named `name[j,i]`.
+    pub const fn matrix(mut self, rows: u32, cols: u32) -> Self {
+        self.shape = Shape::Matrix(rows, cols);
+        self
+    }
+
+    /// The start value of a Real (NaN if it has none: outputs).
+    pub const fn real_start(&self) -> f64 {
+        match self.start {
+            Some(s) => s,
+            None => f64::NAN,
+        }
+    }
+
+    pub const fn bool_start(&self) -> bool {
+        self.real_start() != 0.0
+    }
+
+    pub const fn int_start(&self) -> i32 {
+        self.real_start() as i32
+    }
+
+    /// Refuse a value outside the declared range (and any non-finite Real), naming the
+    /// variable first so the FMI layer can pass the message straight to the user.
+    pub fn check(&self, v: f64) -> Result<(), String> {
+        let name = self.name;
+        if !v.is_finite() {
+            return Err(format!("{name} = {v} is not finite"));
+        }
+        let low_ok = self
+            .min
+            .is_none_or(|b| v > b.value || (!b.exclusive && v == b.value));
+        let high_ok = self
+            .max
+            .is_none_or(|b| v < b.value || (!b.exclusive && v == b.value));
+        if low_ok && high_ok {
+            return Ok(());
+        }
+        let range = match (self.min, self.max) {
+            (Some(lo), None) => {
+                format!("be {} {}", if lo.exclusive { ">" } else { ">=" }, lo.value)
+            }
+            (None, Some(hi)) => {
+                format!("be {} {}", if hi.exclusive { "<" } else { "<=" }, hi.value)
+            }
+            (Some(lo), Some(hi)) => format!(
+                "lie in {}{}, {}{}",
+                if lo.exclusive { "(" } else { "[" },
+                lo.value,
+                hi.value,
+                if hi.exclusive { ")" } else { "]" }
+            ),
+            (None, None) => String::new(),
+        };
+        Err(format!("{name} = {v} must {range}{}", self.reason))
+    }
+
+    /// The scalar variables this declaration stands for: (name, value-reference offset,
+    /// description). A scalar yields itself.
+    pub fn expand(&self) -> Vec<(String, u32, String)> {
+        let fill = |idx: &[u32]| {
+            let mut d = self.description.to_string();
+            for (k, i) in idx.iter().enumerate() {
+                d = d.replace(&format!("{{{}}}", k + 1), &(i + 1).to_string());
+            }
+            d
+        };
+        match self.shape {
+            Shape::Scalar => vec![(self.name.to_string(), 0, self.description.to_string())],
+            Shape::Vector(n) => (0..n)
+                .map(|i| (format!("{}[{}]", self.name, i + 1), i, fill(&[i])))
+                .collect(),
+            Shape::Matrix(r, c) => (0..r * c)
+                .map(|k| {
+                    let (j, i) = (k / c, k % c);
+                    (
+                        format!("{}[{},{}]", self.name, j + 1, i + 1),
+                        k,
+                        fill(&[j, i]),
+                    )
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Where a block sits in a model: the first value reference of each base type.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct Base {
+    pub real: u32,
+    pub integer: u32,
+    pub boolean: u32,
+}
+
+impl Base {
+    pub const ZERO: Base = Base {
+        real: 0,
+        integer: 0,
+        boolean: 0,
+    };
+
+    pub const fn new(real: u32, integer: u32, boolean: u32) -> Self {
+        Base {
+            real,
+            integer,
+            boolean,
+        }
+    }
+
+    pub const fn of(&self, base: BaseType) -> u32 {
+        match base {
+            BaseType::Real => self.real,
+            BaseType::Integer => self.integer,
+            BaseType::Boolean => self.boolean,
+        }
+    }
+}
+
+/// A block of declarations placed at a base in a model's variable list.
+#[derive(Clone, Copy, Debug)]
+pub struct Part {
+    pub decls: &'static [Decl],
+    pub base: Base,
+}
+
+/// Everything a model declares: identity, default experiment, units and its placed blocks.
+#[derive(Clone, Copy, Debug)]
+pub struct ModelDecl {
+    pub model_identifier: &'static str,
+    pub description: &'static str,
+    pub stop_time: f64,
+    pub step_size: f64,
+    /// Every unit the model's variables may name (with SI exponents for UnitDefinitions).
+    pub units: &'static [super::vocabulary::UnitDef],
+    /// In the order the variables appear in modelDescription.xml.
+    pub parts: &'static [Part],
+}
+
+/// Handles to variables, typed by base type so a Real cannot be read as an Integer. They hold
+/// the absolute value reference (block base + declared offset).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RealVar(pub u32);
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct IntVar(pub u32);
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BoolVar(pub u32);
+
+/// A handle (or an array of handles) built from the value reference of its first element.
+pub trait Handle: Sized {
+    const BASE: BaseType;
+    /// Number of scalar variables behind the handle.
+    const LEN: u32;
+    fn from_vr(vr: u32) -> Self;
+}
+
+macro_rules! scalar_handle {
+    ($($h:ident => $b:ident),*) => {$(
+        impl Handle for $h {
+            const BASE: BaseType = BaseType::$b;
+            const LEN: u32 = 1;
+            fn from_vr(vr: u32) -> Self {
+                $h(vr)
+            }
+        }
+    )*};
+}
+scalar_handle!(RealVar => Real, IntVar => Integer, BoolVar => Boolean);
+
+impl<H: Handle, const N: usize> Handle for [H; N] {
+    const BASE: BaseType = H::BASE;
+    const LEN: u32 = N as u32 * H::LEN;
+    fn from_vr(vr: u32) -> Self {
+        std::array::from_fn(|i| H::from_vr(vr + i as u32 * H::LEN))
+    }
+}
+
+/// The handle for `decls` placed at `base`. Panics (when a model is constructed, so every test
+/// catches it) if the declarations do not match the handle: other base type, other length, or
+/// value references that are not consecutive.
+pub fn place<H: Handle>(decls: &[Decl], base: Base) -> H {
+    let first = decls[0].vr;
+    let mut next = first;
+    for d in decls {
+        assert!(
+            d.var_type.base() == H::BASE && d.vr == next,
+            "declaration {} does not fit its handle",
+            d.name
+        );
+        next += d.shape.count();
+    }
+    assert_eq!(
+        next - first,
+        H::LEN,
+        "declarations from {} do not fill their handle",
+        decls[0].name
+    );
+    H::from_vr(base.of(H::BASE) + first)
+}
+
+/// Declares a block of variables once: a `Vars` struct of typed handles for the model code, a
+/// `Decls` struct of the declarations (for defaults and validation in plain Rust), and the flat
+/// declaration list `DECLS` for the interface. A field with several declarations (an array of
+/// differently described elements) is written `name: [Handle; N] as [Decl; N] = [d1, d2, ...]`.
+#[macro_export]
+macro_rules! declare_block {
+    (
+        $(#[$m:meta])*
+        pub struct $Vars:ident, $Decls:ident = $CONST:ident {
+            $( $(#[$fm:meta])* $field:ident : $H:ty $(as $D:ty)? = [ $( $decl:expr ),+ $(,)? ] ),* $(,)?
+        }
+    ) => {
+        $(#[$m])*
+        #[derive(Clone, Copy, Debug)]
+        pub struct $Vars {
+            $( $(#[$fm])* pub $field: $H ),*
+        }
+
+        /// The declarations behind each handle.
+        #[derive(Clone, Copy, Debug)]
+        pub struct $Decls {
+            $( pub $field: $crate::declare_block!(@ty $($D)?) ),*
+        }
+
+        pub const $CONST: $Decls = $Decls {
+            $( $field: $crate::declare_block!(@val [$($D)?] $($decl),+) ),*
+        };
+
+        impl $Vars {
+            /// Every declaration of the block, in interface order.
+            pub const DECLS: &'static [$crate::fmi::declaration::Decl] = &[ $( $( $decl ),+ ),* ];
+
+            /// The handles of the block placed at `base`.
+            pub fn at(base: $crate::fmi::declaration::Base) -> Self {
+                let mut next = 0usize;
+                $(
+                    let n = [$( stringify!($decl) ),+].len();
+                    let $field = $crate::fmi::declaration::place::<$H>(&Self::DECLS[next..next + n], base);
+                    next += n;
+                )*
+                let _ = next;
+                Self { $( $field ),* }
+            }
+        }
+    };
+    (@ty) => { $crate::fmi::declaration::Decl };
+    (@ty $D:ty) => { $D };
+    (@val [] $decl:expr) => { $decl };
+    (@val [$D:ty] $($decl:expr),+) => { [ $( $decl ),+ ] };
+}
+
+/// Declares a model from blocks placed at explicit bases: the `ModelDecl` for the interface and
+/// a struct of the placed handles for the model code, so each base is written once.
+#[macro_export]
+macro_rules! declare_model {
+    (
+        $(#[$m:meta])*
+        pub struct $Vars:ident = $CONST:ident {
+            identifier: $id:expr,
+            description: $desc:expr,
+            stop_time: $stop:expr,
+            units: $units:expr,
+            $( $field:ident : $Block:ty = at($r:expr, $i:expr, $b:expr) ),* $(,)?
+        }
+    ) => {
+        pub const $CONST: $crate::fmi::declaration::ModelDecl = $crate::fmi::declaration::ModelDecl {
+            model_identifier: $id,
+            description: $desc,
+            stop_time: $stop,
+            step_size: 1e-3,
+            units: $units,
+            parts: &[ $( $crate::fmi::declaration::Part {
+                decls: <$Block>::DECLS,
+                base: $crate::fmi::declaration::Base::new($r, $i, $b),
+            } ),* ],
+        };
+
+        $(#[$m])*
+        #[derive(Clone, Copy, Debug)]
+        pub struct $Vars {
+            $( pub $field: $Block ),*
+        }
+
+        impl $Vars {
+            pub fn new() -> Self {
+                Self { $( $field: <$Block>::at($crate::fmi::declaration::Base::new($r, $i, $b)) ),* }
+            }
+        }
+
+        impl Default for $Vars {
+            fn default() -> Self {
+                Self::new()
+            }
+        }
+    };
+}

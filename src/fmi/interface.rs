@@ -1,0 +1,138 @@
+//! A model's interface expanded from its declarations into scalar variables with absolute
+//! value references, checked against the FMI rules the declarations could break.
+
+use super::declaration::{Bound, Decl, ModelDecl};
+use super::vocabulary::{BaseType, Causality, Initial, UnitDef, VarType, Variability};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Variable {
+    pub name: String,
+    pub value_reference: u32,
+    pub var_type: VarType,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Option<Initial>,
+    /// Start value (Booleans as 0/1, Integers and enumerations as their integer value).
+    pub start: Option<f64>,
+    pub unit: Option<&'static str>,
+    pub description: String,
+    pub min: Option<Bound>,
+    pub max: Option<Bound>,
+    /// The declaration the variable comes from (for validation).
+    pub decl: Decl,
+}
+
+impl Variable {
+    /// Settable before and during initialization (FMI 2.0 table of fmi2SetXXX: variables with
+    /// a start value that are not calculated).
+    pub fn settable_before_step(&self) -> bool {
+        matches!(self.causality, Causality::Input | Causality::Parameter)
+    }
+
+    /// Settable between steps: inputs and tunable parameters only.
+    pub fn settable_while_stepping(&self) -> bool {
+        self.causality == Causality::Input
+            || (self.causality == Causality::Parameter && self.variability == Variability::Tunable)
+    }
+}
+
+/// The whole interface of one FMU: identity, default experiment and variable table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Interface {
+    pub model_identifier: &'static str,
+    pub description: &'static str,
+    pub stop_time: f64,
+    pub step_size: f64,
+    pub units: &'static [UnitDef],
+    pub variables: Vec<Variable>,
+}
+
+impl Interface {
+    /// Expands and checks a model's declarations; Err names the offending variable.
+    pub fn new(m: &ModelDecl) -> Result<Self, String> {
+        let mut variables = Vec::new();
+        for part in m.parts {
+            for d in part.decls {
+                let first = part.base.of(d.var_type.base()) + d.vr;
+                for (name, offset, description) in d.expand() {
+                    variables.push(Variable {
+                        name,
+                        value_reference: first + offset,
+                        var_type: d.var_type,
+                        causality: d.causality,
+                        variability: d.variability,
+                        initial: d.initial,
+                        start: d.start,
+                        unit: d.unit,
+                        description,
+                        min: d.min,
+                        max: d.max,
+                        decl: *d,
+                    });
+                }
+            }
+        }
+        let iface = Interface {
+            model_identifier: m.model_identifier,
+            description: m.description,
+            stop_time: m.stop_time,
+            step_size: m.step_size,
+            units: m.units,
+            variables,
+        };
+        iface.check()?;
+        Ok(iface)
+    }
+
+    /// Number of value references of a base type: its largest value reference + 1 (storage
+    /// is indexed by value reference; unused references are refused by the directory).
+    pub fn count(&self, base: BaseType) -> usize {
+        self.variables
+            .iter()
+            .filter(|v| v.var_type.base() == base)
+            .map(|v| v.value_reference as usize + 1)
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// Look a variable up by name.
+    pub fn by_name(&self, name: &str) -> Option<&Variable> {
+        self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// The FMI rules a declaration could break, so a bad table fails the build, not fmpy.
+    fn check(&self) -> Result<(), String> {
+        for (i, a) in self.variables.iter().enumerate() {
+            if a.description.is_empty() {
+                return Err(format!("{} has no description", a.name));
+            }
+            if let Some(u) = a.unit {
+                if !self.units.iter().any(|d| d.name == u) {
+                    return Err(format!("{}: unit {u} is not in the model's units", a.name));
+                }
+            }
+            for b in &self.variables[i + 1..] {
+                if a.name == b.name {
+                    return Err(format!("duplicate variable name {}", a.name));
+                }
+                if a.var_type.base() == b.var_type.base() && a.value_reference == b.value_reference
+                {
+                    return Err(format!("{} and {} share a value reference", a.name, b.name));
+                }
+            }
+            let start_required = matches!(a.causality, Causality::Input | Causality::Parameter);
+            if start_required != a.start.is_some() {
+                return Err(format!(
+                    "{}: start value must be given exactly for inputs and parameters",
+                    a.name
+                ));
+            }
+            if let Some(s) = a.start {
+                if a.var_type == VarType::Real {
+                    a.decl.check(s).map_err(|e| format!("start value: {e}"))?;
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,124 @@
+//! The FMI vocabulary shared by every standard version: causality, variability, initial, types
+//! and units. Dependency-free: `build.rs` includes this module to write modelDescription.xml.
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    Input,
+    Output,
+}
+
+impl Causality {
+    /// The attribute value in modelDescription.xml.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+impl Variability {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Calculated,
+}
+
+impl Initial {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Initial::Exact => "exact",
+            Initial::Calculated => "calculated",
+        }
+    }
+}
+
+/// An enumeration type (declared once in TypeDefinitions, referenced by name).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnumType {
+    pub name: &'static str,
+    /// (item name, description); item values are 1, 2, ... in this order.
+    pub items: &'static [(&'static str, &'static str)],
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum VarType {
+    Real,
+    Integer,
+    Boolean,
+    Enumeration(&'static EnumType),
+}
+
+impl VarType {
+    /// The type as a reader sees it: Real, Integer, Boolean or the enumeration's name.
+    pub fn display_name(&self) -> &'static str {
+        match self {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+            VarType::Boolean => "Boolean",
+            VarType::Enumeration(e) => e.name,
+        }
+    }
+
+    /// The base type whose value-reference space (and Get/Set function) the variable uses.
+    pub const fn base(&self) -> BaseType {
+        match self {
+            VarType::Real => BaseType::Real,
+            VarType::Integer | VarType::Enumeration(_) => BaseType::Integer,
+            VarType::Boolean => BaseType::Boolean,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BaseType {
+    Real,
+    Integer,
+    Boolean,
+}
+
+impl BaseType {
+    pub const ALL: [BaseType; 3] = [BaseType::Real, BaseType::Integer, BaseType::Boolean];
+}
+
+/// A unit of measure with its SI base-unit exponents (kg, m, s, rad), for UnitDefinitions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UnitDef {
+    pub name: &'static str,
+    pub kg: i32,
+    pub m: i32,
+    pub s: i32,
+    pub rad: i32,
+}
+
+impl UnitDef {
+    pub const fn new(name: &'static str, [kg, m, s, rad]: [i32; 4]) -> Self {
+        Self {
+            name,
+            kg,
+            m,
+            s,
+            rad,
+        }
+    }
+}

@@ -1,0 +1,228 @@
+//! Writes an `Interface` as FMI 2.0 Co-Simulation modelDescription.xml and hashes it into the
+//! GUID. Dependency-free: the library uses it for test-only models and `build.rs` includes it
+//! for the shipped ones. ModelStructure is derived by rule: every output is listed in Outputs
+//! with no direct feedthrough (our outputs change only in fmi2DoStep), and every calculated
+//! output in InitialUnknowns. Declared ranges appear as min/max (the closed hull of the range).
+
+use crate::fmi::interface::{Interface, Variable};
+use crate::fmi::log_category::LogCategory;
+use crate::fmi::vocabulary::{Causality, EnumType, Initial, VarType};
+use std::fmt::Write as _;
+
+/// The optional FMI 2.0 CS capabilities this layer implements, whatever the model.
+pub const CAPABILITIES: &[(&str, bool)] = &[
+    ("needsExecutionTool", false),
+    ("canHandleVariableCommunicationStepSize", true),
+    ("canInterpolateInputs", false),
+    ("maxOutputDerivativeOrder", false),
+    ("canRunAsynchronuously", false),
+    ("canBeInstantiatedOnlyOncePerProcess", false),
+    ("canNotUseMemoryManagementFunctions", true),
+    ("canGetAndSetFMUstate", true),
+    ("canSerializeFMUstate", true),
+    ("providesDirectionalDerivative", false),
+];
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// ` name="value"` for each pair.
+fn attrs(pairs: &[(&str, String)]) -> String {
+    pairs
+        .iter()
+        .map(|(k, v)| format!(" {k}=\"{}\"", escape(v)))
+        .collect()
+}
+
+/// The XML text and its GUID. The GUID hashes the document with an empty guid attribute.
+pub fn generate(iface: &Interface) -> (String, String) {
+    let guid = format_guid(fnv1a_128(render(iface, "").as_bytes()));
+    (render(iface, &guid), guid)
+}
+
+fn type_element(v: &Variable) -> String {
+    let start = |f: &dyn Fn(f64) -> String| v.start.map(|s| ("start", f(s)));
+    let mut a: Vec<(&str, String)> = Vec::new();
+    let name = match v.var_type {
+        VarType::Real => {
+            a.extend(v.unit.map(|u| ("unit", u.to_string())));
+            a.extend(start(&|s| format!("{s}")));
+            a.extend(v.min.map(|b| ("min", format!("{}", b.value))));
+            a.extend(v.max.map(|b| ("max", format!("{}", b.value))));
+            "Real"
+        }
+        VarType::Integer => {
+            a.extend(start(&|s| format!("{}", s as i32)));
+            "Integer"
+        }
+        VarType::Boolean => {
+            a.extend(start(&|s| format!("{}", s != 0.0)));
+            "Boolean"
+        }
+        VarType::Enumeration(e) => {
+            a.push(("declaredType", e.name.to_string()));
+            a.extend(start(&|s| format!("{}", s as i32)));
+            "Enumeration"
+        }
+    };
+    format!("<{name}{}/>", attrs(&a))
+}
+
+fn render(iface: &Interface, guid: &str) -> String {
+    let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    let root = [
+        ("fmiVersion", "2.0".to_string()),
+        ("modelName", iface.model_identifier.to_string()),
+        ("guid", guid.to_string()),
+        ("description", iface.description.to_string()),
+        (
+            "generationTool",
+            format!("tsfuzzy_fmu {}", env!("CARGO_PKG_VERSION")),
+        ),
+        ("variableNamingConvention", "structured".to_string()),
+        ("numberOfEventIndicators", "0".to_string()),
+    ];
+    let mut line = |depth: usize, s: &str| {
+        let _ = writeln!(x, "{}{s}", "  ".repeat(depth));
+    };
+    line(0, &format!("<fmiModelDescription{}>", attrs(&root)));
+    let mut cs = vec![("modelIdentifier", iface.model_identifier.to_string())];
+    for &(k, v) in CAPABILITIES {
+        let v = match k {
+            "maxOutputDerivativeOrder" => (v as u8).to_string(),
+            _ => v.to_string(),
+        };
+        cs.push((k, v));
+    }
+    line(1, &format!("<CoSimulation{}/>", attrs(&cs)));
+
+    line(1, "<UnitDefinitions>");
+    for u in iface.units {
+        if !iface.variables.iter().any(|v| v.unit == Some(u.name)) {
+            continue;
+        }
+        line(
+            2,
+            &format!("<Unit{}>", attrs(&[("name", u.name.to_string())])),
+        );
+        let exps: Vec<(&str, String)> = [("kg", u.kg), ("m", u.m), ("s", u.s), ("rad", u.rad)]
+            .into_iter()
+            .filter(|&(_, e)| e != 0)
+            .map(|(k, e)| (k, e.to_string()))
+            .collect();
+        line(3, &format!("<BaseUnit{}/>", attrs(&exps)));
+        line(2, "</Unit>");
+    }
+    line(1, "</UnitDefinitions>");
+
+    let mut enums: Vec<&EnumType> = Vec::new();
+    for v in &iface.variables {
+        if let VarType::Enumeration(e) = v.var_type {
+            if !enums.iter().any(|t| t.name == e.name) {
+                enums.push(e);
+            }
+        }
+    }
+    if !enums.is_empty() {
+        line(1, "<TypeDefinitions>");
+        for e in enums {
+            line(
+                2,
+                &format!("<SimpleType{}>", attrs(&[("name", e.name.to_string())])),
+            );
+            line(3, "<Enumeration>");
+            for (k, (name, description)) in e.items.iter().enumerate() {
+                let item = [
+                    ("name", name.to_string()),
+                    ("value", (k + 1).to_string()),
+                    ("description", description.to_string()),
+                ];
+                line(4, &format!("<Item{}/>", attrs(&item)));
+            }
+            line(3, "</Enumeration>");
+            line(2, "</SimpleType>");
+        }
+        line(1, "</TypeDefinitions>");
+    }
+
+    line(1, "<LogCategories>");
+    for c in LogCategory::ALL {
+        let a = [
+            ("name", c.name().to_string()),
+            ("description", c.description().to_string()),
+        ];
+        line(2, &format!("<Category{}/>", attrs(&a)));
+    }
+    line(1, "</LogCategories>");
+    let exp = [
+        ("startTime", "0".to_string()),
+        ("stopTime", format!("{}", iface.stop_time)),
+        ("stepSize", format!("{}", iface.step_size)),
+    ];
+    line(1, &format!("<DefaultExperiment{}/>", attrs(&exp)));
+
+    line(1, "<ModelVariables>");
+    for v in &iface.variables {
+        let mut a = vec![
+            ("name", v.name.clone()),
+            ("valueReference", v.value_reference.to_string()),
+            ("description", v.description.clone()),
+            ("causality", v.causality.as_str().to_string()),
+            ("variability", v.variability.as_str().to_string()),
+        ];
+        a.extend(v.initial.map(|i| ("initial", i.as_str().to_string())));
+        line(2, &format!("<ScalarVariable{}>", attrs(&a)));
+        line(3, &type_element(v));
+        line(2, "</ScalarVariable>");
+    }
+    line(1, "</ModelVariables>");
+
+    let outputs = || {
+        (1..)
+            .zip(&iface.variables)
+            .filter(|(_, v)| v.causality == Causality::Output)
+    };
+    line(1, "<ModelStructure>");
+    line(2, "<Outputs>");
+    for (index, _) in outputs() {
+        line(
+            3,
+            &format!("<Unknown index=\"{index}\" dependencies=\"\"/>"),
+        );
+    }
+    line(2, "</Outputs>");
+    line(2, "<InitialUnknowns>");
+    for (index, _) in outputs().filter(|(_, v)| v.initial == Some(Initial::Calculated)) {
+        line(3, &format!("<Unknown index=\"{index}\"/>"));
+    }
+    line(2, "</InitialUnknowns>");
+    line(1, "</ModelStructure>");
+    line(0, "</fmiModelDescription>");
+    x
+}
+
+/// FNV-1a, 128-bit: a stable, dependency-free hash for the GUID.
+pub fn fnv1a_128(bytes: &[u8]) -> u128 {
+    let mut h: u128 = 0x6c62272e07bb014262b821756295c58d;
+    for &b in bytes {
+        h ^= b as u128;
+        h = h.wrapping_mul(0x0000000001000000000000000000013B);
+    }
+    h
+}
+
+fn format_guid(h: u128) -> String {
+    let s = format!("{h:032x}");
+    format!(
+        "{{{}-{}-{}-{}-{}}}",
+        &s[0..8],
+        &s[8..12],
+        &s[12..16],
+        &s[16..20],
+        &s[20..32]
+    )
+}

@@ -1,0 +1,285 @@
+//! Every variable of every FMU, declared once: name, value reference, causality, variability,
+//! type, unit, description, start value and range. Masters and users' models connect to these
+//! names and value references: add variables, never rename or renumber them
+//! (`tests/data/value_references.csv` holds them, `tests/value_references.rs` checks it).
+//! Dependency-free (only `crate::fmi`): `build.rs` includes this file to write the XML, and the
+//! defaults and validators of `control/` and `plant/` read their values from here.
+//!
+//! Value references are relative to their block; each model places its blocks at the bases
+//! written in its `declare_model!`. A new variable in a block takes the next free value
+//! reference of the block *in every model that places it* (the interface check refuses a
+//! collision at build time).
+
+use crate::fmi::declaration::{BoolVar, Decl, IntVar, RealVar};
+use crate::fmi::vocabulary::{EnumType, UnitDef};
+use crate::{declare_block, declare_model};
+
+const PI: f64 = std::f64::consts::PI;
+
+/// Every unit our FMUs use, with SI base-unit exponents [kg, m, s, rad].
+pub const UNITS: &[UnitDef] = &[
+    UnitDef::new("rad", [0, 0, 0, 1]),
+    UnitDef::new("rad/s", [0, 0, -1, 1]),
+    UnitDef::new("rad/s2", [0, 0, -2, 1]),
+    UnitDef::new("rad/s3", [0, 0, -3, 1]),
+    UnitDef::new("rad/s4", [0, 0, -4, 1]),
+    UnitDef::new("N.m", [1, 2, -2, 0]),
+    UnitDef::new("N.m/rad", [1, 2, -2, -1]),
+    UnitDef::new("kg", [1, 0, 0, 0]),
+    UnitDef::new("kg.m2", [1, 2, 0, 0]),
+    UnitDef::new("m", [0, 1, 0, 0]),
+    UnitDef::new("m/s2", [0, 1, -2, 0]),
+    UnitDef::new("s", [0, 0, 1, 0]),
+    UnitDef::new("1/s", [0, 0, -1, 0]),
+];
+
+pub const FUZZY_MODEL: EnumType = EnumType {
+    name: "FuzzyModel",
+    items: &[
+        (
+            "EFM",
+            "exact sector model, 2 rules (sin x1 = (mu1 + mu2 alpha) x1 on |x1| <= Omega)",
+        ),
+        ("LFM", "linearization model, 3 rules at x1 = -pi, 0, pi"),
+    ],
+};
+
+pub const TRAJECTORY: EnumType = EnumType {
+    name: "Trajectory",
+    items: &[
+        (
+            "regulation",
+            "qd = 0: regulate the link to 0 from the initial state",
+        ),
+        ("sine", "qd = qdAmp sin(qdFreq t)"),
+        (
+            "smoothStep",
+            "C4-smooth rise from 0 to qdAmp over qdRiseTime, then hold",
+        ),
+    ],
+};
+
+/// Number of gain rows exposed (the LFM's 3 rules; with EFM row 3 stays 0).
+pub const GAIN_ROWS: usize = 3;
+
+declare_block! {
+    /// The plant's physical parameters (tunable).
+    pub struct PlantPhysicsVars, PlantPhysicsDecls = PLANT_PHYSICS {
+        i: RealVar = [Decl::parameter("I", 0, 0.03).tunable().unit("kg.m2").above(0.0)
+            .doc("link inertia about the joint axis")],
+        j: RealVar = [Decl::parameter("J", 1, 0.004).tunable().unit("kg.m2").above(0.0)
+            .doc("rotor inertia")],
+        l: RealVar = [Decl::parameter("L", 2, 1.0).tunable().unit("m").at_least(0.0)
+            .doc("distance from the joint axis to the link centre of mass")],
+        g: RealVar = [Decl::parameter("g", 3, 9.8).tunable().unit("m/s2")
+            .doc("gravitational acceleration")],
+        k: RealVar = [Decl::parameter("k", 4, 31.0).tunable().unit("N.m/rad").at_least(0.0)
+            .doc("true joint stiffness")],
+        m0: RealVar = [Decl::parameter("M0", 5, 0.2687).tunable().unit("kg").at_least(0.0)
+            .doc("mean link mass")],
+        mamp: RealVar = [Decl::parameter("Mamp", 6, 0.15).tunable().unit("kg")
+            .doc("amplitude of the link-mass variation M(t) = M0 + Mamp sin(Mfreq t)")],
+        mfreq: RealVar = [Decl::parameter("Mfreq", 7, 3.0 * PI).tunable().unit("rad/s")
+            .doc("angular frequency of the link-mass variation")],
+    }
+}
+
+/// Default initial motor angle: the arm at rest at q = pi/6, the spring holding gravity with
+/// the default M0, g, L, k (ERRATA #12): pi/6 + M0 g L sin(pi/6) / k.
+const X3_AT_REST: f64 = {
+    let p = PLANT_PHYSICS;
+    PI / 6.0 + p.m0.real_start() * p.g.real_start() * p.l.real_start() * 0.5 / p.k.real_start()
+};
+
+declare_block! {
+    /// The plant's initial state and integration step.
+    pub struct PlantStartVars, PlantStartDecls = PLANT_START {
+        x0: [RealVar; 4] as [Decl; 4] = [
+            Decl::parameter("x0[1]", 0, PI / 6.0).unit("rad").doc("initial link angle"),
+            Decl::parameter("x0[2]", 1, 0.0).unit("rad/s").doc("initial link velocity"),
+            Decl::parameter("x0[3]", 2, X3_AT_REST).unit("rad")
+                .doc("initial motor angle (default: the spring holds gravity at x0[1] = pi/6)"),
+            Decl::parameter("x0[4]", 3, 0.0).unit("rad/s").doc("initial motor velocity"),
+        ],
+        max_internal_step: RealVar = [Decl::parameter("maxInternalStep", 4, 1e-4).unit("s")
+            .above(0.0)
+            .doc("longest RK4 step; each communication step is split into equal steps no longer than this")],
+    }
+}
+
+declare_block! {
+    /// The plant's measured outputs.
+    pub struct PlantOutputVars, PlantOutputDecls = PLANT_OUTPUTS {
+        x: [RealVar; 4] as [Decl; 4] = [
+            Decl::output("x[1]", 0).unit("rad").doc("link angle q1"),
+            Decl::output("x[2]", 1).unit("rad/s").doc("link velocity"),
+            Decl::output("x[3]", 2).unit("rad").doc("motor angle q2"),
+            Decl::output("x[4]", 3).unit("rad/s").doc("motor velocity"),
+        ],
+        m: RealVar = [Decl::output("M", 4).unit("kg").doc("current link mass M(t)")],
+    }
+}
+
+declare_block! {
+    /// The plant FMU's torque input.
+    pub struct PlantInputVars, PlantInputDecls = PLANT_INPUTS {
+        u: RealVar = [Decl::input("u", 0, 0.0).unit("N.m")
+            .doc("motor torque, held constant over the communication step")],
+    }
+}
+
+declare_block! {
+    /// Every controller parameter.
+    pub struct ControllerParameterVars, ControllerParameterDecls = CONTROLLER_PARAMETERS {
+        fuzzy_model: IntVar = [Decl::enumeration("fuzzyModel", 0, &FUZZY_MODEL, 1)
+            .doc("TS rule base: 1 = EFM (exact sector, 2 rules), 2 = LFM (linearization, 3 rules)")],
+        adaptive: BoolVar = [Decl::boolean("adaptive", 0, true).tunable()
+            .doc("adapt the PDC gains online; false = fixed nominal-gain PDC baseline")],
+        omega0: RealVar = [Decl::parameter("omega0", 0, 20.0).unit("rad/s").above(0.0)
+            .doc("reference-model speed: characteristic polynomial s^4 + 5w s^3 + 10w^2 s^2 + 10w^3 s + 4w^4 (w = 1 is the paper's Eq. 39)")],
+        gamma_bar: RealVar = [Decl::parameter("gammaBar", 1, 100.0).tunable().at_least(0.0)
+            .doc("normalised adaptation gain; the law uses gamma = gammaBar omega0^5 / bhat")],
+        sigma: RealVar = [Decl::parameter("sigma", 2, 0.1).tunable().unit("1/s").at_least(0.0)
+            .doc("sigma-modification rate pulling the gains toward their initial values")],
+        normalized: BoolVar = [Decl::boolean("normalized", 1, false).tunable()
+            .doc("divide the adaptive law by 1 + z'Gphi z + gr r^2 (normalised gradient)")],
+        q1: [RealVar; 4] as [Decl; 4] = [
+            Decl::parameter("Q1[1]", 3, 1.0).above(0.0)
+                .doc("Q1 diagonal entry 1 of the Lyapunov equation A1'P1 + P1A1 = -Q1 (omega0 = 1 model)"),
+            Decl::parameter("Q1[2]", 4, 1.0).above(0.0).doc("Q1 diagonal entry 2"),
+            Decl::parameter("Q1[3]", 5, 1.0).above(0.0).doc("Q1 diagonal entry 3"),
+            Decl::parameter("Q1[4]", 6, 1.0).above(0.0).doc("Q1 diagonal entry 4"),
+        ],
+        ihat: RealVar = [Decl::parameter("Ihat", 7, 0.03).unit("kg.m2").above(0.0)
+            .doc("nominal link inertia for the initial gains")],
+        jhat: RealVar = [Decl::parameter("Jhat", 8, 0.004).unit("kg.m2").above(0.0)
+            .doc("nominal rotor inertia for the initial gains")],
+        lhat: RealVar = [Decl::parameter("Lhat", 9, 1.0).unit("m").at_least(0.0)
+            .doc("nominal centre-of-mass distance for the initial gains")],
+        ghat: RealVar = [Decl::parameter("ghat", 10, 9.8).unit("m/s2").at_least(0.0)
+            .doc("nominal gravity for the initial gains")],
+        mhat: RealVar = [Decl::parameter("Mhat", 11, 0.2687).unit("kg").at_least(0.0)
+            .doc("nominal link mass for the initial gains")],
+        khat: RealVar = [Decl::parameter("khat", 12, 28.0).unit("N.m/rad").above(0.0)
+            .doc("nominal joint stiffness for the initial gains (the paper's k(0) = 28)")],
+        omega_sector: RealVar = [Decl::parameter("Omega", 13, 2.85).unit("rad").above(0.0).below(PI)
+            .because(": sin(x)/x must stay positive on the sector")
+            .doc("EFM sector half-width: alpha = sin(Omega)/Omega, must lie in (0, pi)")],
+        u_max: RealVar = [Decl::parameter("uMax", 14, 10.0).tunable().unit("N.m").above(0.0)
+            .doc("torque limit: u is clamped to [-uMax, uMax]")],
+        reference_from_plant: BoolVar = [Decl::boolean("referenceFromPlant", 2, false)
+            .doc("start the reference model at the measured [x1, x2, 0, 0] instead of at [qd, qd_d1, qd_d2, qd_d3], so e(0) = 0 and the reference model itself carries the arm to qd")],
+    }
+}
+
+declare_block! {
+    /// The controller's measured-state and trajectory inputs.
+    pub struct ControllerInputVars, ControllerInputDecls = CONTROLLER_INPUTS {
+        x: [RealVar; 4] as [Decl; 4] = [
+            Decl::input("x[1]", 0, 0.0).unit("rad").doc("measured link angle"),
+            Decl::input("x[2]", 1, 0.0).unit("rad/s").doc("measured link velocity"),
+            Decl::input("x[3]", 2, 0.0).unit("rad").doc("measured motor angle"),
+            Decl::input("x[4]", 3, 0.0).unit("rad/s").doc("measured motor velocity"),
+        ],
+        qd: [RealVar; 5] as [Decl; 5] = [
+            Decl::input("qd", 4, 0.0).unit("rad").doc("desired link angle"),
+            Decl::input("qd_d1", 5, 0.0).unit("rad/s").doc("first derivative of qd (0 if unknown)"),
+            Decl::input("qd_d2", 6, 0.0).unit("rad/s2").doc("second derivative of qd (0 if unknown)"),
+            Decl::input("qd_d3", 7, 0.0).unit("rad/s3").doc("third derivative of qd (0 if unknown)"),
+            Decl::input("qd_d4", 8, 0.0).unit("rad/s4").doc("fourth derivative of qd (0 if unknown)"),
+        ],
+    }
+}
+
+declare_block! {
+    /// The controller's outputs.
+    pub struct ControllerOutputVars, ControllerOutputDecls = CONTROLLER_OUTPUTS {
+        u: RealVar = [Decl::output("u", 0).unit("N.m")
+            .doc("motor torque to apply over the step that follows the sample")],
+        xm: [RealVar; 4] as [Decl; 4] = [
+            Decl::output("xm[1]", 1).unit("rad").doc("reference-model link angle"),
+            Decl::output("xm[2]", 2).unit("rad/s").doc("reference-model link velocity"),
+            Decl::output("xm[3]", 3).unit("rad/s2").doc("reference-model link acceleration"),
+            Decl::output("xm[4]", 4).unit("rad/s3").doc("reference-model link jerk"),
+        ],
+        e1: RealVar = [Decl::output("e1", 5).unit("rad")
+            .doc("tracking error x1 - xm1 at the last sample")],
+        v: RealVar = [Decl::output("V", 6)
+            .doc("tracking part e'Pe of the Lyapunov function at the last sample")],
+        k: [[RealVar; 4]; GAIN_ROWS] = [Decl::output("K", 7).matrix(GAIN_ROWS as u32, 4)
+            .doc("feedback gain of rule {1} on link-side coordinate z{2} (u = -sum m_j K_j z + ...)")],
+        lg: [RealVar; GAIN_ROWS] = [Decl::output("Lg", 19).vector(GAIN_ROWS as u32)
+            .doc("feed-forward gain of rule {1} on r")],
+    }
+}
+
+declare_block! {
+    /// The closed loop's desired-trajectory output.
+    pub struct TrajectoryOutputVars, TrajectoryOutputDecls = TRAJECTORY_OUTPUTS {
+        qd: RealVar = [Decl::output("qd", 0).unit("rad").doc("desired link angle")],
+    }
+}
+
+declare_block! {
+    /// Trajectory-generator parameters of the closed-loop FMU.
+    pub struct TrajectoryVars, TrajectoryDecls = TRAJECTORY_PARAMETERS {
+        kind: IntVar = [Decl::enumeration("trajectory", 0, &TRAJECTORY, 2)
+            .doc("desired trajectory: 1 = regulation to 0, 2 = sine, 3 = smooth step")],
+        amp: RealVar = [Decl::parameter("qdAmp", 0, 0.5).unit("rad")
+            .doc("amplitude of the sine, or height of the smooth step")],
+        freq: RealVar = [Decl::parameter("qdFreq", 1, 1.0).unit("rad/s")
+            .doc("angular frequency of the sine")],
+        rise_time: RealVar = [Decl::parameter("qdRiseTime", 2, 2.0).unit("s").above(0.0)
+            .doc("duration of the smooth step's rise")],
+        control_period: RealVar = [Decl::parameter("controlPeriod", 3, 1e-3).unit("s").above(0.0)
+            .doc("fixed sample period of the internal controller, whatever the communication step")],
+    }
+}
+
+declare_model! {
+    /// Value references of the plant FMU.
+    pub struct FlexibleJointVars = FLEXIBLE_JOINT {
+        identifier: "FlexibleJoint",
+        description: "Single-link flexible-joint arm, Eq. (27), with time-varying link mass; torque held over each communication step, RK4",
+        stop_time: 5.0,
+        units: UNITS,
+        u: PlantInputVars = at(0, 0, 0),
+        out: PlantOutputVars = at(1, 0, 0),
+        physics: PlantPhysicsVars = at(6, 0, 0),
+        start: PlantStartVars = at(14, 0, 0),
+    }
+}
+
+declare_model! {
+    /// Value references of the controller FMU.
+    pub struct TsFuzzyMracVars = TS_FUZZY_MRAC {
+        identifier: "TsFuzzyMrac",
+        description: "Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data, one sample per fmi2DoStep",
+        stop_time: 10.0,
+        units: UNITS,
+        inp: ControllerInputVars = at(0, 0, 0),
+        out: ControllerOutputVars = at(9, 0, 0),
+        par: ControllerParameterVars = at(31, 0, 0),
+    }
+}
+
+declare_model! {
+    /// Value references of the closed-loop FMU.
+    pub struct ClosedLoopVars = FLEXIBLE_JOINT_MRAC {
+        identifier: "FlexibleJointMrac",
+        description: "Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step",
+        stop_time: 30.0,
+        units: UNITS,
+        plant_out: PlantOutputVars = at(0, 0, 0),
+        controller_out: ControllerOutputVars = at(5, 0, 0),
+        qd: TrajectoryOutputVars = at(27, 0, 0),
+        physics: PlantPhysicsVars = at(28, 0, 0),
+        start: PlantStartVars = at(36, 0, 0),
+        controller: ControllerParameterVars = at(41, 0, 0),
+        trajectory: TrajectoryVars = at(56, 1, 0),
+    }
+}
+
+/// Every shipped model, in packaging order.
+pub const ALL: &[crate::fmi::declaration::ModelDecl] =
+    &[FLEXIBLE_JOINT, TS_FUZZY_MRAC, FLEXIBLE_JOINT_MRAC];
