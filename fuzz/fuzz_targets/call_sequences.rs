@@ -1,0 +1,584 @@
+//! Byte-driven call sequences over all 34 FMI 2.0 functions, on up to three instances of any
+//! models at once, sharing four FMU-state slots and two serialized-state buffers.
+//!
+//! Each input byte group is one call: `[op, slot, ...arguments]`. Arguments come from the input
+//! too: value references (valid ones of the instance's model, or unknown), counts, null arrays,
+//! interesting doubles (NaN, ±inf, huge, tiny, typical step sizes), state slots that may hold
+//! another instance's or another model's state, a copied (aliased) pointer, or junk, and
+//! serialized buffers that may be mutated and resealed (length and checksum rewritten). The
+//! logger of an instance can be armed to call fmi2FreeInstance on its own instance from inside
+//! the callback (a master's re-entrancy the standard does not forbid in words).
+//!
+//! Oracles: no crash, ASan report, leak or timeout (≤ 1 s per input); no fmi2Fatal or
+//! out-of-range status (a caught panic answers fmi2Fatal, and libfuzzer-sys aborts on any panic,
+//! caught or not); every string the library hands out is readable.
+
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+use std::ffi::{c_char, c_int, c_void, CStr};
+use std::ptr::{null, null_mut};
+use tsfuzzy_fmu_fuzz::*;
+
+/// Per-instance logger environment: can free its own instance from inside the callback.
+struct Env {
+    c: Component,
+    free_on_error: bool,
+    freed: bool,
+}
+
+unsafe extern "C" fn env_logger(
+    env: *mut c_void,
+    instance: *const c_char,
+    status: Status,
+    category: *const c_char,
+    format: *const c_char,
+    message: *const c_char,
+) {
+    logger(env, instance, status, category, format, message);
+    if env.is_null() {
+        return;
+    }
+    let e = &mut *(env as *mut Env);
+    if e.free_on_error && status == ERROR && !e.freed && !e.c.is_null() {
+        e.freed = true;
+        fmi2FreeInstance(e.c);
+    }
+}
+
+struct Inst {
+    c: Component,
+    model: usize,
+    env: Box<Env>,
+    /// The communication point the harness believes the instance is at.
+    time: f64,
+}
+
+const SLOTS: usize = 4;
+const INSTANCES: usize = 3;
+
+struct World {
+    insts: [Option<Inst>; INSTANCES],
+    states: [FmuState; SLOTS],
+    blobs: [Vec<u8>; 2],
+    junk: Box<[u64; 64]>,
+}
+
+impl World {
+    /// The FMU-state slot owner may be gone: states are freed through any live instance at the
+    /// end (the library must not need their original owner for that), or by fmi2FreeInstance.
+    unsafe fn free_instance(&mut self, i: usize) {
+        if let Some(inst) = self.insts[i].take() {
+            if !inst.env.freed {
+                fmi2FreeInstance(inst.c);
+            }
+        }
+    }
+
+    /// After a call that may have logged an error: an armed logger may have freed the instance.
+    fn settle(&mut self, i: usize) {
+        if self.insts[i].as_ref().is_some_and(|x| x.env.freed) {
+            self.insts[i] = None;
+        }
+    }
+}
+
+unsafe fn strings(p: *const c_char) {
+    if !p.is_null() {
+        let _ = CStr::from_ptr(p).to_bytes().len();
+    }
+}
+
+fn vrs(input: &mut Bytes, m: &ModelInfo, base: Base) -> Vec<Vr> {
+    let valid = m.vrs(base);
+    let n = input.below(5);
+    (0..n)
+        .map(|_| {
+            let b = input.u8();
+            if b < 224 && !valid.is_empty() {
+                valid[b as usize % valid.len()]
+            } else {
+                match b % 4 {
+                    0 => valid.len() as Vr,
+                    1 => Vr::MAX,
+                    2 => 1000,
+                    _ => input.u32(),
+                }
+            }
+        })
+        .collect()
+}
+
+/// A pointer for an array argument: the real one, or null (the library must refuse nvr > 0).
+fn arr<T>(input: &mut Bytes, v: *const T) -> *const T {
+    if input.u8() < 240 {
+        v
+    } else {
+        null()
+    }
+}
+
+fn arr_mut<T>(input: &mut Bytes, v: *mut T) -> *mut T {
+    if input.u8() < 240 {
+        v
+    } else {
+        null_mut()
+    }
+}
+
+fuzz_target!(|data: &[u8]| {
+    let mut input = Bytes::new(data);
+    let mut w = World {
+        insts: [None, None, None],
+        states: [null_mut(); SLOTS],
+        blobs: [Vec::new(), Vec::new()],
+        junk: Box::new([0x5a5a_5a5a_5a5a_5a5a; 64]),
+    };
+    let mut calls = 0;
+    while !input.done() && calls < 200 {
+        calls += 1;
+        unsafe { one_call(&mut w, &mut input) };
+    }
+    unsafe {
+        // Free what is left: states through a live instance (any will do), then the instances,
+        // whose fmi2FreeInstance must release any state they still own.
+        if let Some(c) = w.insts.iter().flatten().map(|x| x.c).next() {
+            for s in w.states.iter_mut() {
+                check("fmi2FreeFMUstate (cleanup)", fmi2FreeFMUstate(c, s));
+            }
+        }
+        for i in 0..INSTANCES {
+            w.free_instance(i);
+        }
+    }
+    assert_eq!(
+        *w.junk, [0x5a5a_5a5a_5a5a_5a5a; 64],
+        "junk memory was written"
+    );
+});
+
+unsafe fn one_call(w: &mut World, input: &mut Bytes) {
+    let op = input.below(36);
+    let i = input.below(INSTANCES);
+    if op == 0 {
+        return instantiate_op(w, i, input);
+    }
+    if op == 1 {
+        let _ = (fmi2GetTypesPlatform(), fmi2GetVersion());
+        strings(fmi2GetTypesPlatform());
+        strings(fmi2GetVersion());
+        return;
+    }
+    if op == 2 {
+        return w.free_instance(i);
+    }
+    let Some(inst) = w.insts[i].as_mut() else {
+        // Calls on a null component must be refused.
+        check("null component", fmi2DoStep(null_mut(), 0.0, 1e-3, 0));
+        check("null component", fmi2SetFMUstate(null_mut(), null_mut()));
+        return;
+    };
+    let c = inst.c;
+    let m = &models()[inst.model];
+    let slot = input.below(SLOTS);
+    let junk = w.junk.as_mut_ptr() as FmuState;
+    let pick_state = |input: &mut Bytes, states: &[FmuState; SLOTS]| -> FmuState {
+        match input.u8() {
+            0..=239 => states[slot],
+            240..=247 => null_mut(),
+            _ => junk,
+        }
+    };
+    match op {
+        3 => {
+            let on = input.u8() & 1;
+            let names: [&CStr; 8] = [
+                c"logStatusWarning",
+                c"logStatusDiscard",
+                c"logStatusError",
+                c"logStatusFatal",
+                c"logCalls",
+                c"logAll",
+                c"nonsense",
+                c"",
+            ];
+            let n = input.below(4);
+            let mut cats: Vec<*const c_char> = (0..n)
+                .map(|_| names[input.below(names.len())].as_ptr())
+                .collect();
+            if input.u8() > 250 && !cats.is_empty() {
+                cats[0] = null();
+            }
+            let p = arr(input, cats.as_ptr());
+            check(
+                "fmi2SetDebugLogging",
+                fmi2SetDebugLogging(c, on as c_int, n, p),
+            );
+        }
+        4 => {
+            let start = if input.u8() < 200 { 0.0 } else { input.f64() };
+            let tol = input.f64();
+            let stop = input.f64();
+            let flags = input.u8();
+            if check(
+                "fmi2SetupExperiment",
+                fmi2SetupExperiment(
+                    c,
+                    (flags & 1) as c_int,
+                    tol,
+                    start,
+                    (flags & 2) as c_int >> 1,
+                    stop,
+                ),
+            ) == OK
+            {
+                inst.time = start;
+            }
+        }
+        5 => {
+            check(
+                "fmi2EnterInitializationMode",
+                fmi2EnterInitializationMode(c),
+            );
+        }
+        6 => {
+            check("fmi2ExitInitializationMode", fmi2ExitInitializationMode(c));
+        }
+        7 => {
+            check("fmi2Terminate", fmi2Terminate(c));
+        }
+        8 => {
+            if check("fmi2Reset", fmi2Reset(c)) == OK {
+                inst.time = 0.0;
+            }
+        }
+        9 => {
+            let v = vrs(input, m, Base::Real);
+            let mut out = vec![0.0; v.len()];
+            let (a, b) = (arr(input, v.as_ptr()), arr_mut(input, out.as_mut_ptr()));
+            check("fmi2GetReal", fmi2GetReal(c, a, v.len(), b));
+        }
+        10 => {
+            let v = vrs(input, m, Base::Integer);
+            let mut out = vec![0; v.len()];
+            let (a, b) = (arr(input, v.as_ptr()), arr_mut(input, out.as_mut_ptr()));
+            check("fmi2GetInteger", fmi2GetInteger(c, a, v.len(), b));
+        }
+        11 => {
+            let v = vrs(input, m, Base::Boolean);
+            let mut out = vec![0; v.len()];
+            let (a, b) = (arr(input, v.as_ptr()), arr_mut(input, out.as_mut_ptr()));
+            check("fmi2GetBoolean", fmi2GetBoolean(c, a, v.len(), b));
+        }
+        12 => {
+            let v = vrs(input, m, Base::Real);
+            let mut out = vec![null(); v.len()];
+            let (a, b) = (arr(input, v.as_ptr()), arr_mut(input, out.as_mut_ptr()));
+            check("fmi2GetString", fmi2GetString(c, a, v.len(), b));
+        }
+        13 => {
+            let v = vrs(input, m, Base::Real);
+            let vals: Vec<f64> = v.iter().map(|_| input.f64()).collect();
+            let (a, b) = (arr(input, v.as_ptr()), arr(input, vals.as_ptr()));
+            check("fmi2SetReal", fmi2SetReal(c, a, v.len(), b));
+        }
+        14 => {
+            let v = vrs(input, m, Base::Integer);
+            let vals: Vec<c_int> = v.iter().map(|_| (input.u8() as i8 as c_int) % 5).collect();
+            let (a, b) = (arr(input, v.as_ptr()), arr(input, vals.as_ptr()));
+            check("fmi2SetInteger", fmi2SetInteger(c, a, v.len(), b));
+        }
+        15 => {
+            let v = vrs(input, m, Base::Boolean);
+            let vals: Vec<c_int> = v.iter().map(|_| input.u8() as c_int - 1).collect();
+            let (a, b) = (arr(input, v.as_ptr()), arr(input, vals.as_ptr()));
+            check("fmi2SetBoolean", fmi2SetBoolean(c, a, v.len(), b));
+        }
+        16 => {
+            let v = vrs(input, m, Base::Real);
+            let vals: Vec<*const c_char> = v.iter().map(|_| c"x".as_ptr()).collect();
+            let (a, b) = (arr(input, v.as_ptr()), arr(input, vals.as_ptr()));
+            check("fmi2SetString", fmi2SetString(c, a, v.len(), b));
+        }
+        17 => {
+            let p = if input.u8() < 250 {
+                &mut w.states[slot] as *mut FmuState
+            } else {
+                null_mut()
+            };
+            check("fmi2GetFMUstate", fmi2GetFMUstate(c, p));
+        }
+        18 => {
+            let s = pick_state(input, &w.states);
+            check("fmi2SetFMUstate", fmi2SetFMUstate(c, s));
+        }
+        19 => {
+            let p = if input.u8() < 250 {
+                &mut w.states[slot] as *mut FmuState
+            } else {
+                null_mut()
+            };
+            check("fmi2FreeFMUstate", fmi2FreeFMUstate(c, p));
+        }
+        20 => {
+            let s = pick_state(input, &w.states);
+            let mut size = 0usize;
+            let p = if input.u8() < 250 {
+                &mut size as *mut usize
+            } else {
+                null_mut()
+            };
+            check(
+                "fmi2SerializedFMUstateSize",
+                fmi2SerializedFMUstateSize(c, s, p),
+            );
+        }
+        21 => {
+            let s = pick_state(input, &w.states);
+            let b = input.below(2);
+            let mut size = 0usize;
+            if check("size", fmi2SerializedFMUstateSize(c, s, &mut size)) == OK {
+                let size = size.min(1 << 16);
+                let cut = input.below(4) == 0;
+                let n = if cut {
+                    size.saturating_sub(1 + input.below(8))
+                } else {
+                    size
+                };
+                let mut buf = vec![0u8; n];
+                let st = fmi2SerializeFMUstate(c, s, buf.as_mut_ptr() as *mut c_char, n);
+                if check("fmi2SerializeFMUstate", st) == OK {
+                    w.blobs[b] = buf;
+                }
+            }
+        }
+        22 => {
+            let b = input.below(2);
+            let buf = w.blobs[b].clone();
+            let p = if input.u8() < 250 {
+                &mut w.states[slot] as *mut FmuState
+            } else {
+                null_mut()
+            };
+            let bytes = if input.u8() < 250 {
+                buf.as_ptr() as *const c_char
+            } else {
+                null()
+            };
+            check(
+                "fmi2DeSerializeFMUstate",
+                fmi2DeSerializeFMUstate(c, bytes, buf.len(), p),
+            );
+        }
+        23 => {
+            // Mutate a buffer, usually resealed so the body is what gets tested.
+            let b = input.below(2);
+            let buf = &mut w.blobs[b];
+            if !buf.is_empty() {
+                let at = (input.u8() as usize | (input.u8() as usize) << 8) % buf.len();
+                if input.u8() & 1 == 0 {
+                    let v = input.f64().to_le_bytes();
+                    let n = v.len().min(buf.len() - at);
+                    buf[at..at + n].copy_from_slice(&v[..n]);
+                } else {
+                    buf[at] ^= input.u8().max(1);
+                }
+                if input.u8() < 200 {
+                    reseal(buf);
+                }
+            }
+        }
+        24 => {
+            // Copy a state pointer into another slot: the copy goes stale when either is freed.
+            let to = input.below(SLOTS);
+            w.states[to] = w.states[slot];
+        }
+        25 => {
+            let u = vrs(input, m, Base::Real);
+            let k = vrs(input, m, Base::Real);
+            let dv = vec![1.0; k.len()];
+            let mut out = vec![0.0; u.len()];
+            check(
+                "fmi2GetDirectionalDerivative",
+                fmi2GetDirectionalDerivative(
+                    c,
+                    u.as_ptr(),
+                    u.len(),
+                    k.as_ptr(),
+                    k.len(),
+                    dv.as_ptr(),
+                    out.as_mut_ptr(),
+                ),
+            );
+        }
+        26 => {
+            let v = vrs(input, m, Base::Real);
+            let order = vec![1; v.len()];
+            let vals = vec![0.0; v.len()];
+            check(
+                "fmi2SetRealInputDerivatives",
+                fmi2SetRealInputDerivatives(c, v.as_ptr(), v.len(), order.as_ptr(), vals.as_ptr()),
+            );
+        }
+        27 => {
+            let v = vrs(input, m, Base::Real);
+            let order = vec![1; v.len()];
+            let mut vals = vec![0.0; v.len()];
+            check(
+                "fmi2GetRealOutputDerivatives",
+                fmi2GetRealOutputDerivatives(
+                    c,
+                    v.as_ptr(),
+                    v.len(),
+                    order.as_ptr(),
+                    vals.as_mut_ptr(),
+                ),
+            );
+        }
+        28 | 29 => {
+            // Mostly a proper step at the believed time, sometimes an arbitrary one.
+            let k = input.u8();
+            let h = if k < 160 {
+                [1e-3, 1e-2, 0.1, 2.5e-4][k as usize % 4]
+            } else {
+                input.f64()
+            };
+            let t = if input.u8() < 230 {
+                inst.time
+            } else {
+                input.f64()
+            };
+            let st = check("fmi2DoStep", fmi2DoStep(c, t, h, input.u8() as c_int & 1));
+            if st == OK {
+                inst.time = t + h;
+            } else if st == ERROR {
+                // The time may have been restored from a state: ask instead of guessing.
+                let mut last = 0.0;
+                if fmi2GetRealStatus(c, 2, &mut last) == OK && last.is_finite() {
+                    inst.time = last;
+                }
+            }
+        }
+        30 => {
+            check("fmi2CancelStep", fmi2CancelStep(c));
+        }
+        31 => {
+            let kind = input.below(6) as c_int - 1;
+            let mut v: Status = 0;
+            let p = if input.u8() < 250 {
+                &mut v as *mut Status
+            } else {
+                null_mut()
+            };
+            check("fmi2GetStatus", fmi2GetStatus(c, kind, p));
+        }
+        32 => {
+            let kind = input.below(6) as c_int - 1;
+            let mut v = 0.0;
+            if check("fmi2GetRealStatus", fmi2GetRealStatus(c, kind, &mut v)) == OK
+                && kind == 2
+                && v.is_finite()
+            {
+                inst.time = v;
+            }
+        }
+        33 => {
+            let kind = input.below(6) as c_int - 1;
+            let mut v = 0;
+            check(
+                "fmi2GetIntegerStatus",
+                fmi2GetIntegerStatus(c, kind, &mut v),
+            );
+            check(
+                "fmi2GetBooleanStatus",
+                fmi2GetBooleanStatus(c, kind, &mut v),
+            );
+        }
+        34 => {
+            let kind = input.below(6) as c_int - 1;
+            let mut v: *const c_char = null();
+            if check("fmi2GetStringStatus", fmi2GetStringStatus(c, kind, &mut v)) == OK {
+                strings(v);
+            }
+        }
+        _ => {
+            // Arm (or disarm) the logger to free this instance on its next error message.
+            inst.env.free_on_error = input.u8() & 1 == 1;
+        }
+    }
+    w.settle(i);
+}
+
+unsafe fn instantiate_op(w: &mut World, i: usize, input: &mut Bytes) {
+    w.free_instance(i);
+    let model = input.below(3);
+    let m = &models()[model];
+    let variant = input.u8();
+    let mut env = Box::new(Env {
+        c: null_mut(),
+        free_on_error: false,
+        freed: false,
+    });
+    let cb = CallbackFunctions {
+        logger: Some(env_logger),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: &mut *env as *mut Env as *mut c_void,
+    };
+    let (name, kind, guid, fns) = match variant {
+        0..=239 => (
+            c"fuzz".as_ptr(),
+            CO_SIMULATION,
+            m.guid.as_ptr(),
+            &cb as *const CallbackFunctions,
+        ),
+        240..=243 => (
+            c"".as_ptr(),
+            CO_SIMULATION,
+            m.guid.as_ptr(),
+            &cb as *const _,
+        ),
+        244..=246 => (null(), CO_SIMULATION, m.guid.as_ptr(), &cb as *const _),
+        247..=249 => (
+            c"fuzz".as_ptr(),
+            MODEL_EXCHANGE,
+            m.guid.as_ptr(),
+            &cb as *const _,
+        ),
+        250..=252 => (
+            c"fuzz".as_ptr(),
+            CO_SIMULATION,
+            c"{nope}".as_ptr(),
+            &cb as *const _,
+        ),
+        253 => (c"fuzz".as_ptr(), CO_SIMULATION, null(), &cb as *const _),
+        _ => (c"fuzz".as_ptr(), CO_SIMULATION, m.guid.as_ptr(), null()),
+    };
+    let logging_on = input.u8() & 1;
+    let c = fmi2Instantiate(
+        name,
+        kind,
+        guid,
+        c"file:///x".as_ptr(),
+        fns,
+        0,
+        logging_on as c_int,
+    );
+    if variant < 240 {
+        assert!(!c.is_null(), "fmi2Instantiate refused valid arguments");
+    } else {
+        assert!(
+            c.is_null(),
+            "fmi2Instantiate accepted invalid arguments (variant {variant})"
+        );
+        return;
+    }
+    env.c = c;
+    w.insts[i] = Some(Inst {
+        c,
+        model,
+        env,
+        time: 0.0,
+    });
+}
