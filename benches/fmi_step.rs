@@ -18,18 +18,19 @@
 //! `instantiate_init/…` (fmi2Instantiate … fmi2ExitInitializationMode + fmi2FreeInstance).
 
 use criterion::{black_box, BatchSize, Criterion};
-use std::ffi::{c_int, CString};
+use std::ffi::c_int;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 use tsfuzzy_fmu::control::{Controller, ControllerConfig, FuzzyModel, Trajectory};
 use tsfuzzy_fmu::fmi2::exports::*;
-use tsfuzzy_fmu::fmi2::types::{CallbackFunctions, Fmi2Component, Status, FMI2_FALSE};
-use tsfuzzy_fmu::fmi2Instantiate;
+use tsfuzzy_fmu::fmi2::types::{Fmi2Component, Status, FMI2_FALSE};
 use tsfuzzy_fmu::models::registry;
+
+#[path = "../tests/common/linked.rs"]
+mod linked;
 use tsfuzzy_fmu::plant::FlexibleJointParams;
 
 const H: f64 = 1e-3;
-const CO_SIMULATION: c_int = 1;
 /// Length of the periodic input tables (the signals are exactly N-periodic, so cycling them
 /// never makes the backward differences jump).
 const N_TABLE: usize = 4096;
@@ -46,39 +47,10 @@ struct Fmu {
 impl Fmu {
     /// fmi2Instantiate + fmi2SetupExperiment(start 0, no stop time) + fmi2EnterInitializationMode.
     fn instantiate(id: &'static str) -> Fmu {
-        let name = CString::new(format!("bench_{id}")).unwrap();
-        let guid = CString::new(registry::guid_of(id)).unwrap();
-        assert!(!guid.as_bytes().is_empty(), "no GUID for {id}");
-        let callbacks = CallbackFunctions {
-            logger: None,
-            allocate_memory: None,
-            free_memory: None,
-            step_finished: None,
-            component_environment: std::ptr::null_mut(),
-        };
-        // SAFETY: valid NUL-terminated strings and a callbacks struct that outlives the call.
-        let c = unsafe {
-            fmi2Instantiate(
-                name.as_ptr(),
-                CO_SIMULATION,
-                guid.as_ptr(),
-                c"file:///tmp".as_ptr(),
-                &callbacks,
-                FMI2_FALSE,
-                FMI2_FALSE,
-            )
-        };
-        assert!(!c.is_null(), "fmi2Instantiate({id}) failed");
-        let f = Fmu { c, id };
-        // SAFETY: c is a live component.
-        unsafe {
-            f.ok(
-                fmi2SetupExperiment(c, FMI2_FALSE, 0.0, 0.0, FMI2_FALSE, 0.0),
-                "setup",
-            );
-            f.ok(fmi2EnterInitializationMode(c), "enter init");
+        Fmu {
+            c: linked::instantiate(id, &format!("bench_{id}")),
+            id,
         }
-        f
     }
 
     fn exit_init(&self) {
@@ -91,11 +63,7 @@ impl Fmu {
     }
 
     fn vr(&self, name: &str) -> u32 {
-        let spec = registry::by_identifier(self.id).expect("registered");
-        (spec.interface)()
-            .by_name(name)
-            .unwrap_or_else(|| panic!("{}: no variable {name}", self.id))
-            .value_reference
+        linked::vr(self.id, name)
     }
 
     fn vrs(&self, names: &[&str]) -> Vec<u32> {

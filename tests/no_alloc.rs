@@ -12,14 +12,15 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::ffi::{c_int, CString};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
-use tsfuzzy_fmu::fmi::{BaseType, Causality};
+use tsfuzzy_fmu::fmi::Causality;
 use tsfuzzy_fmu::fmi2::exports::*;
-use tsfuzzy_fmu::fmi2::types::{CallbackFunctions, Fmi2Component, Status, FMI2_FALSE};
-use tsfuzzy_fmu::fmi2Instantiate;
-use tsfuzzy_fmu::models::registry::{self, MODELS};
+use tsfuzzy_fmu::fmi2::types::{Status, FMI2_FALSE};
+use tsfuzzy_fmu::models::registry::MODELS;
+
+#[path = "common/linked.rs"]
+mod linked;
 
 struct CountingAlloc;
 
@@ -127,40 +128,10 @@ fn step_path_does_not_allocate_for_any_model() {
     let mut failed = false;
     for spec in MODELS {
         let id = spec.model_identifier;
-        let iface = (spec.interface)();
-        let real_vars = |c: Causality| -> (Vec<u32>, Vec<String>) {
-            iface
-                .variables
-                .iter()
-                .filter(|v| v.causality == c && v.var_type.base() == BaseType::Real)
-                .map(|v| (v.value_reference, v.name.clone()))
-                .unzip()
-        };
-        let (in_vr, in_names) = real_vars(Causality::Input);
-        let (out_vr, _) = real_vars(Causality::Output);
+        let (in_vr, in_names) = linked::real_vars(id, Causality::Input);
+        let (out_vr, _) = linked::real_vars(id, Causality::Output);
         assert!(!out_vr.is_empty(), "{id} has no Real outputs");
-
-        let name = CString::new(format!("no_alloc_{id}")).unwrap();
-        let guid = CString::new(registry::guid_of(id)).unwrap();
-        let callbacks = CallbackFunctions {
-            logger: None,
-            allocate_memory: None,
-            free_memory: None,
-            step_finished: None,
-            component_environment: std::ptr::null_mut(),
-        };
-        let c: Fmi2Component = unsafe {
-            fmi2Instantiate(
-                name.as_ptr(),
-                1 as c_int,
-                guid.as_ptr(),
-                c"file:///tmp".as_ptr(),
-                &callbacks,
-                FMI2_FALSE,
-                FMI2_FALSE,
-            )
-        };
-        assert!(!c.is_null(), "fmi2Instantiate({id}) failed");
+        let c = linked::instantiate(id, &format!("no_alloc_{id}"));
         let mut inputs = vec![0.0; in_vr.len()];
         let fill = |inputs: &mut [f64], t: f64| {
             for (v, n) in inputs.iter_mut().zip(&in_names) {
@@ -168,11 +139,6 @@ fn step_path_does_not_allocate_for_any_model() {
             }
         };
         unsafe {
-            assert_eq!(
-                fmi2SetupExperiment(c, FMI2_FALSE, 0.0, 0.0, FMI2_FALSE, 0.0),
-                Status::Ok
-            );
-            assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
             fill(&mut inputs, 0.0);
             assert_eq!(
                 fmi2SetReal(c, in_vr.as_ptr(), in_vr.len(), inputs.as_ptr()),

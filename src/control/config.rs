@@ -2,6 +2,7 @@
 //! FMU's variable declarations (`crate::models::declarations`), so each is written once; the
 //! messages name the parameter by its FMU variable name so the FMI layer can pass them on.
 
+use crate::fmi::declaration::Decl;
 use crate::models::declarations::CONTROLLER_PARAMETERS as P;
 
 /// Which Takagi–Sugeno rule base approximates the gravity term sin(x1).
@@ -104,8 +105,8 @@ impl ControllerConfig {
     /// Refuse parameters the design cannot use: each value against its declared range. Each
     /// message starts with the FMU parameter name.
     pub fn validate(&self) -> Result<(), String> {
-        let n = &self.nominal;
-        let checks = [
+        let (n, q) = (&self.nominal, &self.q1_diag);
+        Decl::check_all(&[
             (P.omega0, self.omega0),
             (P.gamma_bar, self.gamma_bar),
             (P.sigma, self.sigma),
@@ -117,14 +118,11 @@ impl ControllerConfig {
             (P.ghat, n.gravity),
             (P.mhat, n.mass),
             (P.khat, n.stiffness),
-        ];
-        for (decl, v) in checks {
-            decl.check(v)?;
-        }
-        for (decl, &q) in P.q1.iter().zip(&self.q1_diag) {
-            decl.check(q)?;
-        }
-        Ok(())
+            (P.q1[0], q[0]),
+            (P.q1[1], q[1]),
+            (P.q1[2], q[2]),
+            (P.q1[3], q[3]),
+        ])
     }
 }
 

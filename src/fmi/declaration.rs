@@ -214,23 +214,37 @@ impl Decl {
         if low_ok && high_ok {
             return Ok(());
         }
-        let range = match (self.min, self.max) {
-            (Some(lo), None) => {
-                format!("be {} {}", if lo.exclusive { ">" } else { ">=" }, lo.value)
-            }
-            (None, Some(hi)) => {
-                format!("be {} {}", if hi.exclusive { "<" } else { "<=" }, hi.value)
-            }
-            (Some(lo), Some(hi)) => format!(
-                "lie in {}{}, {}{}",
-                if lo.exclusive { "(" } else { "[" },
-                lo.value,
-                hi.value,
-                if hi.exclusive { ")" } else { "]" }
-            ),
-            (None, None) => String::new(),
+        let verb = if self.min.is_some() && self.max.is_some() {
+            "lie in"
+        } else {
+            "be"
         };
-        Err(format!("{name} = {v} must {range}{}", self.reason))
+        let range = self.range_text();
+        Err(format!("{name} = {v} must {verb} {range}{}", self.reason))
+    }
+
+    /// The declared range as a reader writes it: "> 0", ">= 0", "(0, 3.14)", or "" if none.
+    pub fn range_text(&self) -> String {
+        let open = |b: Bound, o, c| if b.exclusive { o } else { c };
+        match (self.min, self.max) {
+            (Some(lo), None) => format!("{} {}", open(lo, ">", ">="), lo.value),
+            (None, Some(hi)) => format!("{} {}", open(hi, "<", "<="), hi.value),
+            (Some(lo), Some(hi)) => {
+                format!(
+                    "{}{}, {}{}",
+                    open(lo, "(", "["),
+                    lo.value,
+                    hi.value,
+                    open(hi, ")", "]")
+                )
+            }
+            (None, None) => String::new(),
+        }
+    }
+
+    /// `check` for each (declaration, value) pair; the first refusal is the answer.
+    pub fn check_all(pairs: &[(Decl, f64)]) -> Result<(), String> {
+        pairs.iter().try_for_each(|(d, v)| d.check(*v))
     }
 
     /// The scalar variables this declaration stands for: (name, value-reference offset,

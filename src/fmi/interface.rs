@@ -1,25 +1,24 @@
 //! A model's interface expanded from its declarations into scalar variables with absolute
 //! value references, checked against the FMI rules the declarations could break.
 
-use super::declaration::{Bound, Decl, ModelDecl};
-use super::vocabulary::{BaseType, Causality, Initial, UnitDef, VarType, Variability};
+use super::declaration::{Decl, ModelDecl};
+use super::vocabulary::{BaseType, Causality, UnitDef, VarType, Variability};
 
+/// One scalar variable: its declaration (read through `Deref`: causality, type, start, ...)
+/// with the expanded name, absolute value reference and description.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Variable {
     pub name: String,
     pub value_reference: u32,
-    pub var_type: VarType,
-    pub causality: Causality,
-    pub variability: Variability,
-    pub initial: Option<Initial>,
-    /// Start value (Booleans as 0/1, Integers and enumerations as their integer value).
-    pub start: Option<f64>,
-    pub unit: Option<&'static str>,
     pub description: String,
-    pub min: Option<Bound>,
-    pub max: Option<Bound>,
-    /// The declaration the variable comes from (for validation).
     pub decl: Decl,
+}
+
+impl std::ops::Deref for Variable {
+    type Target = Decl;
+    fn deref(&self) -> &Decl {
+        &self.decl
+    }
 }
 
 impl Variable {
@@ -58,15 +57,7 @@ impl Interface {
                     variables.push(Variable {
                         name,
                         value_reference: first + offset,
-                        var_type: d.var_type,
-                        causality: d.causality,
-                        variability: d.variability,
-                        initial: d.initial,
-                        start: d.start,
-                        unit: d.unit,
                         description,
-                        min: d.min,
-                        max: d.max,
                         decl: *d,
                     });
                 }

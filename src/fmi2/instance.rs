@@ -196,45 +196,44 @@ impl Instance {
         Ok(())
     }
 
-    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
+    /// fmi2GetXXX: every reference known, then copy out (`read` converts to the C type).
+    fn get<T>(
+        &mut self,
+        base: BaseType,
+        function: &str,
+        (vrs, out): (&[u32], &mut [T]),
+        read: impl Fn(&Values, usize) -> T,
+    ) -> Status {
         if let Err(s) = self
-            .guard(Call::Get, "fmi2GetReal")
-            .and_then(|_| self.check_vrs(BaseType::Real, vrs, "fmi2GetReal"))
+            .guard(Call::Get, function)
+            .and_then(|_| self.check_vrs(base, vrs, function))
         {
             return s;
         }
-        self.refresh_initial_outputs();
+        if base == BaseType::Real {
+            self.refresh_initial_outputs();
+        }
         for (o, &vr) in out.iter_mut().zip(vrs) {
-            *o = self.values.reals[vr as usize];
+            *o = read(&self.values, vr as usize);
         }
         Status::Ok
     }
 
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
+        self.get(BaseType::Real, "fmi2GetReal", (vrs, out), |v, i| v.reals[i])
+    }
+
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
-        if let Err(s) = self
-            .guard(Call::Get, "fmi2GetInteger")
-            .and_then(|_| self.check_vrs(BaseType::Integer, vrs, "fmi2GetInteger"))
-        {
-            return s;
-        }
-        for (o, &vr) in out.iter_mut().zip(vrs) {
-            *o = self.values.integers[vr as usize];
-        }
-        Status::Ok
+        self.get(BaseType::Integer, "fmi2GetInteger", (vrs, out), |v, i| {
+            v.integers[i]
+        })
     }
 
     /// Booleans cross the C ABI as fmi2Boolean (int): converted here so every path is guarded.
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
-        if let Err(s) = self
-            .guard(Call::Get, "fmi2GetBoolean")
-            .and_then(|_| self.check_vrs(BaseType::Boolean, vrs, "fmi2GetBoolean"))
-        {
-            return s;
-        }
-        for (o, &vr) in out.iter_mut().zip(vrs) {
-            *o = self.values.booleans[vr as usize] as i32;
-        }
-        Status::Ok
+        self.get(BaseType::Boolean, "fmi2GetBoolean", (vrs, out), |v, i| {
+            v.booleans[i] as i32
+        })
     }
 
     /// All checks before any write, so a refused call changes nothing.
@@ -295,57 +294,68 @@ impl Instance {
         }
     }
 
-    pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Status {
-        if let Err(s) = self.check_settable(BaseType::Real, vrs, "fmi2SetReal") {
+    /// fmi2SetXXX: every check (settable, then `check` on each value) before any write, so a
+    /// refused call changes nothing; then the write and the model's check of retuned parameters.
+    fn set<T: Copy>(
+        &mut self,
+        base: BaseType,
+        function: &str,
+        (vrs, vals): (&[u32], &[T]),
+        check: impl Fn(&Self, u32, T) -> Result<(), String>,
+        write: impl Fn(&mut Values, usize, T),
+    ) -> Status {
+        if let Err(s) = self.check_settable(base, vrs, function) {
             return s;
         }
-        if let Some((&vr, &v)) = vrs.iter().zip(vals).find(|(_, v)| !v.is_finite()) {
-            let name = self
-                .variable(BaseType::Real, vr)
-                .map_or("?", |v| v.name.as_str());
-            return self.fail(&format!(
-                "fmi2SetReal: value {v} for {name} is not finite; nothing was set"
-            ));
-        }
-        let backup = self.backup_if_tuning(BaseType::Real, vrs);
         for (&vr, &v) in vrs.iter().zip(vals) {
-            self.values.reals[vr as usize] = v;
+            if let Err(e) = check(self, vr, v) {
+                return self.fail(&format!("{function}: {e}; nothing was set"));
+            }
+        }
+        let backup = self.backup_if_tuning(base, vrs);
+        for (&vr, &v) in vrs.iter().zip(vals) {
+            write(&mut self.values, vr as usize, v);
         }
         match backup {
-            Some(previous) => self.commit_tuning(previous, "fmi2SetReal"),
+            Some(previous) => self.commit_tuning(previous, function),
             None => Status::Ok,
         }
     }
 
-    pub fn set_integer(&mut self, vrs: &[u32], vals: &[i32]) -> Status {
-        if let Err(s) = self.check_settable(BaseType::Integer, vrs, "fmi2SetInteger") {
-            return s;
-        }
-        for (&vr, &v) in vrs.iter().zip(vals) {
-            if let Some(var) = self.variable(BaseType::Integer, vr) {
-                if let Err(e) = check_integer(var, v) {
-                    return self.fail(&format!("fmi2SetInteger: {e}; nothing was set"));
-                }
+    pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Status {
+        let finite = |inst: &Self, vr, v: f64| {
+            if v.is_finite() {
+                return Ok(());
             }
-        }
-        for (&vr, &v) in vrs.iter().zip(vals) {
-            self.values.integers[vr as usize] = v;
-        }
-        Status::Ok
+            let name = inst
+                .variable(BaseType::Real, vr)
+                .map_or("?", |v| v.name.as_str());
+            Err(format!("value {v} for {name} is not finite"))
+        };
+        let write = |values: &mut Values, i, v| values.reals[i] = v;
+        self.set(BaseType::Real, "fmi2SetReal", (vrs, vals), finite, write)
+    }
+
+    /// Enumerations are range-checked so a master cannot select rule base 7.
+    pub fn set_integer(&mut self, vrs: &[u32], vals: &[i32]) -> Status {
+        let item = |inst: &Self, vr, v| {
+            inst.variable(BaseType::Integer, vr)
+                .map_or(Ok(()), |var| check_integer(var, v))
+        };
+        let write = |values: &mut Values, i, v| values.integers[i] = v;
+        self.set(
+            BaseType::Integer,
+            "fmi2SetInteger",
+            (vrs, vals),
+            item,
+            write,
+        )
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], vals: &[i32]) -> Status {
-        if let Err(s) = self.check_settable(BaseType::Boolean, vrs, "fmi2SetBoolean") {
-            return s;
-        }
-        let backup = self.backup_if_tuning(BaseType::Boolean, vrs);
-        for (&vr, &v) in vrs.iter().zip(vals) {
-            self.values.booleans[vr as usize] = v != 0;
-        }
-        match backup {
-            Some(previous) => self.commit_tuning(previous, "fmi2SetBoolean"),
-            None => Status::Ok,
-        }
+        let write = |values: &mut Values, i, v: i32| values.booleans[i] = v != 0;
+        let any = |_: &Self, _, _| Ok(());
+        self.set(BaseType::Boolean, "fmi2SetBoolean", (vrs, vals), any, write)
     }
 
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {

@@ -34,15 +34,16 @@ pub fn index_html(iface: &Interface, guid: &str) -> String {
         let ty = v.var_type.display_name();
         let start = v.start.map_or(String::new(), |s| format!("{s}"));
         rows.push_str(&format!(
-            "<tr><td><code>{}</code></td><td>{causality}</td><td>{ty}</td><td>{}</td><td>{start}</td><td>{}</td><td>{}</td></tr>\n",
+            "<tr><td><code>{}</code></td><td>{causality}</td><td>{ty}</td><td>{}</td><td>{start}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
             escape(&v.name),
             v.value_reference,
+            escape(&v.range_text()),
             v.unit.unwrap_or(""),
             escape(&v.description)
         ));
     }
     format!(
-        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{id}</title>\n<style>body{{font-family:sans-serif;max-width:60em;margin:auto}}td,th{{border:1px solid #ccc;padding:2px 6px}}table{{border-collapse:collapse}}</style></head><body>\n<h1>{id}</h1>\n<p>{desc}</p>\n<p>FMI 2.0 Co-Simulation, GUID <code>{guid}</code>.</p>\n{text}\n<h2>Variables</h2>\n<table><tr><th>name</th><th>causality</th><th>type</th><th>value reference</th><th>start</th><th>unit</th><th>description</th></tr>\n{rows}</table>\n</body></html>\n",
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{id}</title>\n<style>body{{font-family:sans-serif;max-width:60em;margin:auto}}td,th{{border:1px solid #ccc;padding:2px 6px}}table{{border-collapse:collapse}}</style></head><body>\n<h1>{id}</h1>\n<p>{desc}</p>\n<p>FMI 2.0 Co-Simulation, GUID <code>{guid}</code>.</p>\n{text}\n<h2>Variables</h2>\n<table><tr><th>name</th><th>causality</th><th>type</th><th>value reference</th><th>start</th><th>range</th><th>unit</th><th>description</th></tr>\n{rows}</table>\n</body></html>\n",
         id = iface.model_identifier,
         desc = escape(iface.description),
         text = model_text(iface.model_identifier),
@@ -52,15 +53,16 @@ pub fn index_html(iface: &Interface, guid: &str) -> String {
 /// The variable table as Markdown, for the README (`cargo run --bin interface_tables`).
 pub fn markdown_table(iface: &Interface) -> String {
     let mut s = String::from(
-        "| name | causality | type | start | unit | description |\n|---|---|---|---|---|---|\n",
+        "| name | causality | type | start | range | unit | description |\n|---|---|---|---|---|---|---|\n",
     );
     for v in &iface.variables {
         let causality = kind(v);
         let ty = v.var_type.display_name();
         let start = v.start.map_or(String::new(), |s| format!("{s}"));
         s.push_str(&format!(
-            "| `{}` | {causality} | {ty} | {start} | {} | {} |\n",
+            "| `{}` | {causality} | {ty} | {start} | {} | {} | {} |\n",
             v.name,
+            v.range_text(),
             v.unit.unwrap_or(""),
             v.description.replace('|', "/")
         ));

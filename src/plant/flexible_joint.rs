@@ -2,6 +2,7 @@
 //! angle and velocity); the link mass varies in time as M(t) = M0 + Mamp·sin(Mfreq·t).
 //! Defaults and ranges come from the FMU's declarations (`crate::models::declarations`).
 
+use crate::fmi::declaration::Decl;
 use crate::models::declarations::PLANT_PHYSICS as P;
 
 /// Physical parameters of the arm. Units: kg·m², m, m/s², N·m/rad, kg, rad/s.
@@ -46,7 +47,7 @@ impl FlexibleJointParams {
     /// negative stiffness or mass) or not a number: each against its declared range, then the
     /// one condition that couples two parameters.
     pub fn validate(&self) -> Result<(), String> {
-        let checks = [
+        Decl::check_all(&[
             (P.i, self.link_inertia),
             (P.j, self.rotor_inertia),
             (P.l, self.length),
@@ -55,10 +56,7 @@ impl FlexibleJointParams {
             (P.m0, self.mass_mean),
             (P.mamp, self.mass_amplitude),
             (P.mfreq, self.mass_frequency),
-        ];
-        for (decl, v) in checks {
-            decl.check(v)?;
-        }
+        ])?;
         if self.mass_amplitude.abs() > self.mass_mean {
             return Err(format!(
                 "|Mamp| = {} exceeds M0 = {}: the link mass would become negative",
