@@ -31,11 +31,8 @@ declare_block! {
 }
 
 declare_model! {
-    pub struct TsFuzzyMracPlusVars = TS_FUZZY_MRAC_PLUS {
-        identifier: "TsFuzzyMracPlus",
-        description: "TsFuzzyMrac with one more output (test-only)",
-        stop_time: 10.0,
-        units: UNITS,
+    pub struct TsFuzzyMracPlusVars = TS_FUZZY_MRAC_PLUS("TsFuzzyMracPlus", UNITS, 10.0,
+        "TsFuzzyMrac with one more output (test-only)") {
         inp: ControllerInputVars = at(0, 0, 0),
         out: ControllerOutputVars = at(9, 0, 0),
         par: ControllerParameterVars = at(31, 0, 0),

@@ -441,16 +441,13 @@ macro_rules! declare_block {
 }
 
 /// Declares a model from blocks placed at explicit bases: the `ModelDecl` for the interface and
-/// a struct of the placed handles for the model code, so each base is written once.
+/// a struct of the placed handles for the model code, so each base is written once. The header
+/// is `NAME(model identifier, units, default stop time, description)`.
 #[macro_export]
 macro_rules! declare_model {
     (
         $(#[$m:meta])*
-        pub struct $Vars:ident = $CONST:ident {
-            identifier: $id:expr,
-            description: $desc:expr,
-            stop_time: $stop:expr,
-            units: $units:expr,
+        pub struct $Vars:ident = $CONST:ident($id:expr, $units:expr, $stop:expr, $desc:expr) {
             $( $field:ident : $Block:ty = at($r:expr, $i:expr, $b:expr) ),* $(,)?
         }
     ) => {

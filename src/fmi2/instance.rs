@@ -129,12 +129,24 @@ impl Instance {
         Status::Ok
     }
 
-    pub fn enter_initialization_mode(&mut self) -> Status {
-        if let Err(s) = self.guard(Call::EnterInitializationMode, "fmi2EnterInitializationMode") {
-            return s;
+    /// A call whose only effect is a state change.
+    fn transition(&mut self, call: Call, function: &str, to: State) -> Status {
+        match self.guard(call, function) {
+            Err(s) => s,
+            Ok(()) => {
+                self.state = to;
+                Status::Ok
+            }
         }
-        self.state = State::InitializationMode;
-        Status::Ok
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> Status {
+        let function = "fmi2EnterInitializationMode";
+        self.transition(
+            Call::EnterInitializationMode,
+            function,
+            State::InitializationMode,
+        )
     }
 
     pub fn exit_initialization_mode(&mut self) -> Status {
@@ -152,11 +164,7 @@ impl Instance {
     }
 
     pub fn terminate(&mut self) -> Status {
-        if let Err(s) = self.guard(Call::Terminate, "fmi2Terminate") {
-            return s;
-        }
-        self.state = State::Terminated;
-        Status::Ok
+        self.transition(Call::Terminate, "fmi2Terminate", State::Terminated)
     }
 
     pub fn reset(&mut self) -> Status {

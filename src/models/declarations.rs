@@ -101,7 +101,7 @@ declare_block! {
                 .doc("initial motor angle (default: the spring holds gravity at x0[1] = pi/6)"),
             Decl::parameter("x0[4]", 3, 0.0).unit("rad/s").doc("initial motor velocity"),
         ],
-        max_internal_step: RealVar = [Decl::parameter("maxInternalStep", 4, 1e-4).unit("s")
+        max_internal_step: RealVar = [Decl::parameter("maxInternalStep", 4, 5e-4).unit("s")
             .above(0.0)
             .doc("longest RK4 step; each communication step is split into equal steps no longer than this")],
     }
@@ -238,11 +238,8 @@ declare_block! {
 
 declare_model! {
     /// Value references of the plant FMU.
-    pub struct FlexibleJointVars = FLEXIBLE_JOINT {
-        identifier: "FlexibleJoint",
-        description: "Single-link flexible-joint arm, Eq. (27), with time-varying link mass; torque held over each communication step, RK4",
-        stop_time: 5.0,
-        units: UNITS,
+    pub struct FlexibleJointVars = FLEXIBLE_JOINT("FlexibleJoint", UNITS, 5.0,
+        "Single-link flexible-joint arm, Eq. (27), with time-varying link mass; torque held over each communication step, RK4") {
         u: PlantInputVars = at(0, 0, 0),
         out: PlantOutputVars = at(1, 0, 0),
         physics: PlantPhysicsVars = at(6, 0, 0),
@@ -252,11 +249,8 @@ declare_model! {
 
 declare_model! {
     /// Value references of the controller FMU.
-    pub struct TsFuzzyMracVars = TS_FUZZY_MRAC {
-        identifier: "TsFuzzyMrac",
-        description: "Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data, one sample per fmi2DoStep",
-        stop_time: 10.0,
-        units: UNITS,
+    pub struct TsFuzzyMracVars = TS_FUZZY_MRAC("TsFuzzyMrac", UNITS, 10.0,
+        "Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data, one sample per fmi2DoStep") {
         inp: ControllerInputVars = at(0, 0, 0),
         out: ControllerOutputVars = at(9, 0, 0),
         par: ControllerParameterVars = at(31, 0, 0),
@@ -265,11 +259,8 @@ declare_model! {
 
 declare_model! {
     /// Value references of the closed-loop FMU.
-    pub struct ClosedLoopVars = FLEXIBLE_JOINT_MRAC {
-        identifier: "FlexibleJointMrac",
-        description: "Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step",
-        stop_time: 30.0,
-        units: UNITS,
+    pub struct ClosedLoopVars = FLEXIBLE_JOINT_MRAC("FlexibleJointMrac", UNITS, 30.0,
+        "Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step") {
         plant_out: PlantOutputVars = at(0, 0, 0),
         controller_out: ControllerOutputVars = at(5, 0, 0),
         qd: TrajectoryOutputVars = at(27, 0, 0),
