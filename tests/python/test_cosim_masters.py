@@ -4,7 +4,7 @@
    reproduce the closed-loop FMU FlexibleJointMrac (same parameters) to <= 1e-9 rad in x1 at
    every point and meet RMS(x1 - qd) <= 0.02 rad tracking 0.5 sin t from rest at 0.
 2. A third-party plant FMU built here with pythonfmu 0.7.0 (Eq. (27), M(t), RK4, torque held,
-   internal step 1e-4, FlexibleJoint's names and defaults) co-simulated with TsFuzzyMrac:
+   internal step 5e-4, FlexibleJoint's names and defaults) co-simulated with TsFuzzyMrac:
    RMS <= 0.02 and x1 within 1e-6 rad of the Rust-plant run.
 3. libcosim (DNV, via libcosimpy 0.0.6), in a subprocess: plant + controller connected u -> u,
    x[i] -> x[i], 1 ms. libcosim's fixed-step algorithm is Jacobi-like (the torque reaches the
@@ -172,7 +172,7 @@ PY_PLANT_SOURCE = textwrap.dedent('''
             q0 = math.pi / 6
             self.x0 = [q0, 0.0, q0 + self.p["M0"] * self.p["g"] * self.p["L"] * math.sin(q0)
                        / self.p["k"], 0.0]
-            self.maxInternalStep = 1e-4
+            self.maxInternalStep = 5e-4
             self.x = list(self.x0)
             self.u = 0.0
             self.M = self.p["M0"]
