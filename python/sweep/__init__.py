@@ -1,0 +1,13 @@
+"""Parameter sweeps and Monte-Carlo studies of the FMUs on Dask (docs/sweeps.md).
+
+    import sweep
+    rows = sweep.sweep("studies/k_mamp_map.toml", "results/k_mamp")          # local cluster
+    rows = sweep.sweep(spec, "out", scheduler="tcp://127.0.0.1:8786")         # existing cluster
+    spec = sweep.load("studies/k_mamp_map.toml")                              # validate only
+"""
+
+from .engine import SweepInterrupted, run_serial, sweep
+from .spec import Spec, SpecError, load
+from .store import read
+
+__all__ = ["sweep", "load", "run_serial", "read", "Spec", "SpecError", "SweepInterrupted"]

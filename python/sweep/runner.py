@@ -1,0 +1,308 @@
+"""Worker side: run one spec run through the FMUs' public FMI 2.0 CS interface (fmpy FMU2Slave).
+
+Each worker process extracts every FMU once (keyed by the SHA-256 of its bytes) and keeps one
+instantiated FMU2Slave per FMU, reused from run to run through fmi2Reset; the hot loop calls
+fmpy's loaded ctypes functions with preallocated arrays. Only the metrics leave the worker."""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shutil
+import tempfile
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import metrics
+
+_STATUS = {0: "ok", 1: "warning", 2: "discard", 3: "error", 4: "fatal", 5: "pending"}
+
+
+@dataclass(frozen=True)
+class FmuRef:
+    """An FMU as a task sees it: its identity and where its bytes are (a path the worker can
+    read, or the bytes themselves, scattered by the client to clusters without a shared disk)."""
+
+    ident: str
+    guid: str
+    sha256: str
+    path: str
+    data: bytes | None = None
+
+
+@dataclass(frozen=True)
+class Plan:
+    """Everything a worker needs besides the runs: picklable, small."""
+
+    model: str
+    fmus: tuple  # FmuRef, controller first for the two-FMU loop
+    stop_time: float
+    step: float
+    late_from: float
+    time_limit: float
+    diverged_above: float
+    trajectory: tuple
+    #: (fmu ident, type, value reference, value) set before initialization in every run
+    fixed: tuple
+    #: name -> (fmu ident, type, value reference) of the swept variables
+    swept: tuple
+
+
+class _Loaded:
+    """One extracted FMU and its reusable instance in this process."""
+
+    def __init__(self, ref: FmuRef):
+        import fmpy
+        from fmpy.fmi2 import FMU2Slave
+
+        self.tmp = tempfile.mkdtemp(prefix=f"sweep_{ref.ident}_")
+        src = ref.path
+        if ref.data is not None or not os.path.isfile(src):
+            if ref.data is None:
+                raise FileNotFoundError(f"{src} is not readable on this worker and no bytes were sent")
+            src = os.path.join(self.tmp, f"{ref.ident}.fmu")
+            with open(src, "wb") as f:
+                f.write(ref.data)
+        with open(src, "rb") as f:
+            digest = hashlib.sha256(f.read()).hexdigest()
+        if digest != ref.sha256:
+            raise RuntimeError(f"{src}: the FMU changed since the sweep started (sha256 differs)")
+        self.md = fmpy.read_model_description(src)
+        self.unzipdir = fmpy.extract(src, unzipdir=os.path.join(self.tmp, "x"))
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
+                               modelIdentifier=self.md.coSimulation.modelIdentifier,
+                               instanceName=f"sweep_{ref.ident}")
+        self.slave.instantiate(loggingOn=False)
+        self.fresh = True
+        f = self.slave._functions
+        self.do_step, self.get_real, self.set_real = f["fmi2DoStep"], f["fmi2GetReal"], f["fmi2SetReal"]
+
+    def restart(self, stop_time: float):
+        """Back to a just-instantiated instance (fmi2Reset), then fmi2SetupExperiment."""
+        if not self.fresh:
+            try:
+                self.slave.reset()
+            except Exception:  # an FMU that cannot reset: a new instance
+                try:
+                    self.slave.freeInstance()
+                except Exception:
+                    pass
+                self.slave.instantiate(loggingOn=False)
+                f = self.slave._functions
+                self.do_step, self.get_real, self.set_real = (f["fmi2DoStep"], f["fmi2GetReal"],
+                                                              f["fmi2SetReal"])
+        self.fresh = False
+        self.slave.setupExperiment(startTime=0.0, stopTime=stop_time)
+
+    def set(self, typ: str, vr: int, value):
+        s = self.slave
+        if typ == "Real":
+            s.setReal([vr], [float(value)])
+        elif typ in ("Integer", "Enumeration"):
+            s.setInteger([vr], [int(value)])
+        elif typ == "Boolean":
+            s.setBoolean([vr], [bool(value)])
+        else:
+            s.setString([vr], [str(value)])
+
+
+#: this process's extracted FMUs, by sha256
+_CACHE: dict[str, _Loaded] = {}
+
+
+def loaded(ref: FmuRef) -> _Loaded:
+    fmu = _CACHE.get(ref.sha256)
+    if fmu is None:
+        fmu = _CACHE[ref.sha256] = _Loaded(ref)
+    return fmu
+
+
+def clear_cache():
+    """Free every instance and remove the extracted files (tests; worker shutdown)."""
+    for fmu in _CACHE.values():
+        try:
+            fmu.slave.freeInstance()
+        except Exception:
+            pass
+        shutil.rmtree(fmu.tmp, ignore_errors=True)
+    _CACHE.clear()
+
+
+def run_batch(plan: Plan, runs: list, blobs: dict | None = None) -> list[dict]:
+    """Rows for [(index, values, run_key), ...]; never raises for a failing run."""
+    if blobs:
+        plan = Plan(**{**plan.__dict__, "fmus": tuple(
+            FmuRef(r.ident, r.guid, r.sha256, r.path, blobs.get(r.sha256)) for r in plan.fmus)})
+    return [run_one(plan, index, values, key) for index, values, key in runs]
+
+
+def run_one(plan: Plan, index: int, values: dict, key: str) -> dict:
+    row = {"run": index, "run_key": key}
+    row.update(values)
+    t0 = time.perf_counter()
+    try:
+        fmus = [loaded(r) for r in plan.fmus]
+        if plan.model.count("+") == 1:
+            rec = _two_fmu(plan, fmus, values)
+        else:
+            rec = _single(plan, fmus[0], values)
+    except Exception as e:  # noqa: BLE001 - a run's failure is a row, never a stopped sweep
+        rec = None, "error", f"{type(e).__name__}: {e}"
+    wall = time.perf_counter() - t0
+    arrays, status, message = rec
+    n = int(round(plan.stop_time / plan.step))
+    if arrays is None:
+        t = x1 = qd = u = np.empty(0)
+    else:
+        t, x1, qd, u = arrays
+    m = metrics.compute(t, x1, qd, u, late_from=plan.late_from, diverged_above=plan.diverged_above,
+                        completed=status == "ok" and t.size == n + 1)
+    row.update(m)
+    row.update(status=status, message=message, wall_s=wall, samples=int(t.size),
+               guid="+".join(r.guid for r in plan.fmus), worker_pid=os.getpid())
+    return row
+
+
+def _apply(plan: Plan, fmus_by_ident: dict, values: dict):
+    for ident, typ, vr, value in plan.fixed:
+        fmus_by_ident[ident].set(typ, vr, value)
+    swept = dict(plan.swept)
+    for name, value in values.items():
+        ident, typ, vr = swept[name]
+        fmus_by_ident[ident].set(typ, vr, value)
+
+
+def _status_of(code: int, fmu: _Loaded, t: float) -> tuple[str, str]:
+    s = _STATUS.get(code, str(code))
+    if s == "discard":
+        return "discard", f"fmi2DoStep returned fmi2Discard at t = {t:.6g} s"
+    return "error", f"fmi2DoStep returned fmi2{s.capitalize()} at t = {t:.6g} s"
+
+
+def _single(plan: Plan, fmu: _Loaded, values: dict):
+    """One FMU without inputs (the closed loop): step at plan.step, record x[1], qd, u."""
+    n = int(round(plan.stop_time / plan.step))
+    fmu.restart(plan.stop_time)
+    _apply(plan, {plan.fmus[0].ident: fmu}, values)
+    fmu.slave.enterInitializationMode()
+    fmu.slave.exitInitializationMode()
+    names = [nm for nm in ("x[1]", "qd", "u") if nm in fmu.vr]
+    if "x[1]" not in fmu.vr:
+        raise KeyError(f"{plan.fmus[0].ident} has no output x[1] to measure")
+    vrs = (ctypes.c_uint * len(names))(*[fmu.vr[nm] for nm in names])
+    buf, rows = _buffer((n + 1, len(names)))
+    h = plan.step
+    do_step, get_real, comp = fmu.do_step, fmu.get_real, fmu.slave.component
+    nv = len(names)
+    get_real(comp, vrs, nv, rows[0])
+    status, message, done = "ok", "", n
+    limit = time.perf_counter() + plan.time_limit
+    for k in range(n):
+        code = do_step(comp, k * h, h, 1)
+        if code > 1:
+            status, message = _status_of(code, fmu, k * h)
+            done = k
+            break
+        get_real(comp, vrs, nv, rows[k + 1])
+        if not k & 1023 and time.perf_counter() > limit:
+            status, message, done = "timeout", f"time limit {plan.time_limit:g} s reached at t = {k * h:.6g} s", k + 1
+            break
+    rec = buf[: done + 1]
+    t = np.arange(done + 1) * h
+    col = {nm: rec[:, i] for i, nm in enumerate(names)}
+    qd = col.get("qd", np.zeros(done + 1))
+    u = col.get("u", np.zeros(done + 1))
+    return (t, col["x[1]"], qd, u), status, message
+
+
+_BUFFER: dict = {}
+
+
+def _buffer(shape: tuple):
+    """A recording array and ctypes views of its rows, built once per shape in a worker (the
+    views cost more to make than a run's whole FMI loop)."""
+    got = _BUFFER.get(shape)
+    if got is None:
+        _BUFFER.clear()
+        buf = np.zeros(shape)
+        row_t = ctypes.c_double * shape[1]
+        views = [row_t.from_address(buf.ctypes.data + i * buf.strides[0]) for i in range(shape[0])]
+        got = _BUFFER[shape] = (buf, views)
+    got[0].fill(np.nan)
+    return got
+
+
+def _two_fmu(plan: Plan, fmus: list, values: dict):
+    """Controller + plant, python/cosim.py's Gauss-Seidel master: row k holds the plant's x1 at
+    t_k, qd(t_k) and the torque applied over [t_{k-1}, t_k] (row 0: the controller's initial u)."""
+    import cosim  # python/cosim.py
+
+    ctrl, plant = fmus
+    n = int(round(plan.stop_time / plan.step))
+    h = plan.step
+    times = np.arange(n + 1) * h
+    qd_all = cosim.trajectory_derivs(plan.trajectory, times)
+    by_ident = {plan.fmus[0].ident: ctrl, plan.fmus[1].ident: plant}
+    for f in fmus:
+        f.restart(plan.stop_time)
+    fixed_plant = Plan(**{**plan.__dict__, "fixed": tuple(x for x in plan.fixed if x[0] == plan.fmus[1].ident)})
+    fixed_ctrl = Plan(**{**plan.__dict__, "fixed": tuple(x for x in plan.fixed if x[0] == plan.fmus[0].ident)})
+    sw = dict(plan.swept)
+    _apply(fixed_plant, by_ident, {k: v for k, v in values.items() if sw[k][0] == plan.fmus[1].ident})
+    plant.slave.enterInitializationMode()
+    plant.slave.exitInitializationMode()
+    state = ["x[1]", "x[2]", "x[3]", "x[4]"]
+    measured = ["y[1]", "y[2]", "y[3]", "y[4]"]
+    meas = measured if all(m in plant.vr for m in measured) else state
+    c_in = (ctypes.c_uint * 9)(*[ctrl.vr[nm] for nm in state + list(cosim.TRAJECTORY_INPUTS)])
+    a_in = (ctypes.c_double * 9)()
+    c_u = (ctypes.c_uint * 1)(ctrl.vr["u"])
+    a_u = (ctypes.c_double * 1)()
+    p_u = (ctypes.c_uint * 1)(plant.vr["u"])
+    p_y = (ctypes.c_uint * 4)(*[plant.vr[nm] for nm in meas])
+    p_x1 = (ctypes.c_uint * 1)(plant.vr["x[1]"])
+    a_y = (ctypes.c_double * 4)()
+    a_x1 = (ctypes.c_double * 1)()
+    plant.get_real(plant.slave.component, p_y, 4, a_y)
+    _apply(fixed_ctrl, by_ident, {k: v for k, v in values.items() if sw[k][0] == plan.fmus[0].ident})
+    ctrl.slave.enterInitializationMode()
+    a_in[:] = list(a_y) + qd_all[:, 0].tolist()
+    ctrl.set_real(ctrl.slave.component, c_in, 9, a_in)
+    ctrl.slave.exitInitializationMode()
+    x1 = np.empty(n + 1)
+    u = np.empty(n + 1)
+    plant.get_real(plant.slave.component, p_x1, 1, a_x1)
+    ctrl.get_real(ctrl.slave.component, c_u, 1, a_u)
+    x1[0], u[0] = a_x1[0], a_u[0]
+    cc, pc = ctrl.slave.component, plant.slave.component
+    qd_rows = qd_all.T.tolist()
+    status, message, done = "ok", "", n
+    limit = time.perf_counter() + plan.time_limit
+    for k in range(n):
+        t = k * h
+        a_in[:] = list(a_y) + qd_rows[k]
+        code = ctrl.set_real(cc, c_in, 9, a_in) | ctrl.do_step(cc, t, h, 1)
+        if code > 1:
+            status, message = _status_of(code, ctrl, t)
+            done = k
+            break
+        ctrl.get_real(cc, c_u, 1, a_u)
+        plant.set_real(pc, p_u, 1, a_u)
+        code = plant.do_step(pc, t, h, 1)
+        if code > 1:
+            status, message = _status_of(code, plant, t)
+            done = k
+            break
+        plant.get_real(pc, p_y, 4, a_y)
+        plant.get_real(pc, p_x1, 1, a_x1)
+        x1[k + 1], u[k + 1] = a_x1[0], a_u[0]
+        if not k & 1023 and time.perf_counter() > limit:
+            status, message, done = "timeout", f"time limit {plan.time_limit:g} s reached at t = {t:.6g} s", k + 1
+            break
+    d = done + 1
+    return (times[:d], x1[:d], qd_all[0, :d], u[:d]), status, message
+

@@ -1,0 +1,287 @@
+"""The sweep command (python/sweep, scripts/sweep): spec validation, metrics, divergence rows,
+resume after SIGINT, and a real Dask cluster on loopback that loses a worker mid-sweep.
+
+Short runs (2-3 s simulated) keep this file to well under a minute; every server binds to
+127.0.0.1 and is stopped in a finally block."""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from conftest import REPO_ROOT
+
+sys.path.insert(0, str(REPO_ROOT / "python"))
+import sweep  # noqa: E402
+from sweep import metrics  # noqa: E402
+from sweep.fmu_vars import Var, coerce  # noqa: E402
+
+VENV_BIN = Path(sys.executable).parent
+ENV = {**os.environ, "PYTHONPATH": str(REPO_ROOT / "python")}
+METRIC_COLS = ("rms", "rms_late", "peak_u", "chatter", "max_abs_err")
+
+
+@pytest.fixture(scope="module")
+def closed_loop(require_fmu):
+    return require_fmu("FlexibleJointMrac")
+
+
+def spec_dict(**kw):
+    d = {"model": "FlexibleJointMrac", "stop_time": 2.0, "late_from": 1.0,
+         "fixed": {"x0[1]": 0.0, "x0[3]": 0.0}}
+    d.update(kw)
+    return d
+
+
+def write_spec(path: Path, text: str) -> Path:
+    path.write_text(text)
+    return path
+
+
+# ------------------------------------------------------------------ spec validation
+
+
+@pytest.mark.parametrize("bad, field", [
+    ({"grid": {"kk": [1.0]}}, "grid.kk"),
+    ({"grid": {"k": []}}, "grid.k"),
+    ({"grid": {"adaptive": [1.5]}}, "grid.adaptive[0]"),
+    ({"grid": {"k": ["soft"]}}, "grid.k[0]"),
+    ({"grid": {"fuzzyModel": [3]}}, "grid.fuzzyModel[0]"),
+    ({"grid": {"fuzzyModel": ["TSK"]}}, "grid.fuzzyModel[0]"),
+    ({"grid": {"x[1]": [0.1]}}, 'grid."x[1]"'),  # an output
+    ({"fixed": {"k": 30.0}, "grid": {"k": [20.0]}}, "grid.k"),
+    ({"random": {"samples": 3, "seed": 1, "k": {"uniform": [40.0, 20.0]}}}, "random.k.uniform"),
+    ({"random": {"samples": 3, "k": {"uniform": [20.0, 40.0]}}}, "random.seed"),
+    ({"random": {"samples": 0, "seed": 1, "k": {"normal": [30.0, 1.0]}}}, "random.samples"),
+    ({"random": {"samples": 3, "seed": 1, "adaptive": {"uniform": [0.0, 1.0]}}}, "random.adaptive"),
+    ({"stop_time": -1.0}, "stop_time"),
+    ({"colour": "red"}, "colour"),
+])
+def test_spec_error_names_the_field(closed_loop, bad, field):
+    with pytest.raises(sweep.SpecError) as e:
+        sweep.load(spec_dict(**bad), fmu_dir=closed_loop.parent)
+    assert str(e.value).startswith(field + ":"), str(e.value)
+
+
+def test_declared_range_is_enforced():
+    """min/max from the model description (the variable's or its declared type's) refuse values."""
+    v = Var("k", "Real", "parameter", "tunable", 1, 31.0, min=0.0, max=100.0)
+    assert coerce(v, 50, "grid.k[0]") == 50.0
+    with pytest.raises(ValueError, match=r"^grid.k\[1\]: k = -1.0 is below its declared min 0"):
+        coerce(v, -1.0, "grid.k[1]")
+    with pytest.raises(ValueError, match="above its declared max 100"):
+        coerce(v, 101.0, "grid.k[2]")
+
+
+def test_declared_ranges_of_the_fmu_are_used(closed_loop):
+    """Any variable of the built FMU that declares a min is refused below it (none yet: skip)."""
+    md_vars = sweep.load(spec_dict(), fmu_dir=closed_loop.parent).variables
+    ranged = [v for v in md_vars.values() if v.min is not None and v.type == "Real"
+              and v.causality == "parameter" and "." not in v.name]
+    if not ranged:
+        pytest.skip("no parameter of this FMU build declares a min")
+    v = ranged[0]
+    with pytest.raises(sweep.SpecError, match=rf"grid\.\"?{v.name}"):
+        sweep.load(spec_dict(grid={v.name: [v.min - 1.0]}), fmu_dir=closed_loop.parent)
+
+
+def test_expansion_grid_times_samples_is_reproducible(closed_loop):
+    d = spec_dict(grid={"k": [20.0, 40.0], "adaptive": [True, False]},
+                  random={"samples": 5, "seed": 7, "Mamp": {"uniform": [0.0, 0.2]},
+                          "M0": {"uniform_rel": 0.2}})
+    a = sweep.load(d, fmu_dir=closed_loop.parent)
+    b = sweep.load(d, fmu_dir=closed_loop.parent)
+    assert len(a.runs) == 2 * 2 * 5
+    assert a.runs == b.runs
+    m0 = [r["M0"] for r in a.runs]
+    assert all(0.8 * 0.2687 <= x <= 1.2 * 0.2687 for x in m0)
+    # each grid point sees the same 5 samples
+    assert [r["Mamp"] for r in a.runs[:5]] == [r["Mamp"] for r in a.runs[5:10]]
+
+
+# ------------------------------------------------------------------ metrics
+
+
+def test_metrics_against_hand_values():
+    t = np.arange(11) * 1.0
+    x1 = np.array([0.0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10]) * 0.1
+    qd = np.zeros(11)
+    u = np.array([0.0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0])
+    m = metrics.compute(t, x1, qd, u, late_from=5.0, diverged_above=math.pi, completed=True)
+    assert m["rms"] == pytest.approx(math.sqrt(sum((0.1 * i) ** 2 for i in range(11)) / 11), rel=1e-15)
+    assert m["rms_late"] == pytest.approx(math.sqrt(sum((0.1 * i) ** 2 for i in range(5, 11)) / 6), rel=1e-15)
+    assert m["peak_u"] == 1.0
+    assert m["chatter"] == pytest.approx(1.0)  # diffs are +-1 alternating, mean 0
+    assert m["diverged"] is False
+    assert metrics.compute(t, x1 * 40, qd, u, late_from=5.0, diverged_above=math.pi,
+                           completed=True)["diverged"] is True
+
+
+def test_diverging_run_is_a_row_and_the_sweep_completes(closed_loop, tmp_path):
+    """omega0 = 1 (the paper's Eq. 39) diverges within 3 s from rest at pi/6; omega0 = 20 does not."""
+    d = spec_dict(stop_time=3.0, fixed={}, grid={"omega0": [1.0, 20.0]})
+    rows = sweep.sweep(sweep.load(d, fmu_dir=closed_loop.parent), tmp_path / "div", workers=1,
+                       progress=False)
+    assert [r["run"] for r in rows] == [0, 1]
+    by = {r["omega0"]: r for r in rows}
+    assert by[1.0]["diverged"] is True and by[1.0]["max_abs_err"] > math.pi
+    assert by[20.0]["diverged"] is False and by[20.0]["status"] == "ok"
+    assert (tmp_path / "div" / "summary.md").read_text().count("| omega0=") == 2
+
+
+def test_two_fmu_loop_equals_closed_loop_fmu(closed_loop, require_fmu):
+    require_fmu("TsFuzzyMrac")
+    require_fmu("FlexibleJoint")
+    g = {"adaptive": [True, False]}
+    a = sweep.run_serial(sweep.load(spec_dict(grid=g), fmu_dir=closed_loop.parent))
+    b = sweep.run_serial(sweep.load(spec_dict(grid=g, model="TsFuzzyMrac+FlexibleJoint"),
+                                    fmu_dir=closed_loop.parent))
+    for ra, rb in zip(a, b):
+        assert rb["status"] == "ok"
+        for c in METRIC_COLS:
+            assert abs(ra[c] - rb[c]) <= 1e-9, (c, ra[c], rb[c])
+
+
+# ------------------------------------------------------------------ processes
+
+SWEEP_40 = """\
+title = "test: 40 runs"
+model = "FlexibleJointMrac"
+stop_time = 2.0
+step = 1e-4          # 20,000 calls per run: long enough to kill a worker mid-sweep
+late_from = 1.0
+[fixed]
+"x0[1]" = 0.0
+"x0[3]" = 0.0
+[grid]
+adaptive = [true, false]
+[random]
+samples = 20
+seed = 3
+k = { uniform = [20.0, 45.0] }
+Mamp = { uniform = [0.0, 0.25] }
+"""
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _journal_rows(out: Path) -> int:
+    j = out / "results.journal.jsonl"
+    return j.read_text().count("\n") if j.is_file() else 0
+
+
+def _wait(cond, timeout, what):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if cond():
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+def _stop(p: subprocess.Popen):
+    if p.poll() is None:
+        p.terminate()
+        try:
+            p.wait(10)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait(10)
+
+
+def _check_against_serial(spec, rows):
+    assert sorted(r["run"] for r in rows) == list(range(len(spec.runs))), "every run exactly once"
+    serial = sweep.run_serial(spec)
+    for r, s in zip(sorted(rows, key=lambda r: r["run"]), serial):
+        assert r["run_key"] == s["run_key"]
+        assert r["status"] == s["status"] == "ok", r["message"]
+        assert r["diverged"] == s["diverged"]
+        for c in METRIC_COLS:
+            assert abs(r[c] - s[c]) <= 1e-12, (r["run"], c, r[c], s[c])
+
+
+def test_cluster_loses_a_worker_and_every_run_is_done_once(closed_loop, tmp_path):
+    spec_path = write_spec(tmp_path / "s40.toml", SWEEP_40)
+    spec = sweep.load(spec_path, fmu_dir=closed_loop.parent)
+    assert len(spec.runs) == 40
+    port = _free_port()
+    addr = f"tcp://127.0.0.1:{port}"
+    procs = []
+    try:
+        sched = subprocess.Popen([str(VENV_BIN / "dask"), "scheduler", "--host", "127.0.0.1",
+                                  "--port", str(port), "--no-dashboard"], env=ENV,
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        procs.append(sched)
+        workers = []
+        for i in range(2):
+            w = subprocess.Popen([str(VENV_BIN / "dask"), "worker", addr, "--nthreads", "1",
+                                  "--no-nanny", "--no-dashboard", "--host", "127.0.0.1",
+                                  "--name", f"w{i}"], env=ENV,
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            procs.append(w)
+            workers.append(w)
+        out = tmp_path / "out"
+        cli = subprocess.Popen([sys.executable, "-m", "sweep", str(spec_path), "--out", str(out),
+                                "--scheduler", addr, "--batch", "1", "--fmu-dir", str(closed_loop.parent),
+                                "--no-progress", "--no-plots"], env=ENV, cwd=tmp_path,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        procs.append(cli)
+        _wait(lambda: _journal_rows(out) >= 4, 120, "the first finished runs")
+        workers[0].kill()  # SIGKILL: the worker is lost with whatever it was running
+        workers[0].wait(10)
+        done_at_kill = _journal_rows(out)
+        stdout, stderr = cli.communicate(timeout=240)
+        assert cli.returncode == 0, stderr
+        assert done_at_kill < 40, "the worker was killed only after the sweep had finished"
+        rows = pq.read_table(out / "results.parquet").to_pylist()
+        assert not (out / "results.journal.jsonl").exists()
+        pids = {r["worker_pid"] for r in rows}
+        assert workers[0].pid in pids and workers[1].pid in pids, "both workers ran something"
+        _check_against_serial(spec, rows)
+    finally:
+        for p in reversed(procs):
+            _stop(p)
+
+
+def test_sigint_then_resume_runs_every_run_once(closed_loop, tmp_path):
+    spec_path = write_spec(tmp_path / "s40.toml", SWEEP_40)
+    spec = sweep.load(spec_path, fmu_dir=closed_loop.parent)
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "sweep", str(spec_path), "--out", str(out), "--workers", "2",
+           "--batch", "1", "--fmu-dir", str(closed_loop.parent), "--no-progress", "--no-plots"]
+    cli = subprocess.Popen(cmd, env=ENV, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                           text=True)
+    try:
+        _wait(lambda: _journal_rows(out) >= 3, 120, "the first finished runs")
+        cli.send_signal(signal.SIGINT)
+        _, stderr = cli.communicate(timeout=60)
+    finally:
+        _stop(cli)
+    assert cli.returncode == 130, stderr
+    first = pq.read_table(out / "results.parquet").to_pylist()
+    assert 3 <= len(first) < 40
+    assert len({r["run"] for r in first}) == len(first)
+    r2 = subprocess.run(cmd, env=ENV, cwd=tmp_path, capture_output=True, text=True, timeout=240)
+    assert r2.returncode == 0, r2.stderr
+    rows = pq.read_table(out / "results.parquet").to_pylist()
+    kept = {r["run"]: r for r in rows}
+    for r in first:  # the runs of the first part were kept, not redone
+        assert kept[r["run"]]["worker_pid"] == r["worker_pid"]
+    _check_against_serial(spec, rows)
+    # a third invocation has nothing left to do
+    r3 = subprocess.run(cmd, env=ENV, cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert r3.returncode == 0 and len(pq.read_table(out / "results.parquet")) == 40
