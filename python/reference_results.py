@@ -111,7 +111,7 @@ def rewrite(path: Path, files: dict[str, bytes]) -> None:
     tmp = path.with_suffix(".fmu.tmp")
     with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
         for info, data in keep:
-            z.writestr(info, data, compress_type=zipfile.ZIP_DEFLATED)
+            z.writestr(zipfile.ZipInfo(info.filename, info.date_time), data, zipfile.ZIP_DEFLATED)
         for name, data in files.items():
             z.writestr(zipfile.ZipInfo(PREFIX + name, ZIP_DATE), data, zipfile.ZIP_DEFLATED)
     tmp.replace(path)

@@ -27,7 +27,7 @@ def read_reference(path, name):
     with zipfile.ZipFile(path) as z:
         names = set(z.namelist())
         if PREFIX + f"{name}_ref.csv" not in names:
-            pytest.skip(f"{path.name} carries no reference results (run `cargo fmu`)")
+            pytest.fail(f"{path.name} carries no reference results (`cargo fmu` writes them)")
         files = {n[len(PREFIX):]: z.read(n).decode() for n in names if n.startswith(PREFIX)}
     return files
 

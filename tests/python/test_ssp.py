@@ -65,10 +65,10 @@ RUN_SSP = textwrap.dedent('''
 
 
 @pytest.fixture(scope="module")
-def ssp(fmu_dir) -> Path:
+def ssp(fmu_dir, require_fmu) -> Path:
+    require_fmu("TsFuzzyMrac")  # skips if nothing has been built
     path = fmu_dir / "FlexibleJointLoop.ssp"
-    if not path.is_file():
-        pytest.skip("fmu/FlexibleJointLoop.ssp has not been built (run `cargo fmu`)")
+    assert path.is_file(), "fmu/FlexibleJointLoop.ssp is missing (`cargo fmu` writes it)"
     return path
 
 
