@@ -157,6 +157,10 @@ def _heatmaps(spec, rows, maps, designs, out_dir):
                            cmap="viridis", shading="flat")
         if 0 < frac.max() and frac.min() < 1 and len(xs) > 1 and len(ys) > 1:
             ax.contour(xs, ys, frac, levels=[0.5], colors="red", linewidths=1.6)
+        if _is_log(xs):
+            ax.set_xscale("log")
+        if _is_log(ys):
+            ax.set_yscale("log")
         ax.set_title(design_name(spec, designs, key), fontsize=10)
         ax.set_xlabel(ax_x)
         ax.set_ylabel(ax_y)
@@ -171,8 +175,16 @@ def _heatmaps(spec, rows, maps, designs, out_dir):
     return name
 
 
+def _is_log(v) -> bool:
+    """An axis spanning two decades or more of positive values is drawn on a log scale."""
+    v = np.asarray(v, dtype=float)
+    return bool(v.size > 2 and v.min() > 0 and v.max() / v.min() >= 100)
+
+
 def _edges(v):
     v = np.asarray(v, dtype=float)
+    if _is_log(v):
+        return np.exp(_edges(np.log(v)))
     if v.size == 1:
         return np.array([v[0] - 0.5, v[0] + 0.5])
     mid = 0.5 * (v[1:] + v[:-1])

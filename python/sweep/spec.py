@@ -25,7 +25,7 @@ CONNECTED = ("x[1]", "x[2]", "x[3]", "x[4]", "qd", "qd_d1", "qd_d2", "qd_d3", "q
 
 TOP_KEYS = {"model", "stop_time", "step", "late_from", "time_limit", "diverged_above",
             "trajectory", "fmu_dir", "title", "fixed", "grid", "random"}
-DISTRIBUTIONS = ("uniform", "normal", "uniform_rel")
+DISTRIBUTIONS = ("uniform", "normal", "uniform_rel", "integers")
 
 
 class SpecError(ValueError):
@@ -102,6 +102,8 @@ def load(source, fmu_dir: Path | None = None) -> Spec:
         base = Path.cwd()
     else:
         p = Path(source)
+        if p.suffix == ".toml" and not p.is_file():
+            _err(f"{p}: no such spec file")
         if p.suffix == ".toml" or p.is_file():
             try:
                 d = tomllib.loads(p.read_text())
@@ -192,13 +194,23 @@ def load(source, fmu_dir: Path | None = None) -> Spec:
         var = _resolve(name, "random", variables)
         if name in seen:
             _err(f"random.{name}: also set in [{seen[name]}]")
-        if var.type != "Real":
-            _err(f"random.{name}: {var.name} is {var.type}; random axes must be Real")
         if not isinstance(dist, dict) or len(dist) != 1 or next(iter(dist)) not in DISTRIBUTIONS:
             _err(f"random.{name}: must be one of {{ uniform = [lo, hi] }}, {{ normal = [mean, std] }}, "
-                 f"{{ uniform_rel = spread }} (nominal x (1 +- spread)), got {dist!r}")
+                 f"{{ uniform_rel = spread }} (nominal x (1 +- spread)), {{ integers = [lo, hi] }}, "
+                 f"got {dist!r}")
         kind, params = next(iter(dist.items()))
         fname = f"random.{name}.{kind}"
+        if (kind == "integers") != (var.type == "Integer") or var.type not in ("Real", "Integer"):
+            _err(f"random.{name}: {var.name} is {var.type}; random axes are Real "
+                 f"(uniform, normal, uniform_rel) or Integer (integers)")
+        if kind == "integers":
+            if (not isinstance(params, list) or len(params) != 2
+                    or any(isinstance(x, bool) or not isinstance(x, int) for x in params)
+                    or not params[0] <= params[1]):
+                _err(f"{fname}: must be [lo, hi], two integers with lo <= hi, got {params!r}")
+            random[name] = (kind, tuple(params))
+            seen[name] = "random"
+            continue
         if kind == "uniform_rel":
             nominal = fixed.get(name, var.start)
             if nominal is None:
@@ -242,14 +254,19 @@ def _expand(spec: Spec) -> list[dict]:
         rng = np.random.default_rng(spec.seed)
         cols = {}
         for name, (kind, (a, b)) in spec.random.items():
-            x = rng.uniform(a, b, spec.samples) if kind == "uniform" else rng.normal(a, b, spec.samples)
+            if kind == "integers":
+                x = [int(v) for v in rng.integers(a, b, spec.samples, endpoint=True)]
+            elif kind == "uniform":
+                x = [float(v) for v in rng.uniform(a, b, spec.samples)]
+            else:
+                x = [float(v) for v in rng.normal(a, b, spec.samples)]
             var = spec.variables[name]
             for i, v in enumerate(x):
                 try:
-                    _coerce_value(var, float(v), f"random.{name}")
+                    _coerce_value(var, v, f"random.{name}")
                 except ValueError as e:
                     raise SpecError(f"{e} (sample {i}; narrow the distribution)") from None
-            cols[name] = [float(v) for v in x]
+            cols[name] = x
         draws = [{n: cols[n][i] for n in cols} for i in range(spec.samples)]
     axes = list(spec.grid.items())
     points = [dict(zip([a for a, _ in axes], combo))
