@@ -7,14 +7,15 @@
 //! (free c, harmonic w, constant torque) has an exact flow, and the gravity torque is integrated
 //! by the integrating-factor ("Lawson") RK4 on top of that flow. The stiff mode then costs no
 //! accuracy and the step can be 5× longer than classical RK4's for a smaller error
-//! (docs/plant-integrator.md has the measurements). Classical RK4 remains for a spring too soft
-//! to be stiff (k = 0 or ω·dt < 1e-2), where the exact flow would divide by ω² ≈ 0.
+//! (docs/plant-integrator.md has the measurements). Classical RK4 remains for a spring of
+//! k ≈ 0 (ω·dt < 1e-6), where the exact flow would divide by ω² ≈ 0.
 
 use super::FlexibleJointParams;
 use std::cell::Cell;
 
-/// Below this ω·dt the spring is not stiff and classical RK4 is used.
-const STIFF_THRESHOLD: f64 = 1e-2;
+/// Below this ω·dt (a spring of k ≈ 0) the exact flow's 1/ω² would lose precision and
+/// classical RK4 is used.
+const STIFF_THRESHOLD: f64 = 1e-6;
 
 /// Number of equal internal steps, each no longer than `max_step`, that tile `h` exactly.
 /// The small tolerance keeps h = n·max_step (up to rounding) at n steps instead of n + 1.
@@ -361,9 +362,9 @@ mod tests {
 
     #[test]
     fn soft_spring_falls_back_to_rk4() {
-        // k = 0.01: omega dt < 1e-2, the RK4 path; it must agree with the textbook RK4 at its own step
+        // k = 0: no spring flow, the RK4 path; it must agree with the textbook RK4 at its own step
         let p = FlexibleJointParams {
-            stiffness: 0.01,
+            stiffness: 0.0,
             ..Default::default()
         };
         let (a, b) = run_both(&p, 1e-4, 1e-4, 2000);

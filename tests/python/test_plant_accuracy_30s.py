@@ -25,7 +25,7 @@ N = int(round(T_END / H))
 
 
 def torque(t: float) -> float:
-    square = 1.0 if math.sin(2.0 * math.pi * 0.7 * t) >= 0.0 else -1.0
+    square = 1.0 if math.sin(2.0 * math.pi * 0.7 * t + 0.3) >= 0.0 else -1.0  # edges off the grid
     return 0.8 + 0.3 * math.sin(1.3 * t) + 0.1 * square + 0.05 * math.sin(17.0 * t)
 
 
