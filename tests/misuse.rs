@@ -12,7 +12,9 @@
 //!     standard allows it: fmi2DoStep after unusual inputs/parameters -> stepFailed, and the
 //!     status queries for kinds that are not available);
 //!   * fmi2Fatal never happens (it means a panic was caught inside the library);
-//!   * every fmi2Error is explained by a log line while logStatusError is enabled.
+//!   * every fmi2Error is explained by a log line while logStatusError is enabled;
+//!   * after every fmi2DoStep that returned fmi2OK, every Real output is finite (divergence
+//!     must be fmi2Discard, issue 11).
 //!
 //! Seed: env MISUSE_SEED (printed at start; replay a failure with MISUSE_SEED=<seed>, and
 //! MISUSE_FIRST=<index> MISUSE_SEQUENCES=1 to run only the failing sequence).
@@ -1566,6 +1568,9 @@ impl<'a> World<'a> {
             self.enter_error();
             return;
         }
+        if got == OK && matches!(after, After::Step(_)) {
+            self.verify_finite_outputs();
+        }
         let sh = self.sh.as_mut().unwrap();
         match after {
             After::Nothing => {}
@@ -1642,6 +1647,35 @@ impl<'a> World<'a> {
                 self,
                 format!(
                     "after the set, {base:?} values {vrs:?} are {got:?} ({}), expected {want:?}",
+                    status_name(s)
+                ),
+            );
+        }
+    }
+
+    /// After a step that answered fmi2OK every Real output is finite: a diverging model must
+    /// say fmi2Discard (issue 11), whatever inputs and parameters the sequence gave it.
+    fn verify_finite_outputs(&mut self) {
+        let vrs: Vec<Vr> = self
+            .info()
+            .iface
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Output && v.var_type.base() == BaseType::Real)
+            .map(|v| v.value_reference)
+            .collect();
+        let mut reals = vec![0.0; vrs.len()];
+        let s = unsafe { (api().get_real)(self.c, vrs.as_ptr(), vrs.len(), reals.as_mut_ptr()) };
+        if let Some((vr, v)) = vrs.iter().zip(&reals).find(|(_, v)| !v.is_finite()) {
+            fail(
+                self,
+                format!("fmi2DoStep returned fmi2OK but output vr {vr} = {v}"),
+            );
+        } else if s != OK {
+            fail(
+                self,
+                format!(
+                    "fmi2GetReal of the outputs after fmi2OK -> {}",
                     status_name(s)
                 ),
             );

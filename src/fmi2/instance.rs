@@ -47,6 +47,9 @@ pub struct Instance {
     stop_time: Option<f64>,
     last_successful_time: f64,
     values: Values,
+    /// The real values before the step in progress: a step that would expose a non-finite
+    /// value puts them back (sized once here, so fmi2DoStep does not allocate).
+    step_backup: Vec<f64>,
     model: Box<dyn Model>,
 }
 
@@ -56,6 +59,7 @@ const TIME_TOLERANCE: f64 = 1e-8;
 impl Instance {
     pub fn new(spec: &'static ModelSpec, log: Log) -> Self {
         let iface = (spec.interface)();
+        let values = Values::from_start(iface);
         Instance {
             magic: INSTANCE_MAGIC,
             spec,
@@ -68,7 +72,8 @@ impl Instance {
             start_time: 0.0,
             stop_time: None,
             last_successful_time: 0.0,
-            values: Values::from_start(iface),
+            step_backup: values.reals.clone(),
+            values,
             model: (spec.create)(),
         }
     }
@@ -393,8 +398,12 @@ impl Instance {
                 ));
             }
         }
+        self.step_backup.clone_from(&self.values.reals);
         match self.model.do_step(&mut self.values, t, h) {
             Ok(()) => {
+                if let Some(vr) = self.values.reals.iter().position(|v| !v.is_finite()) {
+                    return self.discard_non_finite(vr, t, h);
+                }
                 self.time = t + h;
                 self.last_successful_time = self.time;
                 Status::Ok
@@ -405,12 +414,34 @@ impl Instance {
             }) => {
                 self.log
                     .log(Status::Discard, &format!("fmi2DoStep: {message}"));
+                self.values.reals.clone_from(&self.step_backup);
                 self.last_successful_time = last_successful_time;
                 self.state = State::StepFailed;
                 Status::Discard
             }
             Err(StepError::Error(message)) => self.fail(&format!("fmi2DoStep: {message}")),
         }
+    }
+
+    /// A step that computed a non-finite value, whichever model and variable: nothing of it is
+    /// exposed (every value goes back to the last successful step) and the master gets
+    /// fmi2Discard with the variable's name, so divergence is never reported as fmi2OK.
+    fn discard_non_finite(&mut self, vr: usize, t: f64, h: f64) -> Status {
+        let name = self
+            .directory
+            .lookup(self.iface, BaseType::Real, vr as u32)
+            .map_or("a real variable", |v| v.name.as_str());
+        let message = format!(
+            "fmi2DoStep: {name} = {} at t = {} is not finite: the model diverged; every output \
+             keeps its value at t = {t}",
+            self.values.reals[vr],
+            t + h
+        );
+        self.log.log(Status::Discard, &message);
+        self.values.reals.clone_from(&self.step_backup);
+        self.last_successful_time = t;
+        self.state = State::StepFailed;
+        Status::Discard
     }
 
     pub fn last_successful_time(&self) -> f64 {
