@@ -23,7 +23,7 @@ def _label(var, value) -> str:
                 return f"{var.name}={k}"
     if isinstance(value, bool):
         return f"{var.name if var else '?'}={'on' if value else 'off'}"
-    return f"{var.name if var else '?'}={value:g}" if isinstance(value, float) else f"{var.name}={value}"
+    return f"{var.name if var else '?'}={value:.4g}" if isinstance(value, float) else f"{var.name}={value}"
 
 
 def split_axes(spec):
@@ -243,7 +243,7 @@ def _summary(spec, rows, out_dir, figures):
         if c["points"]:
             show = c["points"][:12]
             lines.append("Those points: " + "; ".join(
-                ", ".join(f"{k}={_g(v) if isinstance(v, float) else v}" for k, v in p.items()) for p in show)
+                ", ".join(_label(spec.variables[k], v) for k, v in p.items()) for p in show)
                 + (" …" if len(c["points"]) > len(show) else ""))
     wall = _finite([r["wall_s"] for r in rows])
     if wall.size:
