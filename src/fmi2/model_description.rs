@@ -72,20 +72,52 @@ fn type_element(v: &Variable) -> String {
     format!("<{name}{}/>", attrs(&a))
 }
 
+/// The `author` attribute of every model description.
+pub const AUTHOR: &str = "tsfuzzy_fmu maintainers";
+
+/// `SOURCE_DATE_EPOCH` (the reproducible-builds convention: seconds since 1970-01-01 UTC) as an
+/// xs:dateTime. Without it the XML has no generationDateAndTime: the GUID is a hash of the XML,
+/// so a build clock in it would change the GUID on every build.
+fn generation_date(epoch: &str) -> Option<String> {
+    let secs: i64 = epoch.trim().parse().ok()?;
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    // days -> proleptic Gregorian date (H. Hinnant's civil_from_days)
+    let z = days + 719_468;
+    let (era, doe) = (z.div_euclid(146_097), z.rem_euclid(146_097));
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    Some(format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        rem / 3600,
+        rem / 60 % 60,
+        rem % 60
+    ))
+}
+
 fn render(iface: &Interface, guid: &str) -> String {
     let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    let root = [
+    let mut root = vec![
         ("fmiVersion", "2.0".to_string()),
         ("modelName", iface.model_identifier.to_string()),
         ("guid", guid.to_string()),
         ("description", iface.description.to_string()),
+        ("author", AUTHOR.to_string()),
+        ("version", env!("CARGO_PKG_VERSION").to_string()),
+        ("license", env!("CARGO_PKG_LICENSE").to_string()),
         (
             "generationTool",
             format!("tsfuzzy_fmu {}", env!("CARGO_PKG_VERSION")),
         ),
-        ("variableNamingConvention", "structured".to_string()),
-        ("numberOfEventIndicators", "0".to_string()),
     ];
+    if let Some(date) = option_env!("SOURCE_DATE_EPOCH").and_then(generation_date) {
+        root.push(("generationDateAndTime", date));
+    }
+    root.push(("variableNamingConvention", "structured".to_string()));
+    root.push(("numberOfEventIndicators", "0".to_string()));
     let mut line = |depth: usize, s: &str| {
         let _ = writeln!(x, "{}{s}", "  ".repeat(depth));
     };
@@ -225,4 +257,30 @@ fn format_guid(h: u128) -> String {
         &s[16..20],
         &s[20..32]
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::generation_date;
+
+    #[test]
+    fn source_date_epoch_is_written_as_utc_date_time() {
+        assert_eq!(
+            generation_date("0").as_deref(),
+            Some("1970-01-01T00:00:00Z")
+        );
+        assert_eq!(
+            generation_date("951782400").as_deref(),
+            Some("2000-02-29T00:00:00Z")
+        );
+        assert_eq!(
+            generation_date("1700000000").as_deref(),
+            Some("2023-11-14T22:13:20Z")
+        );
+        assert_eq!(
+            generation_date("-1").as_deref(),
+            Some("1969-12-31T23:59:59Z")
+        );
+        assert_eq!(generation_date("soon"), None);
+    }
 }
