@@ -8,118 +8,13 @@
 
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
-use super::instance::{Instance, Snapshot, INSTANCE_MAGIC, SNAPSHOT_MAGIC};
-use super::logger::{emit, Log};
-use super::model::ModelSpec;
+use super::ffi::*;
+use super::instance::{Instance, Snapshot, INSTANCE_MAGIC};
 use super::serialization;
 use super::state_machine::{Call, State};
 use super::types::*;
-use std::ffi::{c_char, c_int, CStr, CString};
+use std::ffi::{c_char, c_int, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
-
-/// Runs `f` on the instance behind `c`, or answers fmi2Error for a null/stale component.
-///
-/// # Safety
-/// `c` is null or a pointer returned by `fmi2Instantiate` (possibly freed since: the magic
-/// word catches that common misuse, best effort).
-pub unsafe fn with_instance(
-    c: Fmi2Component,
-    function: &'static str,
-    f: impl FnOnce(&mut Instance) -> Status,
-) -> Status {
-    if c.is_null() {
-        return Status::Error;
-    }
-    let p = c as *mut Instance;
-    // SAFETY: a non-null component is a pointer we returned from fmi2Instantiate; reading the
-    // magic word unaligned, before forming a reference, is valid for any such pointer.
-    let magic = unsafe { std::ptr::addr_of!((*p).magic).read_unaligned() };
-    if magic != INSTANCE_MAGIC {
-        return Status::Error;
-    }
-    // SAFETY: the magic word says this is a live Instance; FMI forbids concurrent calls on one
-    // instance, so this is the only reference for the duration of the call.
-    let inst = unsafe { &mut *p };
-    if inst.state == State::Fatal && function != "fmi2FreeInstance" {
-        return Status::Fatal;
-    }
-    if inst.log.tracing() {
-        inst.log.log(Status::Ok, function);
-    }
-    match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
-        Ok(status) => status,
-        Err(_) => {
-            inst.state = State::Fatal;
-            inst.log.log(
-                Status::Fatal,
-                &format!("{function}: internal error (panic caught); the instance is unusable"),
-            );
-            Status::Fatal
-        }
-    }
-}
-
-/// A slice from a C array, or None if the pointer is null while n > 0.
-///
-/// # Safety
-/// A non-null `p` points to `n` initialized elements that outlive `'a` and are not written.
-pub unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    match (n, p.is_null()) {
-        (0, _) => Some(&[]),
-        (_, true) => None,
-        // SAFETY: non-null with n elements, by the caller's contract.
-        _ => Some(unsafe { std::slice::from_raw_parts(p, n) }),
-    }
-}
-
-/// # Safety
-/// A non-null `p` points to `n` elements writable for `'a` and not aliased.
-pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    match (n, p.is_null()) {
-        (0, _) => Some(&mut []),
-        (_, true) => None,
-        // SAFETY: non-null with n writable elements, by the caller's contract.
-        _ => Some(unsafe { std::slice::from_raw_parts_mut(p, n) }),
-    }
-}
-
-fn null_array(inst: &mut Instance, function: &str) -> Status {
-    inst.fail(&format!("{function}: null array with nvr > 0"))
-}
-
-/// fmi2GetXXX: value references in, values out.
-unsafe fn get<T>(
-    c: Fmi2Component,
-    function: &'static str,
-    (vr, n, value): (*const Fmi2ValueReference, usize, *mut T),
-    op: fn(&mut Instance, &[u32], &mut [T]) -> Status,
-) -> Status {
-    // SAFETY: the caller (the export) passes the master's component and arrays of n elements.
-    unsafe {
-        with_instance(c, function, |inst| {
-            match (slice(vr, n), slice_mut(value, n)) {
-                (Some(vr), Some(out)) => op(inst, vr, out),
-                _ => null_array(inst, function),
-            }
-        })
-    }
-}
-
-/// fmi2SetXXX: value references and values in.
-unsafe fn set<T>(
-    c: Fmi2Component,
-    function: &'static str,
-    (vr, n, value): (*const Fmi2ValueReference, usize, *const T),
-    op: fn(&mut Instance, &[u32], &[T]) -> Status,
-) -> Status {
-    // SAFETY: the caller (the export) passes the master's component and arrays of n elements.
-    unsafe {
-        with_instance(c, function, |inst| match (slice(vr, n), slice(value, n)) {
-            (Some(vr), Some(v)) => op(inst, vr, v),
-            _ => null_array(inst, function),
-        })
-    }
-}
 
 macro_rules! get_set {
     ($($get:ident, $set:ident: $T:ty => $getter:ident, $setter:ident;)*) => {$(
@@ -163,20 +58,9 @@ macro_rules! no_strings {
             n: usize,
             value: $ptr,
         ) -> Status {
-            let function = stringify!($name);
+            let null = n > 0 && value.is_null();
             // SAFETY: FMI requires vr to hold n elements; value is only checked for null.
-            unsafe {
-                with_instance(c, function, |inst| {
-                    if let Err(s) = inst.guard(Call::$call, function) {
-                        return s;
-                    }
-                    match (slice(vr, n), n > 0 && value.is_null()) {
-                        (Some([]), false) => Status::Ok,
-                        (Some([bad, ..]), false) => inst.fail(&format!("{function}: unknown value reference {bad} (this model has no String variables)")),
-                        _ => null_array(inst, function),
-                    }
-                })
-            }
+            unsafe { no_string_variables(c, Call::$call, stringify!($name), (vr, n), null) }
         }
     )*};
 }
@@ -208,10 +92,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     let function = "fmi2SetDebugLogging";
     // SAFETY: FMI requires categories to hold n NUL-terminated strings (each checked for null).
     unsafe {
-        with_instance(c, function, |inst| {
-            if let Err(s) = inst.guard(Call::SetDebugLogging, function) {
-                return s;
-            }
+        with_state_call(c, Call::SetDebugLogging, function, |inst| {
             let Some(ptrs) = slice(categories, n) else {
                 return inst.fail("fmi2SetDebugLogging: null categories with nCategories > 0");
             };
@@ -231,72 +112,6 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     }
 }
 
-/// fmi2Instantiate for a model table; generated by `fmi2_instantiate!`.
-///
-/// # Safety
-/// The arguments of fmi2Instantiate: each string null or NUL-terminated, `functions` null or
-/// valid for the duration of the call.
-pub unsafe fn instantiate(
-    table: &'static [ModelSpec],
-    instance_name: Fmi2String,
-    fmu_type: c_int,
-    guid: Fmi2String,
-    functions: *const CallbackFunctions,
-    logging_on: Fmi2Boolean,
-) -> Fmi2Component {
-    let result = catch_unwind(AssertUnwindSafe(|| {
-        // Copy the callbacks now: the struct is only guaranteed valid during this call.
-        // SAFETY: null or valid for this call (caller's contract); both strings likewise.
-        let (callbacks, name, guid) = unsafe {
-            let callbacks = functions.as_ref().copied().unwrap_or(CallbackFunctions {
-                logger: None,
-                allocate_memory: None,
-                free_memory: None,
-                step_finished: None,
-                component_environment: std::ptr::null_mut(),
-            });
-            let owned = |s: Fmi2String| (!s.is_null()).then(|| CStr::from_ptr(s).to_owned());
-            (callbacks, owned(instance_name), owned(guid))
-        };
-        let report = |msg: &str| {
-            let fallback = CString::new("?").unwrap_or_default();
-            emit(
-                &callbacks,
-                name.as_ref().unwrap_or(&fallback),
-                Status::Error,
-                "logStatusError",
-                msg,
-            );
-        };
-        let Some(name) = name.clone().filter(|n| !n.as_bytes().is_empty()) else {
-            report("fmi2Instantiate: instanceName must be a non-empty string");
-            return std::ptr::null_mut();
-        };
-        if functions.is_null() {
-            report("fmi2Instantiate: functions (fmi2CallbackFunctions) is null");
-            return std::ptr::null_mut();
-        }
-        if fmu_type != FMI2_CO_SIMULATION {
-            report("fmi2Instantiate: only fmi2CoSimulation is supported (this FMU has no Model Exchange interface)");
-            return std::ptr::null_mut();
-        }
-        let Some(guid) = guid else {
-            report("fmi2Instantiate: fmuGUID is null");
-            return std::ptr::null_mut();
-        };
-        let guid = guid.to_string_lossy();
-        let Some(spec) = ModelSpec::find(table, &guid) else {
-            report(&format!(
-                "fmi2Instantiate: GUID {guid} matches no model of this binary (modelDescription.xml and binary disagree)"
-            ));
-            return std::ptr::null_mut();
-        };
-        let log = Log::new(callbacks, name, logging_on != FMI2_FALSE);
-        Box::into_raw(Box::new(Instance::new(spec, log))) as Fmi2Component
-    }));
-    result.unwrap_or(std::ptr::null_mut())
-}
-
 /// Generates the exported `fmi2Instantiate` for a table of `ModelSpec`s.
 #[macro_export]
 macro_rules! fmi2_instantiate {
@@ -314,16 +129,8 @@ macro_rules! fmi2_instantiate {
         ) -> $crate::fmi2::types::Fmi2Component {
             let table: &'static [$crate::fmi2::model::ModelSpec] = $table;
             // SAFETY: the master's arguments, forwarded unchanged under the same contract.
-            unsafe {
-                $crate::fmi2::exports::instantiate(
-                    table,
-                    instance_name,
-                    fmu_type,
-                    guid,
-                    functions,
-                    logging_on,
-                )
-            }
+            let args = (instance_name, fmu_type, guid, functions, logging_on);
+            unsafe { $crate::fmi2::ffi::instantiate(table, args) }
         }
     };
 }
@@ -400,36 +207,6 @@ pub unsafe extern "C" fn fmi2DoStep(
 
 // ---------------------------------------------------------------- FMU state
 
-/// The snapshot behind an FMU-state pointer, or None if it is null or not ours.
-///
-/// # Safety
-/// `state` is null or a pointer this library returned as an FMU state (possibly freed since).
-unsafe fn snapshot_ref<'a>(state: Fmi2FmuState) -> Option<&'a mut Snapshot> {
-    let p = state as *mut Snapshot;
-    // SAFETY: non-null states are our boxed Snapshots; the magic word is read unaligned before
-    // a reference is formed, and cleared when the state is freed.
-    unsafe {
-        (!p.is_null() && std::ptr::addr_of!((*p).magic).read_unaligned() == SNAPSHOT_MAGIC)
-            .then(|| &mut *p)
-    }
-}
-
-/// Runs `f` for an FMU-state function after its state-machine guard.
-unsafe fn with_state_call(
-    c: Fmi2Component,
-    call: Call,
-    function: &'static str,
-    f: impl FnOnce(&mut Instance) -> Status,
-) -> Status {
-    // SAFETY: the master's component, checked by `with_instance`.
-    unsafe {
-        with_instance(c, function, |inst| match inst.guard(call, function) {
-            Err(s) => s,
-            Ok(()) => f(inst),
-        })
-    }
-}
-
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
     // SAFETY: FMI requires state to point to null or to a state from this library.
@@ -456,13 +233,11 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuSt
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Status {
+    let function = "fmi2SetFMUstate";
     // SAFETY: FMI requires state to be a state from this library (checked by its magic).
     unsafe {
-        with_state_call(
-            c,
-            Call::SetFmuState,
-            "fmi2SetFMUstate",
-            |inst| match snapshot_ref(state) {
+        with_state_call(c, Call::SetFmuState, function, |inst| {
+            match snapshot_ref(state) {
                 Some(s) if s.model_identifier_matches(inst) => {
                     inst.restore(s);
                     Status::Ok
@@ -471,8 +246,8 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) 
                 None => {
                     inst.fail("fmi2SetFMUstate: FMUstate is null or not a state of this library")
                 }
-            },
-        )
+            }
+        })
     }
 }
 
@@ -529,26 +304,22 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     bytes: *mut Fmi2Byte,
     size: usize,
 ) -> Status {
+    let function = "fmi2SerializeFMUstate";
     // SAFETY: FMI requires bytes to hold size bytes; we write only after checking the length.
     unsafe {
-        with_state_call(
-            c,
-            Call::SerializeFmuState,
-            "fmi2SerializeFMUstate",
-            |inst| {
-                let Some(s) = snapshot_ref(state) else {
-                    return inst.fail(
-                        "fmi2SerializeFMUstate: FMUstate is null or not a state of this library",
-                    );
-                };
-                let data = serialization::serialize(s, inst.spec.guid);
-                if size < data.len() || bytes.is_null() {
-                    return inst.fail(&format!("fmi2SerializeFMUstate: buffer of {size} bytes is null or smaller than the {} needed", data.len()));
-                }
-                std::ptr::copy_nonoverlapping(data.as_ptr(), bytes as *mut u8, data.len());
-                Status::Ok
-            },
-        )
+        with_state_call(c, Call::SerializeFmuState, function, |inst| {
+            let Some(s) = snapshot_ref(state) else {
+                return inst.fail(
+                    "fmi2SerializeFMUstate: FMUstate is null or not a state of this library",
+                );
+            };
+            let data = serialization::serialize(s, inst.spec.guid);
+            if size < data.len() || bytes.is_null() {
+                return inst.fail(&format!("fmi2SerializeFMUstate: buffer of {size} bytes is null or smaller than the {} needed", data.len()));
+            }
+            std::ptr::copy_nonoverlapping(data.as_ptr(), bytes as *mut u8, data.len());
+            Status::Ok
+        })
     }
 }
 
@@ -623,30 +394,8 @@ macro_rules! status_queries {
     ($($name:ident($T:ty) => $answer:expr;)*) => {$(
         #[no_mangle]
         pub unsafe extern "C" fn $name(c: Fmi2Component, kind: c_int, value: *mut $T) -> Status {
-            let function = stringify!($name);
-            let answer: fn(&Instance, c_int) -> Option<$T> = $answer;
-            // SAFETY: FMI requires value to be writable (checked for null first).
-            unsafe {
-                with_instance(c, function, |inst| {
-                    if value.is_null() {
-                        return inst.fail(&format!("{function}: value is null"));
-                    }
-                    if let Err(s) = inst.guard(Call::GetStatus, function) {
-                        return s;
-                    }
-                    match answer(inst, kind) {
-                        Some(v) => {
-                            value.write(v);
-                            Status::Ok
-                        }
-                        None => {
-                            let msg = format!("{function}: status kind {kind} is not available");
-                            inst.log.log(Status::Discard, &msg);
-                            Status::Discard
-                        }
-                    }
-                })
-            }
+            // SAFETY: FMI requires value to be writable; `status_query` checks it for null.
+            unsafe { status_query(c, stringify!($name), kind, value, $answer) }
         }
     )*};
 }

@@ -3,6 +3,7 @@
 //! interface and constructor, and models plug in through the `Model` trait.
 
 pub mod exports;
+pub mod ffi;
 pub mod instance;
 pub mod logger;
 pub mod model;

@@ -1,58 +1,23 @@
-//! The Rust defaults of `control/` and `plant/` are the declared start values.
+//! The declared defaults make sense as a whole (the Rust defaults of `control/` and `plant/` are
+//! read from the declarations, so they cannot disagree with the XML): they pass their own
+//! validation, and the default initial state is the arm at rest (ERRATA #12).
 
-use super::declarations::{FLEXIBLE_JOINT, TS_FUZZY_MRAC};
+use super::declarations::PLANT_START;
 use crate::control::ControllerConfig;
-use crate::fmi::interface::Interface;
 use crate::plant::FlexibleJointParams;
 
-fn start(iface: &Interface, name: &str) -> f64 {
-    iface
-        .by_name(name)
-        .and_then(|v| v.start)
-        .unwrap_or(f64::NAN)
+#[test]
+fn declared_defaults_pass_validation() {
+    assert_eq!(ControllerConfig::default().validate(), Ok(()));
+    assert_eq!(FlexibleJointParams::default().validate(), Ok(()));
 }
 
 #[test]
-fn controller_defaults_match_the_control_module() {
-    let iface = Interface::new(&TS_FUZZY_MRAC).unwrap();
-    let c = ControllerConfig::default();
-    let pairs = [
-        ("omega0", c.omega0),
-        ("gammaBar", c.gamma_bar),
-        ("sigma", c.sigma),
-        ("Omega", c.omega_sector),
-        ("uMax", c.u_max),
-        ("Ihat", c.nominal.link_inertia),
-        ("Jhat", c.nominal.rotor_inertia),
-        ("Lhat", c.nominal.length),
-        ("ghat", c.nominal.gravity),
-        ("Mhat", c.nominal.mass),
-        ("khat", c.nominal.stiffness),
-        ("Q1[1]", c.q1_diag[0]),
-        ("adaptive", c.adaptive as i32 as f64),
-        ("normalized", c.normalized as i32 as f64),
-    ];
-    for (name, value) in pairs {
-        assert_eq!(start(&iface, name), value, "{name}");
-    }
-}
-
-#[test]
-fn plant_defaults_match_the_plant_module() {
-    let iface = Interface::new(&FLEXIBLE_JOINT).unwrap();
+fn default_initial_state_is_at_rest() {
     let p = FlexibleJointParams::default();
-    for (name, value) in [
-        ("I", p.link_inertia),
-        ("J", p.rotor_inertia),
-        ("k", p.stiffness),
-        ("M0", p.mass_mean),
-        ("Mfreq", p.mass_frequency),
-    ] {
-        assert_eq!(start(&iface, name), value, "{name}");
-    }
-    // x0[3] holds gravity at rest: the spring torque equals the gravity torque (ERRATA #12).
-    let x3 = start(&iface, "x0[3]");
-    let q = start(&iface, "x0[1]");
+    let [q, v1, x3, v2] = PLANT_START.x0.map(|d| d.real_start());
+    assert_eq!((v1, v2), (0.0, 0.0));
+    // The spring torque equals the gravity torque (ERRATA #12).
     assert!((p.stiffness * (x3 - q) - p.mass_mean * p.gravity * p.length * q.sin()).abs() < 1e-12);
     assert_eq!(x3, p.rest_motor_angle(q));
 }

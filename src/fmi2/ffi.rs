@@ -1,0 +1,287 @@
+//! Turning the C arguments of the FMI functions into Rust: the instance behind a component,
+//! slices from C arrays (refusing null), FMU-state pointers, and the bodies that the families
+//! of exports (get/set, status queries) share. Every unsafe operation is here or in
+//! `exports.rs`, each in its own block with the reason it holds.
+
+use super::instance::{Instance, Snapshot, INSTANCE_MAGIC, SNAPSHOT_MAGIC};
+use super::logger::{emit, Log};
+use super::model::ModelSpec;
+use super::state_machine::{Call, State};
+use super::types::*;
+use std::ffi::{c_int, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+/// Runs `f` on the instance behind `c`, or answers fmi2Error for a null/stale component.
+///
+/// # Safety
+/// `c` is null or a pointer returned by `fmi2Instantiate` (possibly freed since: the magic
+/// word catches that common misuse, best effort).
+pub unsafe fn with_instance(
+    c: Fmi2Component,
+    function: &'static str,
+    f: impl FnOnce(&mut Instance) -> Status,
+) -> Status {
+    if c.is_null() {
+        return Status::Error;
+    }
+    let p = c as *mut Instance;
+    // SAFETY: a non-null component is a pointer we returned from fmi2Instantiate; reading the
+    // magic word unaligned, before forming a reference, is valid for any such pointer.
+    let magic = unsafe { std::ptr::addr_of!((*p).magic).read_unaligned() };
+    if magic != INSTANCE_MAGIC {
+        return Status::Error;
+    }
+    // SAFETY: the magic word says this is a live Instance; FMI forbids concurrent calls on one
+    // instance, so this is the only reference for the duration of the call.
+    let inst = unsafe { &mut *p };
+    if inst.state == State::Fatal && function != "fmi2FreeInstance" {
+        return Status::Fatal;
+    }
+    if inst.log.tracing() {
+        inst.log.log(Status::Ok, function);
+    }
+    match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
+        Ok(status) => status,
+        Err(_) => {
+            inst.state = State::Fatal;
+            inst.log.log(
+                Status::Fatal,
+                &format!("{function}: internal error (panic caught); the instance is unusable"),
+            );
+            Status::Fatal
+        }
+    }
+}
+
+/// A slice from a C array, or None if the pointer is null while n > 0.
+///
+/// # Safety
+/// A non-null `p` points to `n` initialized elements that outlive `'a` and are not written.
+pub unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+    match (n, p.is_null()) {
+        (0, _) => Some(&[]),
+        (_, true) => None,
+        // SAFETY: non-null with n elements, by the caller's contract.
+        _ => Some(unsafe { std::slice::from_raw_parts(p, n) }),
+    }
+}
+
+/// # Safety
+/// A non-null `p` points to `n` elements writable for `'a` and not aliased.
+pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+    match (n, p.is_null()) {
+        (0, _) => Some(&mut []),
+        (_, true) => None,
+        // SAFETY: non-null with n writable elements, by the caller's contract.
+        _ => Some(unsafe { std::slice::from_raw_parts_mut(p, n) }),
+    }
+}
+
+pub fn null_array(inst: &mut Instance, function: &str) -> Status {
+    inst.fail(&format!("{function}: null array with nvr > 0"))
+}
+
+/// fmi2GetXXX: value references in, values out.
+///
+/// # Safety
+/// `c` as for `with_instance`; `vr` and `value` null or holding n elements.
+pub unsafe fn get<T>(
+    c: Fmi2Component,
+    function: &'static str,
+    (vr, n, value): (*const Fmi2ValueReference, usize, *mut T),
+    op: fn(&mut Instance, &[u32], &mut [T]) -> Status,
+) -> Status {
+    // SAFETY: the caller (the export) passes the master's component and arrays of n elements.
+    unsafe {
+        with_instance(c, function, |inst| {
+            match (slice(vr, n), slice_mut(value, n)) {
+                (Some(vr), Some(out)) => op(inst, vr, out),
+                _ => null_array(inst, function),
+            }
+        })
+    }
+}
+
+/// fmi2SetXXX: value references and values in.
+///
+/// # Safety
+/// `c` as for `with_instance`; `vr` and `value` null or holding n elements.
+pub unsafe fn set<T>(
+    c: Fmi2Component,
+    function: &'static str,
+    (vr, n, value): (*const Fmi2ValueReference, usize, *const T),
+    op: fn(&mut Instance, &[u32], &[T]) -> Status,
+) -> Status {
+    // SAFETY: the caller (the export) passes the master's component and arrays of n elements.
+    unsafe {
+        with_instance(c, function, |inst| match (slice(vr, n), slice(value, n)) {
+            (Some(vr), Some(v)) => op(inst, vr, v),
+            _ => null_array(inst, function),
+        })
+    }
+}
+
+/// fmi2GetString / fmi2SetString: no model has String variables, so any reference is unknown.
+///
+/// # Safety
+/// `c` as for `with_instance`; `vr` null or holding n elements.
+pub unsafe fn no_string_variables(
+    c: Fmi2Component,
+    call: Call,
+    function: &'static str,
+    (vr, n): (*const Fmi2ValueReference, usize),
+    null_values: bool,
+) -> Status {
+    // SAFETY: the caller's component and array.
+    unsafe {
+        with_state_call(c, call, function, |inst| {
+            match (slice(vr, n), null_values) {
+                (Some([]), false) => Status::Ok,
+                (Some([bad, ..]), false) => inst.fail(&format!(
+                "{function}: unknown value reference {bad} (this model has no String variables)"
+            )),
+                _ => null_array(inst, function),
+            }
+        })
+    }
+}
+
+/// fmi2GetXXXStatus: `answer` gives the value of a status kind, or None if it is not available.
+///
+/// # Safety
+/// `c` as for `with_instance`; `value` null or writable.
+pub unsafe fn status_query<T>(
+    c: Fmi2Component,
+    function: &'static str,
+    kind: c_int,
+    value: *mut T,
+    answer: fn(&Instance, c_int) -> Option<T>,
+) -> Status {
+    // SAFETY: the caller's component; value is written only when non-null.
+    unsafe {
+        with_instance(c, function, |inst| {
+            if value.is_null() {
+                return inst.fail(&format!("{function}: value is null"));
+            }
+            if let Err(s) = inst.guard(Call::GetStatus, function) {
+                return s;
+            }
+            match answer(inst, kind) {
+                Some(v) => {
+                    value.write(v);
+                    Status::Ok
+                }
+                None => {
+                    let msg = format!("{function}: status kind {kind} is not available");
+                    inst.log.log(Status::Discard, &msg);
+                    Status::Discard
+                }
+            }
+        })
+    }
+}
+
+/// The snapshot behind an FMU-state pointer, or None if it is null or not ours.
+///
+/// # Safety
+/// `state` is null or a pointer this library returned as an FMU state (possibly freed since).
+pub unsafe fn snapshot_ref<'a>(state: Fmi2FmuState) -> Option<&'a mut Snapshot> {
+    let p = state as *mut Snapshot;
+    // SAFETY: non-null states are our boxed Snapshots; the magic word is read unaligned before
+    // a reference is formed, and cleared when the state is freed.
+    unsafe {
+        (!p.is_null() && std::ptr::addr_of!((*p).magic).read_unaligned() == SNAPSHOT_MAGIC)
+            .then(|| &mut *p)
+    }
+}
+
+/// Runs `f` after the state-machine guard of `call`.
+///
+/// # Safety
+/// `c` as for `with_instance`.
+pub unsafe fn with_state_call(
+    c: Fmi2Component,
+    call: Call,
+    function: &'static str,
+    f: impl FnOnce(&mut Instance) -> Status,
+) -> Status {
+    // SAFETY: the master's component, checked by `with_instance`.
+    unsafe {
+        with_instance(c, function, |inst| match inst.guard(call, function) {
+            Err(s) => s,
+            Ok(()) => f(inst),
+        })
+    }
+}
+
+/// The arguments of fmi2Instantiate that it reads: instanceName, fmuType, fmuGUID, functions,
+/// loggingOn.
+pub type InstantiateArgs = (
+    Fmi2String,
+    c_int,
+    Fmi2String,
+    *const CallbackFunctions,
+    Fmi2Boolean,
+);
+
+/// fmi2Instantiate for a model table; generated by `fmi2_instantiate!`.
+///
+/// # Safety
+/// The arguments of fmi2Instantiate: each string null or NUL-terminated, `functions` null or
+/// valid for the duration of the call.
+pub unsafe fn instantiate(
+    table: &'static [ModelSpec],
+    (instance_name, fmu_type, guid, functions, logging_on): InstantiateArgs,
+) -> Fmi2Component {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // Copy the callbacks now: the struct is only guaranteed valid during this call.
+        // SAFETY: null or valid for this call (caller's contract); both strings likewise.
+        let (callbacks, name, guid) = unsafe {
+            let callbacks = functions.as_ref().copied().unwrap_or(CallbackFunctions {
+                logger: None,
+                allocate_memory: None,
+                free_memory: None,
+                step_finished: None,
+                component_environment: std::ptr::null_mut(),
+            });
+            let owned = |s: Fmi2String| (!s.is_null()).then(|| CStr::from_ptr(s).to_owned());
+            (callbacks, owned(instance_name), owned(guid))
+        };
+        let report = |msg: &str| {
+            let fallback = CString::new("?").unwrap_or_default();
+            emit(
+                &callbacks,
+                name.as_ref().unwrap_or(&fallback),
+                Status::Error,
+                "logStatusError",
+                msg,
+            );
+        };
+        let Some(name) = name.clone().filter(|n| !n.as_bytes().is_empty()) else {
+            report("fmi2Instantiate: instanceName must be a non-empty string");
+            return std::ptr::null_mut();
+        };
+        if functions.is_null() {
+            report("fmi2Instantiate: functions (fmi2CallbackFunctions) is null");
+            return std::ptr::null_mut();
+        }
+        if fmu_type != FMI2_CO_SIMULATION {
+            report("fmi2Instantiate: only fmi2CoSimulation is supported (this FMU has no Model Exchange interface)");
+            return std::ptr::null_mut();
+        }
+        let Some(guid) = guid else {
+            report("fmi2Instantiate: fmuGUID is null");
+            return std::ptr::null_mut();
+        };
+        let guid = guid.to_string_lossy();
+        let Some(spec) = ModelSpec::find(table, &guid) else {
+            report(&format!(
+                "fmi2Instantiate: GUID {guid} matches no model of this binary (modelDescription.xml and binary disagree)"
+            ));
+            return std::ptr::null_mut();
+        };
+        let log = Log::new(callbacks, name, logging_on != FMI2_FALSE);
+        Box::into_raw(Box::new(Instance::new(spec, log))) as Fmi2Component
+    }));
+    result.unwrap_or(std::ptr::null_mut())
+}
