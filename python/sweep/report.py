@@ -168,11 +168,17 @@ def _heatmaps(spec, rows, maps, designs, out_dir):
         axes[idx // ncol][idx % ncol].axis("off")
     if im is not None and norm is not None:
         fig.colorbar(im, ax=axes, label="RMS(x1 - qd), t >= %g s [rad] (grey: diverged)" % spec.late_from)
-    fig.suptitle(spec.title or f"{spec.model}: rms_late over {ax_x} x {ax_y}", fontsize=11)
+    fig.suptitle(_wrap(spec.title or f"{spec.model}: rms_late over {ax_x} x {ax_y}", 40 * ncol), fontsize=11)
     name = "map_rms_late.png"
     fig.savefig(out_dir / name, dpi=110)
     plt.close(fig)
     return name
+
+
+def _wrap(text: str, width: int) -> str:
+    import textwrap
+
+    return "\n".join(textwrap.wrap(text, width))
 
 
 def _is_log(v) -> bool:
@@ -211,7 +217,7 @@ def _cdf(spec, rows, designs, out_dir):
     ax.set_ylabel("fraction of runs")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
-    ax.set_title(spec.title or f"{spec.model}: Monte-Carlo, {spec.samples} samples", fontsize=11)
+    ax.set_title(_wrap(spec.title or f"{spec.model}: Monte-Carlo, {spec.samples} samples", 60), fontsize=10)
     name = "cdf_rms_late.png"
     fig.savefig(out_dir / name, dpi=110)
     plt.close(fig)
