@@ -486,7 +486,6 @@ fn saved(name: &'static str, steps: usize) -> (Fmu, Vec<u8>) {
 // ------------------------------------------------------------------ case 1
 
 isolated_test!(
-    #[ignore = "issue 10: fixed in phase B"]
     case1_state_pointer_reused_across_models_never_gives_fatal,
     30,
     || {
@@ -517,7 +516,6 @@ isolated_test!(
 );
 
 isolated_test!(
-    #[ignore = "issue 10: fixed in phase B"]
     case1_state_of_another_instance_of_the_same_model_is_refused,
     30,
     || {
@@ -534,36 +532,30 @@ isolated_test!(
 
 // ------------------------------------------------------------------ case 2
 
-isolated_test!(
-    #[ignore = "issue 10: fixed in phase B"]
-    case2_forged_time_is_refused_and_no_step_hangs,
-    20,
-    || {
-        let (f, good) = saved("FlexibleJointMrac", 20);
-        for forged in [1e6, 1e3, f64::NAN, f64::INFINITY, -1.0] {
-            let mut b = good.clone();
-            let at = time_field(&b, 0);
-            put_f64(&mut b, at, forged);
-            reseal(&mut b);
-            let mut s = null_mut();
-            let st = f.deserialize(&b, &mut s);
-            assert_eq!(st, ERROR, "time {forged} accepted: {:?}", f.messages());
-            assert!(s.is_null());
-        }
-        // Even a state whose own fields agree cannot make one 1 ms step cost more than itself:
-        // a correct state at t = 0.02 steps in well under a second.
+isolated_test!(case2_forged_time_is_refused_and_no_step_hangs, 20, || {
+    let (f, good) = saved("FlexibleJointMrac", 20);
+    for forged in [1e6, 1e3, f64::NAN, f64::INFINITY, -1.0] {
+        let mut b = good.clone();
+        let at = time_field(&b, 0);
+        put_f64(&mut b, at, forged);
+        reseal(&mut b);
         let mut s = null_mut();
-        assert_eq!(f.deserialize(&good, &mut s), OK, "{:?}", f.messages());
-        assert_eq!(f.set_state(s), OK);
-        let t0 = Instant::now();
-        assert_eq!(f.step(0.02, 1e-3), OK, "{:?}", f.messages());
-        assert!(t0.elapsed() < Duration::from_secs(1));
-        assert_eq!(f.free_state(&mut s), OK);
+        let st = f.deserialize(&b, &mut s);
+        assert_eq!(st, ERROR, "time {forged} accepted: {:?}", f.messages());
+        assert!(s.is_null());
     }
-);
+    // Even a state whose own fields agree cannot make one 1 ms step cost more than itself:
+    // a correct state at t = 0.02 steps in well under a second.
+    let mut s = null_mut();
+    assert_eq!(f.deserialize(&good, &mut s), OK, "{:?}", f.messages());
+    assert_eq!(f.set_state(s), OK);
+    let t0 = Instant::now();
+    assert_eq!(f.step(0.02, 1e-3), OK, "{:?}", f.messages());
+    assert!(t0.elapsed() < Duration::from_secs(1));
+    assert_eq!(f.free_state(&mut s), OK);
+});
 
 isolated_test!(
-    #[ignore = "issue 10: fixed in phase B"]
     case2_closed_loop_sample_counter_must_agree_with_time,
     20,
     || {
@@ -598,42 +590,36 @@ isolated_test!(
     }
 );
 
-isolated_test!(
-    #[ignore = "issue 10: fixed in phase B"]
-    case2_nan_times_are_refused_by_every_model,
-    20,
-    || {
-        for name in MODELS {
-            let (f, good) = saved(name, 5);
-            for k in 0..4 {
-                // The stop time (k = 2) is NaN when undefined; the others must be finite.
-                let bad: &[f64] = if k == 2 {
-                    &[f64::INFINITY, -1.0]
-                } else {
-                    &[f64::NAN, f64::INFINITY, f64::NEG_INFINITY]
-                };
-                for &v in bad {
-                    let mut b = good.clone();
-                    let at = time_field(&b, k);
-                    put_f64(&mut b, at, v);
-                    reseal(&mut b);
-                    let mut s = null_mut();
-                    assert_eq!(
-                        f.deserialize(&b, &mut s),
-                        ERROR,
-                        "{name}: time field {k} = {v} accepted"
-                    );
-                    assert!(s.is_null());
-                }
+isolated_test!(case2_nan_times_are_refused_by_every_model, 20, || {
+    for name in MODELS {
+        let (f, good) = saved(name, 5);
+        for k in 0..4 {
+            // The stop time (k = 2) is NaN when undefined; the others must be finite.
+            let bad: &[f64] = if k == 2 {
+                &[f64::INFINITY, -1.0]
+            } else {
+                &[f64::NAN, f64::INFINITY, f64::NEG_INFINITY]
+            };
+            for &v in bad {
+                let mut b = good.clone();
+                let at = time_field(&b, k);
+                put_f64(&mut b, at, v);
+                reseal(&mut b);
+                let mut s = null_mut();
+                assert_eq!(
+                    f.deserialize(&b, &mut s),
+                    ERROR,
+                    "{name}: time field {k} = {v} accepted"
+                );
+                assert!(s.is_null());
             }
         }
     }
-);
+});
 
 // ------------------------------------------------------------------ case 3
 
 isolated_test!(
-    #[ignore = "issue 10: fixed in phase B"]
     case3_absurd_step_sizes_are_refused_by_every_model,
     20,
     || {
@@ -658,7 +644,6 @@ isolated_test!(
 // ------------------------------------------------------------------ case 4
 
 isolated_test!(
-    #[ignore = "issue 10: fixed in phase B"]
     case4_serializing_through_another_instance_is_refused,
     20,
     || {
@@ -690,7 +675,6 @@ isolated_test!(
 // ------------------------------------------------------------------ case 5
 
 isolated_test!(
-    #[ignore = "issue 10: fixed in phase B"]
     case5_logger_that_frees_its_instance_causes_no_write_to_freed_memory,
     20,
     || {
@@ -713,7 +697,6 @@ isolated_test!(
 );
 
 isolated_test!(
-    #[ignore = "issue 10: fixed in phase B"]
     case5_a_call_from_inside_the_logger_on_the_same_instance_is_refused,
     20,
     || {
@@ -730,7 +713,6 @@ isolated_test!(
 // ------------------------------------------------------------------ observed items
 
 isolated_test!(
-    #[ignore = "issue 10: fixed in phase B"]
     states_left_allocated_are_freed_with_their_instance,
     60,
     || {
@@ -758,70 +740,59 @@ isolated_test!(
     }
 );
 
-isolated_test!(
-    #[ignore = "issue 10: fixed in phase B"]
-    live_states_per_instance_are_capped,
-    120,
-    || {
-        let f = Fmu::initialized("TsFuzzyMrac");
-        let mut held = Vec::new();
-        let refused_at = loop {
-            let mut s = null_mut();
-            match f.get_state(&mut s) {
-                OK => held.push(s),
-                ERROR => break held.len(),
-                other => panic!("status {other}"),
-            }
-            assert!(
-                held.len() <= 100_000,
-                "100,000 live states and still no refusal"
-            );
-        };
-        assert!(
-            refused_at >= 64,
-            "cap of {refused_at} states is too small for a master"
-        );
-        assert!(f.logged("states"), "{:?}", f.messages());
-        // Freeing makes room again (after the error, fmi2SetFMUstate is a legal recovery).
-        for s in held.iter_mut() {
-            assert_eq!(f.free_state(s), OK);
-        }
+isolated_test!(live_states_per_instance_are_capped, 120, || {
+    let f = Fmu::initialized("TsFuzzyMrac");
+    let mut held = Vec::new();
+    let refused_at = loop {
         let mut s = null_mut();
-        let mut first = null_mut();
-        let g = Fmu::initialized("TsFuzzyMrac");
-        assert_eq!(g.get_state(&mut first), OK);
-        assert_eq!(g.get_state(&mut s), OK);
-        assert_eq!(g.free_state(&mut s), OK);
-        assert_eq!(g.free_state(&mut first), OK);
-    }
-);
-
-isolated_test!(
-    #[ignore = "issue 10: fixed in phase B"]
-    freeing_a_stale_copy_never_frees_a_live_state,
-    20,
-    || {
-        for name in MODELS {
-            let f = Fmu::initialized(name);
-            let mut s1 = null_mut();
-            assert_eq!(f.get_state(&mut s1), OK);
-            let mut copy = s1;
-            assert_eq!(f.free_state(&mut s1), OK);
-            // A new state may get the same address; the stale copy must still be refused.
-            let mut s2 = null_mut();
-            assert_eq!(f.get_state(&mut s2), OK);
-            assert_eq!(f.free_state(&mut copy), ERROR, "{name}: stale copy freed");
-            assert!(f.logged("FMUstate"), "{:?}", f.messages());
-            assert_eq!(f.set_state(s2), OK, "{name}: the live state was lost");
-            assert_eq!(f.set_state(copy), ERROR);
-            assert_eq!(f.free_state(&mut s2), OK);
-            assert_eq!(f.free_state(&mut s2), OK, "freeing null is a no-op");
+        match f.get_state(&mut s) {
+            OK => held.push(s),
+            ERROR => break held.len(),
+            other => panic!("status {other}"),
         }
+        assert!(
+            held.len() <= 100_000,
+            "100,000 live states and still no refusal"
+        );
+    };
+    assert!(
+        refused_at >= 64,
+        "cap of {refused_at} states is too small for a master"
+    );
+    assert!(f.logged("states"), "{:?}", f.messages());
+    // Freeing makes room again (after the error, fmi2SetFMUstate is a legal recovery).
+    for s in held.iter_mut() {
+        assert_eq!(f.free_state(s), OK);
     }
-);
+    let mut s = null_mut();
+    let mut first = null_mut();
+    let g = Fmu::initialized("TsFuzzyMrac");
+    assert_eq!(g.get_state(&mut first), OK);
+    assert_eq!(g.get_state(&mut s), OK);
+    assert_eq!(g.free_state(&mut s), OK);
+    assert_eq!(g.free_state(&mut first), OK);
+});
+
+isolated_test!(freeing_a_stale_copy_never_frees_a_live_state, 20, || {
+    for name in MODELS {
+        let f = Fmu::initialized(name);
+        let mut s1 = null_mut();
+        assert_eq!(f.get_state(&mut s1), OK);
+        let mut copy = s1;
+        assert_eq!(f.free_state(&mut s1), OK);
+        // A new state may get the same address; the stale copy must still be refused.
+        let mut s2 = null_mut();
+        assert_eq!(f.get_state(&mut s2), OK);
+        assert_eq!(f.free_state(&mut copy), ERROR, "{name}: stale copy freed");
+        assert!(f.logged("FMUstate"), "{:?}", f.messages());
+        assert_eq!(f.set_state(s2), OK, "{name}: the live state was lost");
+        assert_eq!(f.set_state(copy), ERROR);
+        assert_eq!(f.free_state(&mut s2), OK);
+        assert_eq!(f.free_state(&mut s2), OK, "freeing null is a no-op");
+    }
+});
 
 isolated_test!(
-    #[ignore = "issue 10: fixed in phase B"]
     two_threads_on_one_instance_get_a_busy_error_never_undefined_behaviour,
     60,
     || {
@@ -869,7 +840,6 @@ isolated_test!(
 );
 
 isolated_test!(
-    #[ignore = "issue 10: fixed in phase B"]
     counts_above_isize_max_are_refused_before_a_slice_is_formed,
     20,
     || {
@@ -879,7 +849,16 @@ isolated_test!(
         let cats = [c"logAll".as_ptr()];
         let byte = [0 as c_char; 1];
         let (rvp, ivp) = (rv.as_mut_ptr(), iv.as_mut_ptr());
-        for n in [usize::MAX, isize::MAX as usize, isize::MAX as usize / 8 + 1] {
+        // Above isize::MAX bytes whatever the element type; the third count only for the 8-byte
+        // elements of fmi2GetReal and fmi2SetReal (the first two calls).
+        for (k, n) in [
+            usize::MAX,
+            isize::MAX as usize + 1,
+            isize::MAX as usize / 8 + 1,
+        ]
+        .into_iter()
+        .enumerate()
+        {
             // Each call on a fresh instance, so the size check (not the error state) refuses it.
             let calls: [(&str, &dyn Fn(Component) -> Status); 8] = [
                 ("fmi2GetReal", &|c| unsafe {
@@ -910,7 +889,7 @@ isolated_test!(
                     st
                 }),
             ];
-            for (function, call) in calls {
+            for (function, call) in calls.into_iter().take(if k == 2 { 2 } else { 8 }) {
                 let f = Fmu::initialized("FlexibleJoint");
                 assert_eq!(call(f.c), ERROR, "{function} with n = {n}");
                 assert!(

@@ -36,7 +36,7 @@ use common::*;
 use std::ffi::{c_char, c_int, CStr, CString};
 use std::ptr::{null, null_mut};
 use tsfuzzy_fmu::fmi::{BaseType, Causality, Interface};
-use tsfuzzy_fmu::fmi2::instance::SNAPSHOT_MAGIC;
+use tsfuzzy_fmu::fmi2::handle::HANDLE_MAGIC;
 
 // ------------------------------------------------------------------ PRNG (splitmix64)
 
@@ -1753,12 +1753,12 @@ fn random_call_sequences_follow_the_state_machine() {
         ser_size.push(b.len());
         foreign.push(b);
     }
-    // Junk memory, never containing the snapshot/instance magic words.
+    // Junk memory, never containing the instance handle's magic word.
     let mut junk_rng = Rng(seed ^ 0xdead_beef);
     let mut junk: Vec<u64> = (0..4096)
         .map(|_| {
             let w = junk_rng.next();
-            if w == SNAPSHOT_MAGIC || w == tsfuzzy_fmu::fmi2::instance::INSTANCE_MAGIC {
+            if w == HANDLE_MAGIC {
                 0
             } else {
                 w

@@ -9,9 +9,11 @@
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
 use super::ffi::*;
-use super::instance::{Instance, Snapshot, INSTANCE_MAGIC};
+use super::handle;
+use super::instance::Instance;
 use super::serialization;
 use super::state_machine::{Call, State};
+use super::states;
 use super::types::*;
 use std::ffi::{c_char, c_int, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -93,6 +95,9 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     // SAFETY: FMI requires categories to hold n NUL-terminated strings (each checked for null).
     unsafe {
         with_state_call(c, Call::SetDebugLogging, function, |inst| {
+            if !fits::<Fmi2String>(n) {
+                return too_large(inst, function, n);
+            }
             let Some(ptrs) = slice(categories, n) else {
                 return inst.fail("fmi2SetDebugLogging: null categories with nCategories > 0");
             };
@@ -137,20 +142,10 @@ macro_rules! fmi2_instantiate {
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
-    if c.is_null() {
-        return;
-    }
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        let inst = c as *mut Instance;
-        // SAFETY: a component from fmi2Instantiate (Box::into_raw); the magic word, cleared
-        // here, refuses a second free of the same pointer.
-        unsafe {
-            if (*inst).magic == INSTANCE_MAGIC {
-                (*inst).magic = 0;
-                drop(Box::from_raw(inst));
-            }
-        }
-    }));
+    // Frees the instance and the FMU states it still owns; deferred to the end of the call in
+    // progress if there is one (a logger that frees its own instance).
+    // SAFETY: a component from fmi2Instantiate (or null), checked by its magic word.
+    let _ = catch_unwind(AssertUnwindSafe(|| unsafe { handle::free(c) }));
 }
 
 #[no_mangle]
@@ -209,24 +204,22 @@ pub unsafe extern "C" fn fmi2DoStep(
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
-    // SAFETY: FMI requires state to point to null or to a state from this library.
+    let function = "fmi2GetFMUstate";
+    // SAFETY: FMI requires state to point to null or to a state from this library; its value
+    // is only looked up in the registry, never dereferenced.
     unsafe {
-        with_state_call(c, Call::GetFmuState, "fmi2GetFMUstate", |inst| {
+        with_state_call(c, Call::GetFmuState, function, |inst| {
             if state.is_null() {
                 return inst.fail("fmi2GetFMUstate: FMUstate pointer is null");
             }
-            match snapshot_ref(*state) {
-                Some(existing) => inst.snapshot_into(existing),
-                None if (*state).is_null() => {
-                    *state = Box::into_raw(Box::new(inst.snapshot())) as Fmi2FmuState
-                }
-                None => {
-                    return inst.fail(
-                        "fmi2GetFMUstate: *FMUstate is neither null nor a state of this library",
-                    )
-                }
+            if (*state).is_null() {
+                let snap = inst.snapshot();
+                return register(inst, snap, state, function);
             }
-            Status::Ok
+            with_snapshot(inst, *state, function, |inst, existing| {
+                inst.snapshot_into(existing);
+                Status::Ok
+            })
         })
     }
 }
@@ -234,43 +227,36 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuSt
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Status {
     let function = "fmi2SetFMUstate";
-    // SAFETY: FMI requires state to be a state from this library (checked by its magic).
+    // SAFETY: the master's component; state is only looked up in the registry.
     unsafe {
         with_state_call(c, Call::SetFmuState, function, |inst| {
-            match snapshot_ref(state) {
-                Some(s) if s.model_identifier_matches(inst) => {
-                    inst.restore(s);
-                    Status::Ok
-                }
-                Some(_) => inst.fail("fmi2SetFMUstate: the state belongs to another model"),
-                None => {
-                    inst.fail("fmi2SetFMUstate: FMUstate is null or not a state of this library")
-                }
-            }
+            with_snapshot(inst, state, function, |inst, s| {
+                inst.restore(s);
+                Status::Ok
+            })
         })
     }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
-    // SAFETY: FMI requires state to point to null or to a state from this library; a freed
-    // state's magic is cleared and *state nulled, so it is not freed twice.
+    let function = "fmi2FreeFMUstate";
+    // SAFETY: FMI requires state to point to null or to a state from this library; its value
+    // is only looked up in the registry (a stale or copied pointer is not found), never read.
     unsafe {
-        with_state_call(c, Call::FreeFmuState, "fmi2FreeFMUstate", |inst| {
+        with_state_call(c, Call::FreeFmuState, function, |inst| {
             if state.is_null() {
                 return inst.fail("fmi2FreeFMUstate: FMUstate pointer is null");
             }
             if (*state).is_null() {
                 return Status::Ok;
             }
-            match snapshot_ref(*state) {
-                Some(s) => {
-                    s.magic = 0;
-                    drop(Box::from_raw(s as *mut Snapshot));
+            match states::remove(*state, inst.id, inst.spec.model_identifier) {
+                Ok(()) => {
                     *state = std::ptr::null_mut();
                     Status::Ok
                 }
-                None => inst.fail("fmi2FreeFMUstate: not a state of this library"),
+                Err(r) => inst.fail(&format!("{function}: {}", r.message())),
             }
         })
     }
@@ -283,16 +269,16 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     size: *mut usize,
 ) -> Status {
     let function = "fmi2SerializedFMUstateSize";
-    // SAFETY: FMI requires size to be writable; state is checked by its magic.
+    // SAFETY: FMI requires size to be writable (checked for null); state is looked up.
     unsafe {
         with_state_call(c, Call::SerializedFmuStateSize, function, |inst| {
-            match (snapshot_ref(state), size.is_null()) {
-                (Some(s), false) => {
-                    *size = serialization::serialize(s, inst.spec.guid).len();
-                    Status::Ok
-                }
-                _ => inst.fail("fmi2SerializedFMUstateSize: FMUstate or size is null or invalid"),
+            if size.is_null() {
+                return inst.fail("fmi2SerializedFMUstateSize: size is null");
             }
+            with_snapshot(inst, state, function, |inst, s| {
+                *size = serialization::serialize(s, inst.spec.guid).len();
+                Status::Ok
+            })
         })
     }
 }
@@ -308,17 +294,15 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     // SAFETY: FMI requires bytes to hold size bytes; we write only after checking the length.
     unsafe {
         with_state_call(c, Call::SerializeFmuState, function, |inst| {
-            let Some(s) = snapshot_ref(state) else {
-                return inst.fail(
-                    "fmi2SerializeFMUstate: FMUstate is null or not a state of this library",
-                );
-            };
-            let data = serialization::serialize(s, inst.spec.guid);
-            if size < data.len() || bytes.is_null() {
-                return inst.fail(&format!("fmi2SerializeFMUstate: buffer of {size} bytes is null or smaller than the {} needed", data.len()));
-            }
-            std::ptr::copy_nonoverlapping(data.as_ptr(), bytes as *mut u8, data.len());
-            Status::Ok
+            with_snapshot(inst, state, function, |inst, s| {
+                // The owner check made s a state of this instance's model: its GUID is ours.
+                let data = serialization::serialize(s, inst.spec.guid);
+                if size < data.len() || bytes.is_null() {
+                    return inst.fail(&format!("fmi2SerializeFMUstate: buffer of {size} bytes is null or smaller than the {} needed", data.len()));
+                }
+                std::ptr::copy_nonoverlapping(data.as_ptr(), bytes as *mut u8, data.len());
+                Status::Ok
+            })
         })
     }
 }
@@ -330,31 +314,35 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     state: *mut Fmi2FmuState,
 ) -> Status {
+    let function = "fmi2DeSerializeFMUstate";
     // SAFETY: FMI requires bytes to hold size bytes and state to point to null or our state.
     unsafe {
-        with_state_call(
-            c,
-            Call::DeSerializeFmuState,
-            "fmi2DeSerializeFMUstate",
-            |inst| {
-                if state.is_null() {
-                    return inst.fail("fmi2DeSerializeFMUstate: FMUstate pointer is null");
-                }
-                let Some(buf) = slice(bytes as *const u8, size) else {
-                    return inst.fail("fmi2DeSerializeFMUstate: serializedState is null");
-                };
-                match serialization::deserialize(buf, inst.spec, inst.spec.guid) {
-                    Ok(snap) => {
-                        match snapshot_ref(*state) {
-                            Some(old) => *old = snap,
-                            None => *state = Box::into_raw(Box::new(snap)) as Fmi2FmuState,
-                        }
-                        Status::Ok
-                    }
-                    Err(e) => inst.fail(&format!("fmi2DeSerializeFMUstate: {e}")),
-                }
-            },
-        )
+        with_state_call(c, Call::DeSerializeFmuState, function, |inst| {
+            if state.is_null() {
+                return inst.fail("fmi2DeSerializeFMUstate: FMUstate pointer is null");
+            }
+            if !fits::<u8>(size) {
+                return too_large(inst, function, size);
+            }
+            let Some(buf) = slice(bytes as *const u8, size) else {
+                return inst.fail("fmi2DeSerializeFMUstate: serializedState is null");
+            };
+            // Refuse a foreign *state before parsing, so a refused call changes nothing.
+            if !(*state).is_null() && !states::is_live(*state) {
+                return inst.fail(&format!(
+                    "{function}: {}",
+                    states::Refusal::Unknown.message()
+                ));
+            }
+            match serialization::deserialize(buf, inst.spec, inst.spec.guid) {
+                Ok(snap) if (*state).is_null() => register(inst, snap, state, function),
+                Ok(snap) => with_snapshot(inst, *state, function, |_, old| {
+                    *old = snap;
+                    Status::Ok
+                }),
+                Err(e) => inst.fail(&format!("{function}: {e}")),
+            }
+        })
     }
 }
 

@@ -3,15 +3,18 @@
 //! of exports (get/set, status queries) share. Every unsafe operation is here or in
 //! `exports.rs`, each in its own block with the reason it holds.
 
-use super::instance::{Instance, Snapshot, INSTANCE_MAGIC, SNAPSHOT_MAGIC};
+use super::handle::{self, Handle};
+use super::instance::{Instance, Snapshot};
 use super::logger::{emit, Log};
 use super::model::ModelSpec;
 use super::state_machine::{Call, State};
+use super::states;
 use super::types::*;
 use std::ffi::{c_int, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-/// Runs `f` on the instance behind `c`, or answers fmi2Error for a null/stale component.
+/// Runs `f` on the instance behind `c`, or answers fmi2Error for a null/stale component or an
+/// instance busy in another call (see `handle.rs`).
 ///
 /// # Safety
 /// `c` is null or a pointer returned by `fmi2Instantiate` (possibly freed since: the magic
@@ -21,36 +24,42 @@ pub unsafe fn with_instance(
     function: &'static str,
     f: impl FnOnce(&mut Instance) -> Status,
 ) -> Status {
-    if c.is_null() {
-        return Status::Error;
+    // SAFETY: the caller's contract; `exclusive` hands the instance to one call at a time.
+    unsafe {
+        handle::exclusive(c, function, |inst| {
+            if inst.state == State::Fatal {
+                return Status::Fatal;
+            }
+            if inst.log.tracing() {
+                inst.log.log(Status::Ok, function);
+            }
+            match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
+                Ok(status) => status,
+                Err(_) => {
+                    inst.state = State::Fatal;
+                    inst.log.log(
+                        Status::Fatal,
+                        &format!(
+                            "{function}: internal error (panic caught); the instance is unusable"
+                        ),
+                    );
+                    Status::Fatal
+                }
+            }
+        })
     }
-    let p = c as *mut Instance;
-    // SAFETY: a non-null component is a pointer we returned from fmi2Instantiate; reading the
-    // magic word unaligned, before forming a reference, is valid for any such pointer.
-    let magic = unsafe { std::ptr::addr_of!((*p).magic).read_unaligned() };
-    if magic != INSTANCE_MAGIC {
-        return Status::Error;
-    }
-    // SAFETY: the magic word says this is a live Instance; FMI forbids concurrent calls on one
-    // instance, so this is the only reference for the duration of the call.
-    let inst = unsafe { &mut *p };
-    if inst.state == State::Fatal && function != "fmi2FreeInstance" {
-        return Status::Fatal;
-    }
-    if inst.log.tracing() {
-        inst.log.log(Status::Ok, function);
-    }
-    match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
-        Ok(status) => status,
-        Err(_) => {
-            inst.state = State::Fatal;
-            inst.log.log(
-                Status::Fatal,
-                &format!("{function}: internal error (panic caught); the instance is unusable"),
-            );
-            Status::Fatal
-        }
-    }
+}
+
+/// Whether `n` elements of `T` can form a slice (at most isize::MAX bytes): a larger nvr or
+/// size cannot describe a real array and is refused before any slice is formed.
+pub fn fits<T>(n: usize) -> bool {
+    n <= isize::MAX as usize / std::mem::size_of::<T>().max(1)
+}
+
+pub fn too_large(inst: &mut Instance, function: &str, n: usize) -> Status {
+    inst.fail(&format!(
+        "{function}: count {n} is too large for an array (exceeds isize::MAX bytes)"
+    ))
 }
 
 /// A slice from a C array, or None if the pointer is null while n > 0.
@@ -58,10 +67,10 @@ pub unsafe fn with_instance(
 /// # Safety
 /// A non-null `p` points to `n` initialized elements that outlive `'a` and are not written.
 pub unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    match (n, p.is_null()) {
+    match (n, p.is_null() || !fits::<T>(n)) {
         (0, _) => Some(&[]),
         (_, true) => None,
-        // SAFETY: non-null with n elements, by the caller's contract.
+        // SAFETY: non-null with n elements (at most isize::MAX bytes), by the caller's contract.
         _ => Some(unsafe { std::slice::from_raw_parts(p, n) }),
     }
 }
@@ -69,10 +78,11 @@ pub unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
 /// # Safety
 /// A non-null `p` points to `n` elements writable for `'a` and not aliased.
 pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    match (n, p.is_null()) {
+    match (n, p.is_null() || !fits::<T>(n)) {
         (0, _) => Some(&mut []),
         (_, true) => None,
-        // SAFETY: non-null with n writable elements, by the caller's contract.
+        // SAFETY: non-null with n writable elements (at most isize::MAX bytes), by the caller's
+        // contract.
         _ => Some(unsafe { std::slice::from_raw_parts_mut(p, n) }),
     }
 }
@@ -94,6 +104,9 @@ pub unsafe fn get<T>(
     // SAFETY: the caller (the export) passes the master's component and arrays of n elements.
     unsafe {
         with_instance(c, function, |inst| {
+            if !(fits::<T>(n) && fits::<Fmi2ValueReference>(n)) {
+                return too_large(inst, function, n);
+            }
             match (slice(vr, n), slice_mut(value, n)) {
                 (Some(vr), Some(out)) => op(inst, vr, out),
                 _ => null_array(inst, function),
@@ -114,9 +127,14 @@ pub unsafe fn set<T>(
 ) -> Status {
     // SAFETY: the caller (the export) passes the master's component and arrays of n elements.
     unsafe {
-        with_instance(c, function, |inst| match (slice(vr, n), slice(value, n)) {
-            (Some(vr), Some(v)) => op(inst, vr, v),
-            _ => null_array(inst, function),
+        with_instance(c, function, |inst| {
+            if !(fits::<T>(n) && fits::<Fmi2ValueReference>(n)) {
+                return too_large(inst, function, n);
+            }
+            match (slice(vr, n), slice(value, n)) {
+                (Some(vr), Some(v)) => op(inst, vr, v),
+                _ => null_array(inst, function),
+            }
         })
     }
 }
@@ -135,6 +153,9 @@ pub unsafe fn no_string_variables(
     // SAFETY: the caller's component and array.
     unsafe {
         with_state_call(c, call, function, |inst| {
+            if !fits::<Fmi2String>(n) {
+                return too_large(inst, function, n);
+            }
             match (slice(vr, n), null_values) {
                 (Some([]), false) => Status::Ok,
                 (Some([bad, ..]), false) => inst.fail(&format!(
@@ -181,17 +202,42 @@ pub unsafe fn status_query<T>(
     }
 }
 
-/// The snapshot behind an FMU-state pointer, or None if it is null or not ours.
+/// Runs `f` on the snapshot of a live state owned by this instance (taken out of the registry
+/// for the duration, so no lock is held while `f` logs), or refuses the state with a message.
+pub fn with_snapshot(
+    inst: &mut Instance,
+    state: Fmi2FmuState,
+    function: &str,
+    f: impl FnOnce(&mut Instance, &mut Snapshot) -> Status,
+) -> Status {
+    match states::take(state, inst.id, inst.spec.model_identifier) {
+        Ok(mut snap) => {
+            let status = f(inst, &mut snap);
+            states::put_back(state, snap);
+            status
+        }
+        Err(refusal) => inst.fail(&format!("{function}: {}", refusal.message())),
+    }
+}
+
+/// Registers a new state of this instance in `*out`, or refuses it beyond the per-instance
+/// limit.
 ///
 /// # Safety
-/// `state` is null or a pointer this library returned as an FMU state (possibly freed since).
-pub unsafe fn snapshot_ref<'a>(state: Fmi2FmuState) -> Option<&'a mut Snapshot> {
-    let p = state as *mut Snapshot;
-    // SAFETY: non-null states are our boxed Snapshots; the magic word is read unaligned before
-    // a reference is formed, and cleared when the state is freed.
-    unsafe {
-        (!p.is_null() && std::ptr::addr_of!((*p).magic).read_unaligned() == SNAPSHOT_MAGIC)
-            .then(|| &mut *p)
+/// `out` is writable.
+pub unsafe fn register(
+    inst: &mut Instance,
+    snap: Snapshot,
+    out: *mut Fmi2FmuState,
+    function: &str,
+) -> Status {
+    match states::insert(inst.id, Box::new(snap)) {
+        Ok(token) => {
+            // SAFETY: the caller's contract.
+            unsafe { *out = token };
+            Status::Ok
+        }
+        Err(e) => inst.fail(&format!("{function}: {e}")),
     }
 }
 
@@ -281,7 +327,7 @@ pub unsafe fn instantiate(
             return std::ptr::null_mut();
         };
         let log = Log::new(callbacks, name, logging_on != FMI2_FALSE);
-        Box::into_raw(Box::new(Instance::new(spec, log))) as Fmi2Component
+        Box::into_raw(Box::new(Handle::new(Instance::new(spec, log)))) as Fmi2Component
     }));
     result.unwrap_or(std::ptr::null_mut())
 }

@@ -9,12 +9,8 @@ use super::values::{check_integer, Directory, Values};
 use crate::fmi::interface::{Interface, Variable};
 use crate::fmi::vocabulary::{BaseType, Causality};
 
-/// Marks a live instance so a stale or foreign pointer is refused instead of used.
-pub const INSTANCE_MAGIC: u64 = 0x5453_465a_5a59_494e;
-
 /// Everything that affects the future of an instance: what fmi2GetFMUstate saves.
 pub struct Snapshot {
-    pub magic: u64,
     pub model_identifier: &'static str,
     pub state: State,
     pub initialized: bool,
@@ -26,8 +22,6 @@ pub struct Snapshot {
     pub model: Box<dyn Model>,
 }
 
-pub const SNAPSHOT_MAGIC: u64 = 0x5453_465a_534e_4150;
-
 impl Snapshot {
     pub fn model_identifier_matches(&self, inst: &Instance) -> bool {
         self.model_identifier == inst.spec.model_identifier
@@ -35,7 +29,8 @@ impl Snapshot {
 }
 
 pub struct Instance {
-    pub magic: u64,
+    /// Unique for the life of the process (never reused, unlike an address): owns FMU states.
+    pub id: u64,
     pub spec: &'static ModelSpec,
     pub iface: &'static Interface,
     directory: Directory,
@@ -60,8 +55,9 @@ impl Instance {
     pub fn new(spec: &'static ModelSpec, log: Log) -> Self {
         let iface = (spec.interface)();
         let values = Values::from_start(iface);
+        static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
         Instance {
-            magic: INSTANCE_MAGIC,
+            id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             spec,
             iface,
             directory: Directory::new(iface),
@@ -383,6 +379,12 @@ impl Instance {
         if h <= 0.0 {
             return self.fail(&format!("fmi2DoStep: step size {h} must be > 0"));
         }
+        // The new time must exist and differ from the old one (else time would stop or be inf).
+        if !(t + h).is_finite() || t + h <= t {
+            return self.fail(&format!(
+                "fmi2DoStep: step size {h} at t = {t} gives no finite later time"
+            ));
+        }
         let tol = TIME_TOLERANCE * self.time.abs().max(1.0);
         if (t - self.time).abs() > tol {
             return self.fail(&format!(
@@ -450,7 +452,6 @@ impl Instance {
 
     pub fn snapshot(&self) -> Snapshot {
         Snapshot {
-            magic: SNAPSHOT_MAGIC,
             model_identifier: self.spec.model_identifier,
             state: self.state,
             initialized: self.initialized,

@@ -4,11 +4,13 @@
 
 pub mod exports;
 pub mod ffi;
+pub mod handle;
 pub mod instance;
 pub mod logger;
 pub mod model;
 pub mod model_description;
 pub mod serialization;
 pub mod state_machine;
+pub mod states;
 pub mod types;
 pub mod values;

@@ -37,6 +37,13 @@ pub trait Model: Send {
     /// Number of f64 words of internal state (beyond `values`) for FMU-state serialization.
     fn internal_len(&self) -> usize;
     fn save_internal(&self, out: &mut [f64]);
+    /// After `restore_internal`: refuse a restored FMU time that the internal state contradicts
+    /// (a model that keeps its own clock). Nothing to contradict by default.
+    fn check_restored_time(&self, time: f64) -> Result<(), String> {
+        let _ = time;
+        Ok(())
+    }
+
     /// Restore internal state saved by `save_internal`; `values` already holds the restored
     /// parameters, so precomputed data can be rebuilt from them.
     fn restore_internal(

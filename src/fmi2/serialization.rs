@@ -6,10 +6,11 @@
 //! last successful time f64 | reals (u32 count + f64s) | integers (u32 count + i32s) |
 //! booleans (u32 count + u8s) | internal (u32 count + f64s) | FNV-1a-64 checksum of all before.
 
-use super::instance::{Snapshot, SNAPSHOT_MAGIC};
+use super::instance::Snapshot;
 use super::model::ModelSpec;
 use super::state_machine::State;
-use super::values::Values;
+use super::values::{check_integer, Values};
+use crate::fmi::interface::Interface;
 use crate::fmi::vocabulary::BaseType;
 
 const MAGIC: &[u8; 8] = b"TSFZSTAT";
@@ -182,17 +183,77 @@ pub fn deserialize(buf: &[u8], spec: &'static ModelSpec, guid: &str) -> Result<S
     if r.pos != body.len() {
         return Err("serialized state has trailing bytes".into());
     }
+    let stop_time = (!stop.is_nan()).then_some(stop);
+    check_times(time, start_time, stop_time, last_successful_time)?;
+    check_flags(state, initialized)?;
+    check_values(iface, &values, &internal)?;
     model.restore_internal(&mut values, initialized, start_time, &internal)?;
+    model.check_restored_time(time)?;
     Ok(Snapshot {
-        magic: SNAPSHOT_MAGIC,
         model_identifier: spec.model_identifier,
         state,
         initialized,
         time,
         start_time,
-        stop_time: if stop.is_nan() { None } else { Some(stop) },
+        stop_time,
         last_successful_time,
         values,
         model,
     })
+}
+
+/// The times a restored instance will trust: finite, and start <= last successful <= time
+/// (every state this library writes satisfies this), stop (if any) finite and >= start.
+fn check_times(time: f64, start: f64, stop: Option<f64>, last: f64) -> Result<(), String> {
+    let all = [time, start, last, stop.unwrap_or(start)];
+    if !all.iter().all(|t| t.is_finite()) {
+        return Err(format!("serialized state has a non-finite time (time {time}, start {start}, stop {stop:?}, last successful {last})"));
+    }
+    // The master's communication point matches the FMU's time within a relative 1e-8.
+    let tol = |t: f64| 1e-8 * t.abs().max(1.0);
+    if !(start <= last + tol(last) && last <= time + tol(time) && stop.is_none_or(|s| s >= start)) {
+        return Err(format!("serialized state has inconsistent times (time {time}, start {start}, stop {stop:?}, last successful {last})"));
+    }
+    Ok(())
+}
+
+/// The machine state and the initialized flag must be a pair this library can produce.
+fn check_flags(state: State, initialized: bool) -> Result<(), String> {
+    let ok = match state {
+        State::Instantiated | State::InitializationMode => !initialized,
+        State::StepComplete | State::StepFailed | State::StepCanceled | State::Terminated => {
+            initialized
+        }
+        _ => true,
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(format!(
+            "serialized state is in state {} with initialized = {initialized}",
+            state.name()
+        ))
+    }
+}
+
+/// Every Real finite (fmi2SetReal accepts nothing else), every enumeration an item of its type,
+/// every internal word finite.
+fn check_values(iface: &Interface, values: &Values, internal: &[f64]) -> Result<(), String> {
+    if let Some(v) = values.reals.iter().position(|x| !x.is_finite()) {
+        return Err(format!(
+            "serialized state has a non-finite Real (value reference {v})"
+        ));
+    }
+    for var in iface
+        .variables
+        .iter()
+        .filter(|v| v.var_type.base() == BaseType::Integer)
+    {
+        check_integer(var, values.integers[var.value_reference as usize])
+            .map_err(|e| format!("serialized state: {e}"))?;
+    }
+    if internal.iter().any(|x| !x.is_finite()) {
+        return Err("serialized state has a non-finite internal word".into());
+    }
+    Ok(())
 }

@@ -154,6 +154,14 @@ impl Model for FlexibleJointMracModel {
         let end = t + h;
         let tol = GRID_TOLERANCE * r.period;
         let mut last_out = None;
+        // The step's cost is bounded by its own size: a (restored) sample counter more than one
+        // period behind the communication point would make it catch up sample by sample.
+        if r.sample_time(r.next_sample) < t - r.period - tol {
+            return Err(StepError::Error(format!(
+                "the controller's next sample (t = {}) lies behind the communication point {t}: inconsistent restored state",
+                r.sample_time(r.next_sample)
+            )));
+        }
         r.time = t;
         while r.time < end - tol {
             let sample_at = r.sample_time(r.next_sample);
@@ -243,9 +251,28 @@ impl Model for FlexibleJointMracModel {
             ));
         }
         r.next_sample = extra[5] as u64;
+        // The counter must agree with the restored time (a sample or so of rounding either way).
+        let expected = (r.time - start_time) / r.period;
+        if !(r.time >= start_time && (extra[5] - expected).abs() <= 2.0) {
+            return Err(format!(
+                "closed-loop state has sample counter {} at t = {} (expected about {expected:.0})",
+                extra[5], r.time
+            ));
+        }
         r.u = extra[6];
         self.running = Some(r);
         Ok(())
+    }
+
+    /// The closed loop's own clock must be the FMU's time (both are t + h of the same step).
+    fn check_restored_time(&self, time: f64) -> Result<(), String> {
+        match &self.running {
+            Some(r) if (r.time - time).abs() > 1e-9 * time.abs().max(1.0) => Err(format!(
+                "closed-loop state is at t = {} but the FMU time is {time}",
+                r.time
+            )),
+            _ => Ok(()),
+        }
     }
 
     fn box_clone(&self) -> Box<dyn Model> {

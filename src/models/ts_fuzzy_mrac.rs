@@ -9,6 +9,10 @@ use crate::control::{Controller, ControllerState};
 use crate::fmi2::model::{Model, StepError};
 use crate::fmi2::values::Values;
 
+/// One sample per step: a period beyond this is a master's mistake, refused as the plant
+/// refuses a step of more than 1e7 internal steps (1000 s at the default maxInternalStep).
+pub const MAX_SAMPLE_PERIOD: f64 = 1e3;
+
 #[derive(Clone)]
 pub struct TsFuzzyMracModel {
     vars: TsFuzzyMracVars,
@@ -51,6 +55,11 @@ impl Model for TsFuzzyMracModel {
     }
 
     fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), StepError> {
+        if h > MAX_SAMPLE_PERIOD {
+            return Err(StepError::Error(format!(
+                "step size {h} s exceeds the longest sample period {MAX_SAMPLE_PERIOD} s"
+            )));
+        }
         let (x, qd) = self.inputs(v);
         let Some(c) = self.controller.as_mut() else {
             return Err(StepError::Error("controller not initialized".into()));

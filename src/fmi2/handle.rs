@@ -1,0 +1,142 @@
+//! What an `fmi2Component` points to: the instance plus a busy flag, so that one instance runs
+//! one call at a time. A call that arrives while the instance is inside another one (from a
+//! second thread, or re-entered from the master's logger callback) is refused with fmi2Error
+//! and a log line instead of racing on the instance's memory. `fmi2FreeInstance` on a busy
+//! instance (a logger that frees its own instance while an error is being reported) is deferred:
+//! the call in progress frees the instance when it returns, so nothing ever touches a freed
+//! instance.
+
+use super::instance::Instance;
+use super::logger::Log;
+use super::states;
+use super::types::Status;
+use std::cell::UnsafeCell;
+use std::sync::atomic::{AtomicU8, Ordering};
+
+/// Marks a live handle so a stale or foreign pointer is refused instead of used (best effort).
+pub const HANDLE_MAGIC: u64 = 0x5453_465a_5a59_494e;
+
+const IDLE: u8 = 0;
+const BUSY: u8 = 1;
+/// Busy, and fmi2FreeInstance was called meanwhile: the running call frees on its way out.
+const BUSY_FREE_PENDING: u8 = 2;
+const FREED: u8 = 3;
+
+pub struct Handle {
+    pub magic: u64,
+    busy: AtomicU8,
+    /// A copy of the logger taken at fmi2Instantiate, used only to refuse a call on a busy
+    /// instance without reading the instance (errors are logged whatever fmi2SetDebugLogging
+    /// said since).
+    busy_log: Log,
+    inst: UnsafeCell<Instance>,
+}
+
+impl Handle {
+    pub fn new(inst: Instance) -> Self {
+        Handle {
+            magic: HANDLE_MAGIC,
+            busy: AtomicU8::new(IDLE),
+            busy_log: inst.log.clone(),
+            inst: UnsafeCell::new(inst),
+        }
+    }
+}
+
+/// The live handle behind a component, or None for null or a pointer without our magic word.
+///
+/// # Safety
+/// `c` is null or a pointer returned by `fmi2Instantiate` (possibly freed since: the magic word
+/// catches that common misuse, best effort).
+unsafe fn handle<'a>(c: *mut std::ffi::c_void) -> Option<&'a Handle> {
+    let p = c as *const Handle;
+    if p.is_null() {
+        return None;
+    }
+    // SAFETY: reading the magic word unaligned, before forming a reference, is valid for any
+    // pointer fmi2Instantiate returned.
+    let magic = unsafe { std::ptr::addr_of!((*p).magic).read_unaligned() };
+    // SAFETY: the magic word says this is a live Handle; only shared references are formed.
+    (magic == HANDLE_MAGIC).then(|| unsafe { &*p })
+}
+
+/// Runs `f` with exclusive access to the instance, or refuses the call (fmi2Error) if the
+/// instance is null, unknown, or busy in another call. Returns None for null/unknown.
+///
+/// # Safety
+/// As for `handle`.
+pub unsafe fn exclusive(
+    c: *mut std::ffi::c_void,
+    function: &str,
+    f: impl FnOnce(&mut Instance) -> Status,
+) -> Status {
+    // SAFETY: the caller's contract.
+    let Some(h) = (unsafe { handle(c) }) else {
+        return Status::Error;
+    };
+    if h.busy
+        .compare_exchange(IDLE, BUSY, Ordering::Acquire, Ordering::Relaxed)
+        .is_err()
+    {
+        h.busy_log.log(
+            Status::Error,
+            &format!("{function}: the instance is busy in another call (from another thread or from a callback); refused, nothing was done"),
+        );
+        return Status::Error;
+    }
+    // SAFETY: the busy flag makes this the only reference to the instance until it is cleared.
+    let status = f(unsafe { &mut *h.inst.get() });
+    if h.busy
+        .compare_exchange(BUSY, IDLE, Ordering::Release, Ordering::Relaxed)
+        .is_err()
+    {
+        // fmi2FreeInstance was called during the call: it is ours to free now.
+        // SAFETY: a free-pending handle is referenced by no one else.
+        unsafe { destroy(c) };
+    }
+    status
+}
+
+/// fmi2FreeInstance: frees now if idle, or defers to the call in progress.
+///
+/// # Safety
+/// As for `handle`.
+pub unsafe fn free(c: *mut std::ffi::c_void) {
+    // SAFETY: the caller's contract.
+    let Some(h) = (unsafe { handle(c) }) else {
+        return;
+    };
+    loop {
+        match h
+            .busy
+            .compare_exchange(IDLE, FREED, Ordering::Acquire, Ordering::Relaxed)
+        {
+            // SAFETY: FREED: no call runs and none can start.
+            Ok(_) => return unsafe { destroy(c) },
+            Err(BUSY) => {
+                if h.busy
+                    .compare_exchange(BUSY, BUSY_FREE_PENDING, Ordering::AcqRel, Ordering::Relaxed)
+                    .is_ok()
+                {
+                    return;
+                }
+            }
+            // Already being freed.
+            Err(_) => return,
+        }
+    }
+}
+
+/// Drops the handle, its instance and every FMU state the instance still owns.
+///
+/// # Safety
+/// `c` is a live handle that nobody else references any more.
+unsafe fn destroy(c: *mut std::ffi::c_void) {
+    let p = c as *mut Handle;
+    // SAFETY: the caller's contract; the box came from Box::into_raw in fmi2Instantiate.
+    unsafe {
+        states::free_all((*(*p).inst.get()).id);
+        (*p).magic = 0;
+        drop(Box::from_raw(p));
+    }
+}
