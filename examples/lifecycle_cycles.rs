@@ -2,7 +2,8 @@
 //! checking under valgrind (scripts/valgrind_cycles.sh):
 //! instantiate / setup / enter / set parameters / exit init / (set inputs, step) x 20 / get /
 //! GetFMUstate / SerializedFMUstateSize / SerializeFMUstate / DeSerializeFMUstate /
-//! SetFMUstate / FreeFMUstate (both) / terminate / free.
+//! SetFMUstate / FreeFMUstate / terminate / free, leaving one or two FMU states unfreed on
+//! purpose in every cycle (fmi2FreeInstance must free them with their instance).
 //! Also exercises a few error paths per cycle (wrong GUID, refused call, corrupted state), so
 //! their allocations are leak-checked too.
 //!
@@ -19,7 +20,7 @@ fn main() {
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(1000);
-    // `--leak`: deliberately leak one FMU state (checks that the valgrind script notices).
+    // `--leak`: deliberately leak one instance (checks that the valgrind script notices).
     let leak = std::env::args().any(|a| a == "--leak");
     let api = api();
     let models = models();
@@ -74,16 +75,24 @@ fn main() {
             assert_eq!(f.set_state(s), OK);
             let (st, _) = f.get_real(&m.all_real_vrs());
             assert_eq!(st, OK);
-            if !(leak && cycle == 0) {
+            // States left allocated on purpose (every other cycle, plus one more each cycle):
+            // fmi2FreeInstance frees them with their instance.
+            if cycle % 2 == 0 {
                 assert_eq!(f.free_state(&mut s), OK);
             }
+            let mut unfreed: FmuState = null_mut();
+            assert_eq!(f.get_state(&mut unfreed), OK);
             assert_eq!(f.free_state(&mut d), OK);
             assert_eq!(f.terminate(), OK);
             // Reset once in a while before freeing.
             if cycle % 10 == 0 {
                 assert_eq!(f.reset(), OK);
             }
-            drop(f); // fmi2FreeInstance
+            if leak && cycle == 0 {
+                std::mem::forget(f); // never freed: the valgrind script must notice
+            } else {
+                drop(f); // fmi2FreeInstance
+            }
 
             // A refused instantiation logs and must not leak either.
             let log = Collector::new();

@@ -65,8 +65,6 @@ struct World {
 }
 
 impl World {
-    /// The FMU-state slot owner may be gone: states are freed through any live instance at the
-    /// end (the library must not need their original owner for that), or by fmi2FreeInstance.
     unsafe fn free_instance(&mut self, i: usize) {
         if let Some(inst) = self.insts[i].take() {
             if !inst.env.freed {
@@ -80,6 +78,23 @@ impl World {
         if self.insts[i].as_ref().is_some_and(|x| x.env.freed) {
             self.insts[i] = None;
         }
+    }
+}
+
+/// The step limits (1e7 internal steps of maxInternalStep, 1e7 samples of controlPeriod) bound
+/// a step's work but allow seconds of it; tiny positive values of those two parameters are
+/// raised to 1e-5 s so that an accepted step stays far below the 1 s timeout (values so tiny
+/// that every step is refused, like 5e-324, are kept).
+fn bounded_work(m: &ModelInfo, vr: Vr, v: f64) -> f64 {
+    let limited = m.vars.iter().any(|x| {
+        x.base == Base::Real
+            && x.vr == vr
+            && (x.name == "maxInternalStep" || x.name == "controlPeriod")
+    });
+    if limited && v > 1e-300 && v < 1e-5 {
+        1e-5
+    } else {
+        v
     }
 }
 
@@ -140,13 +155,8 @@ fuzz_target!(|data: &[u8]| {
         unsafe { one_call(&mut w, &mut input) };
     }
     unsafe {
-        // Free what is left: states through a live instance (any will do), then the instances,
-        // whose fmi2FreeInstance must release any state they still own.
-        if let Some(c) = w.insts.iter().flatten().map(|x| x.c).next() {
-            for s in w.states.iter_mut() {
-                check("fmi2FreeFMUstate (cleanup)", fmi2FreeFMUstate(c, s));
-            }
-        }
+        // Free the instances only: fmi2FreeInstance must release every state they still own
+        // (LeakSanitizer reports any that stays allocated).
         for i in 0..INSTANCES {
             w.free_instance(i);
         }
@@ -278,7 +288,10 @@ unsafe fn one_call(w: &mut World, input: &mut Bytes) {
         }
         13 => {
             let v = vrs(input, m, Base::Real);
-            let vals: Vec<f64> = v.iter().map(|_| input.f64()).collect();
+            let vals: Vec<f64> = v
+                .iter()
+                .map(|&vr| bounded_work(m, vr, input.f64()))
+                .collect();
             let (a, b) = (arr(input, v.as_ptr()), arr(input, vals.as_ptr()));
             check("fmi2SetReal", fmi2SetReal(c, a, v.len(), b));
         }
@@ -441,7 +454,14 @@ unsafe fn one_call(w: &mut World, input: &mut Bytes) {
             let h = if k < 160 {
                 [1e-3, 1e-2, 0.1, 2.5e-4][k as usize % 4]
             } else {
-                input.f64()
+                // A step the models accept costs up to 1e7 internal steps (seconds, by design);
+                // legal steps are kept to <= 1 s of model time so a timeout means a hang.
+                let h = input.f64();
+                if h > 1.0 && h <= 2e3 {
+                    h / 2e3
+                } else {
+                    h
+                }
             };
             let t = if input.u8() < 230 {
                 inst.time
@@ -451,7 +471,7 @@ unsafe fn one_call(w: &mut World, input: &mut Bytes) {
             let st = check("fmi2DoStep", fmi2DoStep(c, t, h, input.u8() as c_int & 1));
             if st == OK {
                 inst.time = t + h;
-            } else if st == ERROR {
+            } else if st == ERROR && !inst.env.freed {
                 // The time may have been restored from a state: ask instead of guessing.
                 let mut last = 0.0;
                 if fmi2GetRealStatus(c, 2, &mut last) == OK && last.is_finite() {
@@ -489,10 +509,13 @@ unsafe fn one_call(w: &mut World, input: &mut Bytes) {
                 "fmi2GetIntegerStatus",
                 fmi2GetIntegerStatus(c, kind, &mut v),
             );
-            check(
-                "fmi2GetBooleanStatus",
-                fmi2GetBooleanStatus(c, kind, &mut v),
-            );
+            // The first query may have logged an error to an armed logger that freed us.
+            if !inst.env.freed {
+                check(
+                    "fmi2GetBooleanStatus",
+                    fmi2GetBooleanStatus(c, kind, &mut v),
+                );
+            }
         }
         34 => {
             let kind = input.below(6) as c_int - 1;
