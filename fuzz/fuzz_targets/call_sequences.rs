@@ -468,6 +468,10 @@ unsafe fn one_call(w: &mut World, input: &mut Bytes) {
             } else {
                 input.f64()
             };
+            let h = bounded_step(c, m, h);
+            if inst.env.freed {
+                return w.settle(i);
+            }
             let st = check("fmi2DoStep", fmi2DoStep(c, t, h, input.u8() as c_int & 1));
             if st == OK {
                 inst.time = t + h;

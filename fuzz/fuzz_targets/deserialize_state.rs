@@ -23,7 +23,7 @@ use std::ffi::c_char;
 use std::ptr::null_mut;
 use tsfuzzy_fmu_fuzz::*;
 
-const STEPS: [f64; 8] = [1e-3, 1e-2, 0.1, 1.0, 2.5e-4, 1e-6, 10.0, 0.3];
+const STEPS: [f64; 8] = [1e-3, 1e-2, 0.1, 1.0, 2.5e-4, 1e-6, 0.5, 0.3];
 
 unsafe fn initialize(c: Component) -> bool {
     check("setup", fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0)) == OK
@@ -31,13 +31,27 @@ unsafe fn initialize(c: Component) -> bool {
         && check("exit", fmi2ExitInitializationMode(c)) == OK
 }
 
-/// A valid serialized state of model `m` after running as far as `how` says.
-unsafe fn template(m: &ModelInfo, how: u8) -> Vec<u8> {
+/// A valid serialized state of model `m` after running as far as `how` says (built once per
+/// model and `how`: the library is deterministic).
+fn template(mi: usize, how: u8) -> Vec<u8> {
+    use std::sync::Mutex;
+    static CACHE: Mutex<Vec<((usize, u8), Vec<u8>)>> = Mutex::new(Vec::new());
+    let key = (mi, how % 8);
+    let mut cache = CACHE.lock().unwrap();
+    if let Some((_, b)) = cache.iter().find(|(k, _)| *k == key) {
+        return b.clone();
+    }
+    let b = unsafe { build_template(&models()[mi], key.1) };
+    cache.push((key, b.clone()));
+    b
+}
+
+unsafe fn build_template(m: &ModelInfo, how: u8) -> Vec<u8> {
     let cb = callbacks(null_mut());
     let c = instantiate(m, c"template", &cb, false);
     assert!(!c.is_null());
     let inputs = m.vrs_where(Base::Real, "input");
-    match how % 8 {
+    match how {
         0 => {}
         1 => {
             check("enter", fmi2EnterInitializationMode(c));
@@ -104,11 +118,12 @@ fn edit(buf: &mut Vec<u8>, input: &mut Bytes) {
 
 fuzz_target!(|data: &[u8]| {
     let mut input = Bytes::new(data);
-    let m = &models()[input.below(3)];
+    let mi = input.below(3);
+    let m = &models()[mi];
     let flags = input.u8();
     let mut buf = if flags & 2 != 0 {
         let how = input.u8();
-        let mut b = unsafe { template(m, how) };
+        let mut b = template(mi, how);
         edit(&mut b, &mut input);
         b
     } else {
@@ -194,6 +209,7 @@ unsafe fn run(m: &ModelInfo, buf: &[u8], initialized: bool, h: f64) {
         }
     };
     read(&mut rv, &mut iv, &mut bv);
+    let h = bounded_step(c, m, h);
     check("fmi2DoStep", fmi2DoStep(c, t, h, 1));
     read(&mut rv, &mut iv, &mut bv);
     let mut last = 0.0;

@@ -306,6 +306,34 @@ pub fn check(function: &str, s: Status) -> Status {
     s
 }
 
+/// The models accept a step of up to 1e7 internal steps of maxInternalStep or 1e7 controller
+/// samples of controlPeriod (seconds of work, by design: what the master asked for). To keep
+/// "> 1 s for one input" meaning a hang, a step the models would accept is shortened to at
+/// most 1e5 of either; steps they refuse (more than 1e7) are left alone. The two parameters
+/// are read from the instance (they may come from a restored state); if they cannot be read
+/// the step is refused by the state machine anyway.
+pub unsafe fn bounded_step(c: Component, m: &ModelInfo, h: f64) -> f64 {
+    let vrs: Vec<Vr> = m
+        .vars
+        .iter()
+        .filter(|v| {
+            v.base == Base::Real && (v.name == "maxInternalStep" || v.name == "controlPeriod")
+        })
+        .map(|v| v.vr)
+        .collect();
+    let mut p = vec![0.0; vrs.len()];
+    if vrs.is_empty() || fmi2GetReal(c, vrs.as_ptr(), vrs.len(), p.as_mut_ptr()) != OK {
+        return h;
+    }
+    let mut h = h;
+    for &p in &p {
+        if p > 0.0 && h <= 1e7 * p && h > 1e5 * p {
+            h = 1e5 * p;
+        }
+    }
+    h
+}
+
 // ------------------------------------------------------------------ serialized-state framing
 
 /// Offsets of the format in src/fmi2/serialization.rs: magic (8) | version u32 | total length u64.
