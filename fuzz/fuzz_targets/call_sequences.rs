@@ -142,6 +142,7 @@ fn arr_mut<T>(input: &mut Bytes, v: *mut T) -> *mut T {
 }
 
 fuzz_target!(|data: &[u8]| {
+    let _budget = CpuBudget::start();
     let mut input = Bytes::new(data);
     let mut w = World {
         insts: [None, None, None],

@@ -117,6 +117,7 @@ fn edit(buf: &mut Vec<u8>, input: &mut Bytes) {
 }
 
 fuzz_target!(|data: &[u8]| {
+    let _budget = CpuBudget::start();
     let mut input = Bytes::new(data);
     let mi = input.below(3);
     let m = &models()[mi];

@@ -334,6 +334,54 @@ pub unsafe fn bounded_step(c: Component, m: &ModelInfo, h: f64) -> f64 {
     h
 }
 
+// ------------------------------------------------------------------ CPU budget per input
+
+#[repr(C)]
+struct Timespec {
+    tv_sec: i64,
+    tv_nsec: i64,
+}
+
+extern "C" {
+    fn clock_gettime(clock: c_int, ts: *mut Timespec) -> c_int;
+}
+
+/// CLOCK_THREAD_CPUTIME_ID on Linux.
+const THREAD_CPU_CLOCK: c_int = 3;
+
+fn thread_cpu_seconds() -> f64 {
+    let mut ts = Timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: a valid out-pointer; the clock id exists on Linux.
+    unsafe { clock_gettime(THREAD_CPU_CLOCK, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+/// At most this much CPU time for one input, whatever the machine's load: libFuzzer's
+/// `-timeout` is wall-clock time, which a busy shared machine stretches; this check is not.
+pub const CPU_SECONDS_PER_INPUT: f64 = 1.0;
+
+/// Fails the input (a crash with a reproducer) if it used more than `CPU_SECONDS_PER_INPUT`
+/// of CPU time when dropped.
+pub struct CpuBudget(f64);
+
+impl CpuBudget {
+    pub fn start() -> Self {
+        CpuBudget(thread_cpu_seconds())
+    }
+}
+
+impl Drop for CpuBudget {
+    fn drop(&mut self) {
+        let used = thread_cpu_seconds() - self.0;
+        if used > CPU_SECONDS_PER_INPUT && !std::thread::panicking() {
+            panic!("one input used {used:.2} s of CPU time (limit {CPU_SECONDS_PER_INPUT} s)");
+        }
+    }
+}
+
 // ------------------------------------------------------------------ serialized-state framing
 
 /// Offsets of the format in src/fmi2/serialization.rs: magic (8) | version u32 | total length u64.
