@@ -560,10 +560,20 @@ isolated_test!(
     20,
     || {
         let (f, good) = saved("FlexibleJointMrac", 20);
-        // The internal words end with: x (4), time, next sample index, u; then the checksum.
-        let n = good.len();
-        let counter_at = n - 8 - 16;
-        let internal_time_at = n - 8 - 24;
+        // The closed loop's own clock is an internal word equal to the FMU time (bit for bit),
+        // followed by the next-sample index: found by value, so the layout may grow.
+        let t_at = time_field(&good, 0);
+        let t_bits = good[t_at..t_at + 8].to_vec();
+        let internal_time_at = (t_at + 32..good.len() - 16)
+            .rev()
+            .find(|&i| good[i..i + 8] == t_bits[..])
+            .expect("the closed loop's clock among the internal words");
+        let counter_at = internal_time_at + 8;
+        assert_eq!(
+            f64::from_le_bytes(good[counter_at..counter_at + 8].try_into().unwrap()),
+            20.0,
+            "next sample index after 20 samples"
+        );
         for (at, v) in [
             (counter_at, 0.0),
             (counter_at, 1e9),
