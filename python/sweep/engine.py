@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import hashlib
 import os
+import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -108,8 +110,16 @@ def _distribute(spec, store, todo, commit, scheduler, workers, batch, progress):
         client = Client(scheduler, timeout="30s")
     else:
         n = workers or os.cpu_count() or 1
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=None, silence_logs=40)
+        # Ctrl-C in a terminal reaches the whole process group: the worker processes start with
+        # SIGINT ignored (Python keeps an ignored SIGINT), so only this client handles it
+        main = threading.current_thread() is threading.main_thread()
+        old = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+        try:
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                   host="127.0.0.1", dashboard_address=None, silence_logs=40)
+        finally:
+            if main:
+                signal.signal(signal.SIGINT, old)
         client = Client(cluster)
     bar = _Progress(len(spec.runs), len(spec.runs) - len(todo), enabled=progress)
     futures = []
