@@ -6,6 +6,7 @@ Short runs (2-3 s simulated) keep this file to well under a minute; every server
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import signal
@@ -184,6 +185,19 @@ def _journal_rows(out: Path) -> int:
     return j.read_text().count("\n") if j.is_file() else 0
 
 
+def _journal_pids(out: Path) -> set:
+    j = out / "results.journal.jsonl"
+    if not j.is_file():
+        return set()
+    pids = set()
+    for line in j.read_text().splitlines():
+        try:
+            pids.add(json.loads(line)["worker_pid"])
+        except (ValueError, KeyError):
+            pass  # a line being written
+    return pids
+
+
 def _wait(cond, timeout, what):
     end = time.monotonic() + timeout
     while time.monotonic() < end:
@@ -240,7 +254,9 @@ def test_cluster_loses_a_worker_and_every_run_is_done_once(closed_loop, tmp_path
                                 "--no-progress", "--no-plots"], env=ENV, cwd=tmp_path,
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         procs.append(cli)
-        _wait(lambda: _journal_rows(out) >= 4, 120, "the first finished runs")
+        # kill only once both workers have delivered runs (so both took part) and most remain
+        _wait(lambda: _journal_rows(out) >= 4 and {w.pid for w in workers} <= _journal_pids(out),
+              120, "finished runs from both workers")
         workers[0].kill()  # SIGKILL: the worker is lost with whatever it was running
         workers[0].wait(10)
         done_at_kill = _journal_rows(out)
