@@ -140,6 +140,18 @@ def test_diverging_run_is_a_row_and_the_sweep_completes(closed_loop, tmp_path):
     assert (tmp_path / "div" / "summary.md").read_text().count("| omega0=") == 2
 
 
+def test_run_over_its_time_limit_is_a_timeout_row(closed_loop, tmp_path):
+    """A run made slow on purpose (maxInternalStep = 1e-6: 1,000 internal steps per 1 ms) and
+    a 0.05 s limit: a `timeout` row (diverged, metrics of what was recorded); the next run is fine."""
+    d = spec_dict(stop_time=3.0, time_limit=0.05, grid={"maxInternalStep": [1e-6, 5e-4]})
+    rows = sweep.sweep(sweep.load(d, fmu_dir=closed_loop.parent), tmp_path / "slow", workers=1,
+                       progress=False, plots=False)
+    slow, fine = rows
+    assert slow["status"] == "timeout" and "time limit" in slow["message"]
+    assert slow["diverged"] is True and 1 < slow["samples"] < 3001
+    assert fine["status"] == "ok" and fine["samples"] == 3001
+
+
 def test_two_fmu_loop_equals_closed_loop_fmu(closed_loop, require_fmu):
     require_fmu("TsFuzzyMrac")
     require_fmu("FlexibleJoint")
