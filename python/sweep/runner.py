@@ -208,7 +208,7 @@ def _single(plan: Plan, fmu: _Loaded, values: dict):
             done = k
             break
         get_real(comp, vrs, nv, rows[k + 1])
-        if not k & 1023 and time.perf_counter() > limit:
+        if not k & 63 and time.perf_counter() > limit:
             status, message, done = "timeout", f"time limit {plan.time_limit:g} s reached at t = {k * h:.6g} s", k + 1
             break
     rec = buf[: done + 1]
@@ -300,7 +300,7 @@ def _two_fmu(plan: Plan, fmus: list, values: dict):
         plant.get_real(pc, p_y, 4, a_y)
         plant.get_real(pc, p_x1, 1, a_x1)
         x1[k + 1], u[k + 1] = a_x1[0], a_u[0]
-        if not k & 1023 and time.perf_counter() > limit:
+        if not k & 63 and time.perf_counter() > limit:
             status, message, done = "timeout", f"time limit {plan.time_limit:g} s reached at t = {t:.6g} s", k + 1
             break
     d = done + 1
