@@ -110,6 +110,20 @@ def test_expansion_grid_times_samples_is_reproducible(closed_loop):
     assert [r["Mamp"] for r in a.runs[:5]] == [r["Mamp"] for r in a.runs[5:10]]
 
 
+@pytest.mark.parametrize("study", sorted(p.name for p in (REPO_ROOT / "studies").glob("*.toml")))
+def test_shipped_studies_validate(closed_loop, study):
+    """Every spec in studies/ loads against the built FMUs; the sensor-noise study may only be
+    refused for naming sensor-model parameters this FMU build does not have yet."""
+    try:
+        spec = sweep.load(REPO_ROOT / "studies" / study, fmu_dir=closed_loop.parent)
+    except sweep.SpecError as e:
+        assert study == "monte_carlo_plants.toml", str(e)
+        assert "unknown variable" in str(e) and any(
+            n in str(e) for n in ("linkEncoderCounts", "motorEncoderCounts", "velocityNoise", "noiseSeed")), str(e)
+        pytest.skip(f"this FMU build has no sensor model: {e}")
+    assert len(spec.runs) >= 300
+
+
 # ------------------------------------------------------------------ metrics
 
 
