@@ -11,20 +11,20 @@ use super::logger::Log;
 use super::states;
 use super::types::Status;
 use std::cell::UnsafeCell;
-use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
 
 /// Marks a live handle so a stale or foreign pointer is refused instead of used (best effort).
 pub const HANDLE_MAGIC: u64 = 0x5453_465a_5a59_494e;
 
 const IDLE: u8 = 0;
 const BUSY: u8 = 1;
-/// Busy, and fmi2FreeInstance was called meanwhile: the running call frees on its way out.
-const BUSY_FREE_PENDING: u8 = 2;
-const FREED: u8 = 3;
+const FREED: u8 = 2;
 
 pub struct Handle {
     pub magic: u64,
     busy: AtomicU8,
+    /// fmi2FreeInstance arrived while busy: the running call frees the instance on its way out.
+    free_pending: AtomicBool,
     /// A copy of the logger taken at fmi2Instantiate, used only to refuse a call on a busy
     /// instance without reading the instance (errors are logged whatever fmi2SetDebugLogging
     /// said since).
@@ -37,6 +37,7 @@ impl Handle {
         Handle {
             magic: HANDLE_MAGIC,
             busy: AtomicU8::new(IDLE),
+            free_pending: AtomicBool::new(false),
             busy_log: inst.log.clone(),
             inst: UnsafeCell::new(inst),
         }
@@ -86,13 +87,14 @@ pub unsafe fn exclusive(
     }
     // SAFETY: the busy flag makes this the only reference to the instance until it is cleared.
     let status = f(unsafe { &mut *h.inst.get() });
-    if h.busy
-        .compare_exchange(BUSY, IDLE, Ordering::Release, Ordering::Relaxed)
-        .is_err()
-    {
-        // fmi2FreeInstance was called during the call: it is ours to free now.
-        // SAFETY: a free-pending handle is referenced by no one else.
+    // One atomic read-modify-write per call (the acquire above): releasing is a plain store,
+    // after which the handle is not touched (a free may follow at once).
+    if h.free_pending.load(Ordering::Relaxed) {
+        // fmi2FreeInstance was called during the call (by the logger): ours to free now.
+        // SAFETY: still busy, so nobody else references the handle.
         unsafe { destroy(c) };
+    } else {
+        h.busy.store(IDLE, Ordering::Release);
     }
     status
 }
@@ -106,24 +108,18 @@ pub unsafe fn free(c: *mut std::ffi::c_void) {
     let Some(h) = (unsafe { handle(c) }) else {
         return;
     };
-    loop {
-        match h
-            .busy
-            .compare_exchange(IDLE, FREED, Ordering::Acquire, Ordering::Relaxed)
-        {
-            // SAFETY: FREED: no call runs and none can start.
-            Ok(_) => return unsafe { destroy(c) },
-            Err(BUSY) => {
-                if h.busy
-                    .compare_exchange(BUSY, BUSY_FREE_PENDING, Ordering::AcqRel, Ordering::Relaxed)
-                    .is_ok()
-                {
-                    return;
-                }
-            }
-            // Already being freed.
-            Err(_) => return,
-        }
+    match h
+        .busy
+        .compare_exchange(IDLE, FREED, Ordering::Acquire, Ordering::Relaxed)
+    {
+        // SAFETY: FREED: no call runs and none can start.
+        Ok(_) => unsafe { destroy(c) },
+        // A call is running: it frees the instance when it returns. (From another thread, which
+        // the standard forbids, that call may have finished checking already: then the
+        // instance is never freed, but never used after a free either.)
+        Err(BUSY) => h.free_pending.store(true, Ordering::Relaxed),
+        // Already freed.
+        Err(_) => {}
     }
 }
 
