@@ -21,7 +21,7 @@ use criterion::{black_box, BatchSize, Criterion};
 use std::ffi::c_int;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
-use tsfuzzy_fmu::control::{Controller, ControllerConfig, FuzzyModel, Trajectory};
+use tsfuzzy_fmu::control::{Controller, ControllerConfig, Estimator, FuzzyModel, Trajectory};
 use tsfuzzy_fmu::fmi2::exports::*;
 use tsfuzzy_fmu::fmi2::types::{Fmi2Component, Status, FMI2_FALSE};
 use tsfuzzy_fmu::models::registry;
@@ -350,18 +350,20 @@ fn bench_controller(c: &mut Criterion, ids: &mut Vec<BenchId>) {
     // The same controller without the FMI layer.
     let mut g = c.benchmark_group("rust_core");
     g.measurement_time(Duration::from_secs(3));
-    for (model, name) in [(FuzzyModel::Efm, "EFM"), (FuzzyModel::Lfm, "LFM")] {
+    // The default design (ESO) and the original backward-difference estimator.
+    for (model, estimator, name) in [
+        (FuzzyModel::Efm, Estimator::Eso, "EFM"),
+        (FuzzyModel::Lfm, Estimator::Eso, "LFM"),
+        (FuzzyModel::Efm, Estimator::Differences, "EFM_differences"),
+    ] {
         let mut ctl = Controller::new(ControllerConfig {
             fuzzy_model: model,
+            estimator,
             ..Default::default()
         })
         .expect("valid");
-        let r0 = &table[0];
-        ctl.reset(
-            &[r0[0], r0[1], r0[2], r0[3]],
-            &[r0[4], r0[5], r0[6], r0[7], r0[8]],
-        );
-        let mut n = 1usize;
+        ctl.reset();
+        let mut n = 0usize;
         let id = format!("controller_step_{name}");
         g.bench_function(&id, |b| {
             b.iter(|| {

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJointMrac" guid="{02b08314-ec10-db4e-b64f-b9a14f071973}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJointMrac" guid="{6982309f-57da-64c2-4c37-83de44276660}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FlexibleJointMrac" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -13,6 +13,9 @@
     </Unit>
     <Unit name="rad/s3">
       <BaseUnit s="-3" rad="1"/>
+    </Unit>
+    <Unit name="rad/s4">
+      <BaseUnit s="-4" rad="1"/>
     </Unit>
     <Unit name="N.m">
       <BaseUnit kg="1" m="2" s="-2"/>
@@ -51,6 +54,18 @@
         <Item name="regulation" value="1" description="qd = 0: regulate the link to 0 from the initial state"/>
         <Item name="sine" value="2" description="qd = qdAmp sin(qdFreq t)"/>
         <Item name="smoothStep" value="3" description="C4-smooth rise from 0 to qdAmp over qdRiseTime, then hold"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="Estimator">
+      <Enumeration>
+        <Item name="ESO" value="1" description="extended-state observer fed by the measured link angle (robust to sensor noise)"/>
+        <Item name="differences" value="2" description="backward differences of the measured link velocity (exact sensors only)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="VelocitySensor">
+      <Enumeration>
+        <Item name="tachometer" value="1" description="true velocity plus white Gaussian noise of standard deviation velocityNoise"/>
+        <Item name="encoderDifference" value="2" description="backward difference of the measured angles over the sample period"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -194,16 +209,16 @@
       <Boolean start="true"/>
     </ScalarVariable>
     <ScalarVariable name="omega0" valueReference="41" description="reference-model speed: characteristic polynomial s^4 + 5w s^3 + 10w^2 s^2 + 10w^3 s + 4w^4 (w = 1 is the paper's Eq. 39)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" start="20" min="0"/>
+      <Real unit="rad/s" start="40" min="0" max="80"/>
     </ScalarVariable>
     <ScalarVariable name="gammaBar" valueReference="42" description="normalised adaptation gain; the law uses gamma = gammaBar omega0^5 / bhat" causality="parameter" variability="tunable" initial="exact">
-      <Real start="100" min="0"/>
+      <Real start="300" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="sigma" valueReference="43" description="sigma-modification rate pulling the gains toward their initial values" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1/s" start="0.1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="normalized" valueReference="1" description="divide the adaptive law by 1 + z'Gphi z + gr r^2 (normalised gradient)" causality="parameter" variability="tunable" initial="exact">
-      <Boolean start="false"/>
+      <Boolean start="true"/>
     </ScalarVariable>
     <ScalarVariable name="Q1[1]" valueReference="44" description="Q1 diagonal entry 1 of the Lyapunov equation A1'P1 + P1A1 = -Q1 (omega0 = 1 model)" causality="parameter" variability="fixed" initial="exact">
       <Real start="1" min="0"/>
@@ -257,7 +272,61 @@
       <Real unit="s" start="2" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="controlPeriod" valueReference="59" description="fixed sample period of the internal controller, whatever the communication step" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" start="0.001" min="0"/>
+      <Real unit="s" start="0.001" min="0" max="0.002"/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator" valueReference="2" description="source of the link acceleration and jerk: 1 = extended-state observer on the measured link angle, 2 = backward differences of the measured link velocity" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Estimator" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="esoBandwidth" valueReference="60" description="ESO bandwidth: its error poles sit near this value (faster tracks the disturbance better and passes more encoder noise)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="150" min="0" max="600"/>
+    </ScalarVariable>
+    <ScalarVariable name="esoStiffness" valueReference="61" description="upper bound of the true joint stiffness; the ESO input gain is esoStiffness/(Ihat Jhat) and must not underestimate the true one" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m/rad" start="40" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="disturbanceCompensation" valueReference="3" description="subtract the ESO's lumped-disturbance estimate fHat/b0 from the torque" causality="parameter" variability="tunable" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="zHat[1]" valueReference="62" description="link angle used by the law (the measured one)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="zHat[2]" valueReference="63" description="estimated link velocity" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="zHat[3]" valueReference="64" description="estimated link acceleration" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="zHat[4]" valueReference="65" description="estimated link jerk" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s3"/>
+    </ScalarVariable>
+    <ScalarVariable name="fHat" valueReference="66" description="ESO estimate of the lumped disturbance in the link jerk's derivative (0 with differences)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s4"/>
+    </ScalarVariable>
+    <ScalarVariable name="linkEncoderCounts" valueReference="3" description="link encoder counts per revolution: the measured link angle is rounded to 2 pi / counts (0 = exact)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="motorEncoderCounts" valueReference="4" description="motor encoder counts per revolution: the measured motor angle is rounded to 2 pi / counts (0 = exact)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="velocitySensor" valueReference="5" description="measured velocities: 1 = tachometer (true velocity + Gaussian noise velocityNoise), 2 = backward difference of the measured angles" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="VelocitySensor" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="noiseSeed" valueReference="6" description="seed of the sensor-noise generator (same seed, same noise)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="velocityNoise" valueReference="67" description="standard deviation of the tachometer noise on both velocities, per sample" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="y[1]" valueReference="68" description="measured link angle" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="y[2]" valueReference="69" description="measured link velocity" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="y[3]" valueReference="70" description="measured motor angle" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="y[4]" valueReference="71" description="measured motor velocity" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -290,6 +359,15 @@
       <Unknown index="26" dependencies=""/>
       <Unknown index="27" dependencies=""/>
       <Unknown index="28" dependencies=""/>
+      <Unknown index="70" dependencies=""/>
+      <Unknown index="71" dependencies=""/>
+      <Unknown index="72" dependencies=""/>
+      <Unknown index="73" dependencies=""/>
+      <Unknown index="74" dependencies=""/>
+      <Unknown index="80" dependencies=""/>
+      <Unknown index="81" dependencies=""/>
+      <Unknown index="82" dependencies=""/>
+      <Unknown index="83" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="1"/>
@@ -320,6 +398,15 @@
       <Unknown index="26"/>
       <Unknown index="27"/>
       <Unknown index="28"/>
+      <Unknown index="70"/>
+      <Unknown index="71"/>
+      <Unknown index="72"/>
+      <Unknown index="73"/>
+      <Unknown index="74"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
+      <Unknown index="82"/>
+      <Unknown index="83"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="TsFuzzyMrac" guid="{e0d5623c-37a3-9414-9b14-ab509b9b18e1}" description="Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data, one sample per fmi2DoStep" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="TsFuzzyMrac" guid="{993e69cc-45f0-63cb-fca6-d212aecfcc5f}" description="Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data at controlPeriod: one sample per period, longer steps refused, shorter steps hold the torque" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="TsFuzzyMrac" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -35,6 +35,9 @@
     <Unit name="m/s2">
       <BaseUnit m="1" s="-2"/>
     </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
     <Unit name="1/s">
       <BaseUnit s="-1"/>
     </Unit>
@@ -44,6 +47,12 @@
       <Enumeration>
         <Item name="EFM" value="1" description="exact sector model, 2 rules (sin x1 = (mu1 + mu2 alpha) x1 on |x1| &lt;= Omega)"/>
         <Item name="LFM" value="2" description="linearization model, 3 rules at x1 = -pi, 0, pi"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="Estimator">
+      <Enumeration>
+        <Item name="ESO" value="1" description="extended-state observer fed by the measured link angle (robust to sensor noise)"/>
+        <Item name="differences" value="2" description="backward differences of the measured link velocity (exact sensors only)"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -157,16 +166,16 @@
       <Boolean start="true"/>
     </ScalarVariable>
     <ScalarVariable name="omega0" valueReference="31" description="reference-model speed: characteristic polynomial s^4 + 5w s^3 + 10w^2 s^2 + 10w^3 s + 4w^4 (w = 1 is the paper's Eq. 39)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" start="20" min="0"/>
+      <Real unit="rad/s" start="40" min="0" max="80"/>
     </ScalarVariable>
     <ScalarVariable name="gammaBar" valueReference="32" description="normalised adaptation gain; the law uses gamma = gammaBar omega0^5 / bhat" causality="parameter" variability="tunable" initial="exact">
-      <Real start="100" min="0"/>
+      <Real start="300" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="sigma" valueReference="33" description="sigma-modification rate pulling the gains toward their initial values" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1/s" start="0.1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="normalized" valueReference="1" description="divide the adaptive law by 1 + z'Gphi z + gr r^2 (normalised gradient)" causality="parameter" variability="tunable" initial="exact">
-      <Boolean start="false"/>
+      <Boolean start="true"/>
     </ScalarVariable>
     <ScalarVariable name="Q1[1]" valueReference="34" description="Q1 diagonal entry 1 of the Lyapunov equation A1'P1 + P1A1 = -Q1 (omega0 = 1 model)" causality="parameter" variability="fixed" initial="exact">
       <Real start="1" min="0"/>
@@ -207,6 +216,36 @@
     <ScalarVariable name="referenceFromPlant" valueReference="2" description="start the reference model at the measured [x1, x2, 0, 0] instead of at [qd, qd_d1, qd_d2, qd_d3], so e(0) = 0 and the reference model itself carries the arm to qd" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
+    <ScalarVariable name="estimator" valueReference="1" description="source of the link acceleration and jerk: 1 = extended-state observer on the measured link angle, 2 = backward differences of the measured link velocity" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Estimator" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="esoBandwidth" valueReference="46" description="ESO bandwidth: its error poles sit near this value (faster tracks the disturbance better and passes more encoder noise)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="150" min="0" max="600"/>
+    </ScalarVariable>
+    <ScalarVariable name="esoStiffness" valueReference="47" description="upper bound of the true joint stiffness; the ESO input gain is esoStiffness/(Ihat Jhat) and must not underestimate the true one" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m/rad" start="40" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="disturbanceCompensation" valueReference="3" description="subtract the ESO's lumped-disturbance estimate fHat/b0 from the torque" causality="parameter" variability="tunable" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="zHat[1]" valueReference="48" description="link angle used by the law (the measured one)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="zHat[2]" valueReference="49" description="estimated link velocity" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="zHat[3]" valueReference="50" description="estimated link acceleration" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="zHat[4]" valueReference="51" description="estimated link jerk" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s3"/>
+    </ScalarVariable>
+    <ScalarVariable name="fHat" valueReference="52" description="ESO estimate of the lumped disturbance in the link jerk's derivative (0 with differences)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s4"/>
+    </ScalarVariable>
+    <ScalarVariable name="controlPeriod" valueReference="53" description="sample period the controller is designed for; a communication step longer than it is refused, shorter steps hold the torque between samples" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.001" min="0" max="0.002"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -232,6 +271,11 @@
       <Unknown index="29" dependencies=""/>
       <Unknown index="30" dependencies=""/>
       <Unknown index="31" dependencies=""/>
+      <Unknown index="55" dependencies=""/>
+      <Unknown index="56" dependencies=""/>
+      <Unknown index="57" dependencies=""/>
+      <Unknown index="58" dependencies=""/>
+      <Unknown index="59" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="10"/>
@@ -256,6 +300,11 @@
       <Unknown index="29"/>
       <Unknown index="30"/>
       <Unknown index="31"/>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
+      <Unknown index="59"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

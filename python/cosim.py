@@ -5,7 +5,8 @@ outputs ``x[1]`` .. ``x[4]``) and the controller FMU ``TsFuzzyMrac`` with the co
 contract (``src/models/ts_fuzzy_mrac.rs``), a Gauss-Seidel sampled-data loop::
 
     for k = 0, 1, ..., N-1 with t_k = k * step (computed, never accumulated):
-        controller.x[1..4]        <- plant.x[1..4]          (plant outputs at t_k)
+        controller.x[1..4]        <- plant.y[1..4]          (measured plant outputs at t_k;
+                                                             x[1..4] if the plant has no y)
         controller.qd, qd_d1..d4  <- trajectory_derivs(t_k) (exact derivatives)
         controller.doStep(t_k, step)                          (samples, computes u for [t_k, t_k+1])
         plant.u                   <- controller.u
@@ -64,6 +65,8 @@ __all__ = [
 
 #: Plant outputs, in the order of the controller inputs x[1..4].
 PLANT_STATE = ("x[1]", "x[2]", "x[3]", "x[4]")
+#: The plant's measured signals (its sensor model); fed to the controller when the plant has them.
+PLANT_MEASURED = ("y[1]", "y[2]", "y[3]", "y[4]")
 #: Controller trajectory inputs: qd and its first four derivatives.
 TRAJECTORY_INPUTS = ("qd", "qd_d1", "qd_d2", "qd_d3", "qd_d4")
 CONTROLLER_INPUTS = PLANT_STATE + TRAJECTORY_INPUTS
@@ -215,6 +218,7 @@ def run_two_fmu(
     controller_start: Mapping[str, object] | None = None,
     record_gains: bool = True,
     scheme: str = "gauss-seidel",
+    measured: bool = True,
 ) -> dict:
     """Co-simulate plant and controller FMUs (FMI 2.0 CS) from t = 0 to ``stop_time``.
 
@@ -231,6 +235,9 @@ def run_two_fmu(
         at t_k drives the plant over [t_k, t_k+1]) or ``"jacobi"`` (both FMUs step in parallel
         from the previous outputs, as libcosim's fixed-step algorithm does: the plant gets the
         torque of the sample at t_{k-1}, i.e. one step late, and u = 0 over the first step).
+    measured : feed the controller the plant's measured outputs ``y[1..4]`` (its sensor model;
+        equal to ``x[1..4]`` with the default exact sensors) when the plant has them, else its
+        state ``x[1..4]``.
 
     Returns
     -------
@@ -256,6 +263,8 @@ def run_two_fmu(
     ctrl = _Fmu(controller_fmu, "controller")
     try:
         vr_px = [plant.vr(nm) for nm in PLANT_STATE]
+        has_y = measured and all(nm in plant.vars for nm in PLANT_MEASURED)
+        vr_py = [plant.vr(nm) for nm in PLANT_MEASURED] if has_y else vr_px
         vr_pu = [plant.vr("u")]
         vr_cx = [ctrl.vr(nm) for nm in PLANT_STATE]
         vr_cq = [ctrl.vr(nm) for nm in TRAJECTORY_INPUTS]
@@ -275,10 +284,11 @@ def run_two_fmu(
         plant.slave.enterInitializationMode()
         plant.slave.exitInitializationMode()
         x = plant.slave.getReal(vr_px)
+        y = plant.slave.getReal(vr_py)
 
         ctrl.set_values(controller_start or {})
         ctrl.slave.enterInitializationMode()
-        ctrl.slave.setReal(vr_cin, list(x) + qd_all[:, 0].tolist())
+        ctrl.slave.setReal(vr_cin, list(y) + qd_all[:, 0].tolist())
         ctrl.slave.exitInitializationMode()
 
         xs = np.empty((n + 1, 4))
@@ -292,13 +302,14 @@ def run_two_fmu(
         u_prev = c_get(vr_cu)  # initial output (0) for the Jacobi scheme's first step
         for k in range(n):
             t = float(times[k])
-            c_set(vr_cin, list(x) + qd_rows[k])
+            c_set(vr_cin, list(y) + qd_rows[k])
             c_step(currentCommunicationPoint=t, communicationStepSize=step)
             u_now = c_get(vr_cu)
             p_set(vr_pu, u_prev if jacobi else u_now)
             u_prev = u_now
             p_step(currentCommunicationPoint=t, communicationStepSize=step)
             x = p_get(vr_px)
+            y = p_get(vr_py) if has_y else x
             xs[k + 1] = x
             cs[k + 1] = c_get(vr_cout)
     finally:

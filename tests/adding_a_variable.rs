@@ -14,7 +14,8 @@ use tsfuzzy_fmu::fmi2::model_description;
 use tsfuzzy_fmu::fmi2::types::Status;
 use tsfuzzy_fmu::fmi2::values::Values;
 use tsfuzzy_fmu::models::declarations::{
-    ControllerInputVars, ControllerOutputVars, ControllerParameterVars, TS_FUZZY_MRAC, UNITS,
+    ControllerInputVars, ControllerOutputVars, ControllerParameterVars, EstimatorOutputVars,
+    EstimatorVars, SamplePeriodVars, TS_FUZZY_MRAC, UNITS,
 };
 use tsfuzzy_fmu::models::documentation;
 use tsfuzzy_fmu::models::ts_fuzzy_mrac::TsFuzzyMracModel;
@@ -36,7 +37,10 @@ declare_model! {
         inp: ControllerInputVars = at(0, 0, 0),
         out: ControllerOutputVars = at(9, 0, 0),
         par: ControllerParameterVars = at(31, 0, 0),
-        plus: PlusVars = at(46, 0, 0),
+        estimator: EstimatorVars = at(46, 1, 3),
+        estimate: EstimatorOutputVars = at(48, 0, 0),
+        sampling: SamplePeriodVars = at(53, 0, 0),
+        plus: PlusVars = at(54, 0, 0),
     }
 }
 
@@ -94,7 +98,7 @@ fn spec() -> &'static ModelSpec {
 fn the_new_output_is_in_the_xml_and_nothing_moved() {
     let (xml, _) = model_description::generate(interface());
     assert!(xml.contains(
-        r#"<ScalarVariable name="uAbs" valueReference="46" description="magnitude of the torque u" causality="output" variability="continuous" initial="calculated">"#
+        r#"<ScalarVariable name="uAbs" valueReference="54" description="magnitude of the torque u" causality="output" variability="continuous" initial="calculated">"#
     ));
     let index = interface().variables.len(); // uAbs is the last variable
     assert!(xml.contains(&format!(r#"<Unknown index="{index}" dependencies=""/>"#)));
@@ -119,11 +123,11 @@ fn the_new_output_is_dispatched_by_its_value_reference() {
     assert_eq!(inst.exit_initialization_mode(), Status::Ok);
     assert_eq!(inst.do_step(0.0, 1e-3), Status::Ok);
     let mut out = [0.0; 2];
-    assert_eq!(inst.get_real(&[9, 46], &mut out), Status::Ok); // u, uAbs
+    assert_eq!(inst.get_real(&[9, 54], &mut out), Status::Ok); // u, uAbs
     assert!(out[0] != 0.0, "the controller should act: u = {}", out[0]);
     assert_eq!(out[1], out[0].abs());
     assert_eq!(
-        inst.set_real(&[46], &[1.0]),
+        inst.set_real(&[54], &[1.0]),
         Status::Error,
         "outputs are not settable"
     );
@@ -132,7 +136,7 @@ fn the_new_output_is_dispatched_by_its_value_reference() {
 #[test]
 fn the_new_output_is_documented() {
     let html = documentation::index_html(interface(), spec().guid);
-    assert!(html.contains("<tr><td><code>uAbs</code></td><td>output</td><td>Real</td><td>46</td>"));
+    assert!(html.contains("<tr><td><code>uAbs</code></td><td>output</td><td>Real</td><td>54</td>"));
     let md = documentation::markdown_table(interface());
     assert!(md.contains("| `uAbs` | output | Real |  |  | N.m | magnitude of the torque u |"));
 }

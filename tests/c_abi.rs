@@ -228,11 +228,19 @@ fn bad_step_sizes_are_errors() {
         }
         // Past a defined stop time.
         let f = Fmu::new(&m, "stop", false);
-        assert_eq!(f.setup(0.0, Some(0.01)), OK);
+        assert_eq!(f.setup(0.0, Some(0.002)), OK);
         assert_eq!(f.enter_init(), OK);
         assert_eq!(f.exit_init(), OK);
-        assert_eq!(f.do_step(0.0, 0.005), OK);
-        assert_eq!(f.do_step(0.005, 0.01), ERROR);
+        assert_eq!(f.do_step(0.0, 0.001), OK);
+        assert_eq!(f.do_step(0.001, 0.002), ERROR);
+        // The controller refuses a step longer than its controlPeriod (it would skip samples).
+        if m.name() == "TsFuzzyMrac" {
+            let f = initialized(&m, "long");
+            assert_eq!(f.do_step(0.0, 2e-3), ERROR);
+            let msg = f.log.messages().join("\n");
+            assert!(msg.contains("controlPeriod = 0.001"), "{msg}");
+            assert_eq!(f.do_step(0.0, 5e-4), ERROR, "the error state sticks");
+        }
         // A step needing more than the substep limit is refused, not integrated for minutes.
         // (Only models that integrate a plant, i.e. have maxInternalStep; a sampled controller
         // takes one sample per step whatever h is.)

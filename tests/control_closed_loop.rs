@@ -3,7 +3,9 @@
 //! to see the measured figures.
 
 use std::f64::consts::PI;
-use tsfuzzy_fmu::control::{Controller, ControllerConfig, FuzzyModel, Trajectory, MAX_RULES};
+use tsfuzzy_fmu::control::{
+    Controller, ControllerConfig, Estimator, FuzzyModel, Trajectory, MAX_RULES,
+};
 use tsfuzzy_fmu::plant::{advance, FlexibleJointParams};
 
 const H: f64 = 1e-3;
@@ -40,7 +42,7 @@ fn run(cfg: ControllerConfig, traj: Trajectory, q0: f64, duration: f64) -> Run {
     let p = FlexibleJointParams::default();
     let mut ctl = Controller::new(cfg).expect("valid config");
     let mut x = [q0, 0.0, p.rest_motor_angle(q0), 0.0];
-    ctl.reset(&x, &traj.sample(0.0));
+    ctl.reset();
     let steps = (duration / H).round() as usize;
     let (mut sum_sq, mut late_max_err, mut peak_u, mut max_state) = (0.0, 0.0f64, 0.0f64, 0.0f64);
     let (mut sum_sq_late, mut n_late) = (0.0, 0usize);
@@ -101,11 +103,24 @@ fn run(cfg: ControllerConfig, traj: Trajectory, q0: f64, duration: f64) -> Run {
     }
 }
 
+/// The original working formulation (backward differences, ω0 = 20, γ̄ = 100, unnormalised) on
+/// exact states: what this file's targets were set for. The default ESO design is tested through
+/// the FMUs with sensors (tests/python/test_sensors.py).
+fn original() -> ControllerConfig {
+    ControllerConfig {
+        estimator: Estimator::Differences,
+        omega0: 20.0,
+        gamma_bar: 100.0,
+        normalized: false,
+        ..Default::default()
+    }
+}
+
 fn cfg(model: FuzzyModel, adaptive: bool) -> ControllerConfig {
     ControllerConfig {
         fuzzy_model: model,
         adaptive,
-        ..Default::default()
+        ..original()
     }
 }
 
@@ -219,7 +234,7 @@ fn faithful_design_omega0_1_is_reported_not_asserted() {
         let c = ControllerConfig {
             omega0: 1.0,
             adaptive,
-            ..Default::default()
+            ..original()
         };
         let r = run(c, SINE, PI / 6.0, 30.0);
         println!(

@@ -1069,6 +1069,12 @@ impl<'a> World<'a> {
                                 if v < 1 || v as i64 > k as i64 {
                                     valid = false;
                                 }
+                            } else if info.variable(BaseType::Integer, vr).is_some_and(|var| {
+                                var.causality == Causality::Parameter && Some(v as f64) != var.start
+                            }) {
+                                // a plain Integer parameter off its start value may be outside
+                                // its declared range: fmi2ExitInitializationMode may refuse it
+                                tainted = true;
                             }
                         }
                         desc = format!("fmi2SetInteger({vrs:?}, {vals:?}, null vr {null_vr}, null value {null_val})");
@@ -1699,7 +1705,14 @@ impl<'a> World<'a> {
         });
         let samples =
             value(sh.control_period, "controlPeriod").is_some_and(|p| p > 0.0 && h / p > 1e7);
-        substeps || samples
+        // The controller FMU (qd is its input) takes one sample per controlPeriod and refuses a
+        // step that would skip one (ts_fuzzy_mrac.rs).
+        let controller = iface
+            .by_name("qd")
+            .is_some_and(|v| v.causality == Causality::Input);
+        let skips = controller
+            && value(sh.control_period, "controlPeriod").is_some_and(|p| h > p * (1.0 + 1e-9));
+        substeps || samples || skips
     }
 
     fn apply_logging(&mut self, on: bool, indices: &[usize]) {

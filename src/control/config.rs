@@ -3,7 +3,9 @@
 //! messages name the parameter by its FMU variable name so the FMI layer can pass them on.
 
 use crate::fmi::declaration::Decl;
-use crate::models::declarations::CONTROLLER_PARAMETERS as P;
+use crate::models::declarations::{
+    CONTROLLER_PARAMETERS as P, ESTIMATOR_PARAMETERS as E, SAMPLE_PERIOD as S,
+};
 
 /// Which Takagi–Sugeno rule base approximates the gravity term sin(x1).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -12,6 +14,27 @@ pub enum FuzzyModel {
     Efm,
     /// Linearised fuzzy model (3 rules at −π, 0, π), Eq. 38 with ERRATA #7.
     Lfm,
+}
+
+/// How the controller obtains the link-side coordinates z3 = q̈1, z4 = q⃛1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Estimator {
+    /// Extended-state observer fed by the measured link angle (robust to sensor noise).
+    Eso,
+    /// Backward differences of the sampled link velocity (the original formulation; exact
+    /// sensors only).
+    Differences,
+}
+
+impl Estimator {
+    /// The estimator of the FMU's `estimator` enumeration item (1 = ESO, 2 = differences).
+    pub fn from_item(item: i32) -> Option<Estimator> {
+        match item {
+            1 => Some(Estimator::Eso),
+            2 => Some(Estimator::Differences),
+            _ => None,
+        }
+    }
 }
 
 /// The designer's nominal arm: the only plant knowledge the controller has (ERRATA #13).
@@ -80,6 +103,20 @@ pub struct ControllerConfig {
     pub omega_sector: f64,
     /// Torque limit (N·m), applied symmetrically.
     pub u_max: f64,
+    /// Source of z3, z4.
+    pub estimator: Estimator,
+    /// ESO bandwidth ωo (rad/s).
+    pub eso_bandwidth: f64,
+    /// Stiffness bound k_b (N·m/rad) of the ESO input gain b0 = k_b/(ÎĴ): the upper end of the
+    /// expected stiffness, since b0 must not underestimate the true input gain.
+    pub eso_stiffness: f64,
+    /// Subtract the ESO's lumped-disturbance estimate f̂/b0 from the torque.
+    pub disturbance_compensation: bool,
+    /// Design sample period h (s): the ESO is discretised at it.
+    pub sample_period: f64,
+    /// Start the reference model at the measured [x1, x2, 0, 0] (e(0) = 0) instead of on the
+    /// trajectory.
+    pub reference_from_plant: bool,
 }
 
 impl Default for ControllerConfig {
@@ -97,6 +134,12 @@ impl Default for ControllerConfig {
             nominal: NominalPlant::default(),
             omega_sector: P.omega_sector.real_start(),
             u_max: P.u_max.real_start(),
+            estimator: Estimator::from_item(E.kind.int_start()).unwrap_or(Estimator::Eso),
+            eso_bandwidth: E.bandwidth.real_start(),
+            eso_stiffness: E.stiffness.real_start(),
+            disturbance_compensation: E.compensation.bool_start(),
+            sample_period: S.period.real_start(),
+            reference_from_plant: P.reference_from_plant.bool_start(),
         }
     }
 }
@@ -122,9 +165,48 @@ impl ControllerConfig {
             (P.q1[1], q[1]),
             (P.q1[2], q[2]),
             (P.q1[3], q[3]),
-        ])
+            (E.bandwidth, self.eso_bandwidth),
+            (E.stiffness, self.eso_stiffness),
+            (S.period, self.sample_period),
+        ])?;
+        self.check_sampling()
+    }
+
+    /// The sample period the design tolerates: slower sampling loses the arm silently, so it is
+    /// refused here with both numbers in the message.
+    fn check_sampling(&self) -> Result<(), String> {
+        let h = self.sample_period;
+        let limit = self.max_sample_period();
+        if h <= limit * (1.0 + 1e-9) {
+            return Ok(());
+        }
+        let rule = match self.estimator {
+            Estimator::Eso => format!(
+                "omega0 h <= {MAX_OMEGA0_PERIOD_ESO}, esoBandwidth h <= {MAX_BANDWIDTH_PERIOD_ESO}"
+            ),
+            Estimator::Differences => format!("omega0 h <= {MAX_OMEGA0_PERIOD_DIFFERENCES}"),
+        };
+        Err(format!(
+            "controlPeriod = {h} s is longer than this design tolerates ({limit} s: {rule}); sample faster or slow the design down"
+        ))
+    }
+
+    /// Longest sample period the design tolerates.
+    pub fn max_sample_period(&self) -> f64 {
+        match self.estimator {
+            Estimator::Eso => (MAX_OMEGA0_PERIOD_ESO / self.omega0)
+                .min(MAX_BANDWIDTH_PERIOD_ESO / self.eso_bandwidth),
+            Estimator::Differences => MAX_OMEGA0_PERIOD_DIFFERENCES / self.omega0,
+        }
     }
 }
+
+/// Largest ω0·h and ωo·h at which the sampled design was measured to track this arm (16-bit
+/// angles with tachometer noise, nominal plant; docs/formulation.md §8); beyond them the loop
+/// saturates or diverges.
+pub const MAX_OMEGA0_PERIOD_ESO: f64 = 0.08;
+pub const MAX_BANDWIDTH_PERIOD_ESO: f64 = 0.6;
+pub const MAX_OMEGA0_PERIOD_DIFFERENCES: f64 = 0.05;
 
 impl FuzzyModel {
     /// The rule base of the FMU's `fuzzyModel` enumeration item (1 = EFM, 2 = LFM).
@@ -144,6 +226,27 @@ mod tests {
     #[test]
     fn defaults_are_valid() {
         assert_eq!(ControllerConfig::default().validate(), Ok(()));
+    }
+
+    #[test]
+    fn sample_period_beyond_the_design_is_refused_with_both_numbers() {
+        let base = ControllerConfig::default();
+        assert_eq!(base.max_sample_period(), 2e-3);
+        let slow = ControllerConfig {
+            sample_period: 2e-3,
+            omega0: 50.0,
+            ..base
+        };
+        let err = slow.validate().expect_err("omega0 h = 0.1");
+        assert!(err.starts_with("controlPeriod = 0.002 s"), "{err}");
+        assert!(err.contains("0.0016"), "{err}");
+        let original = ControllerConfig {
+            estimator: Estimator::Differences,
+            omega0: 20.0,
+            sample_period: 2e-3,
+            ..base
+        };
+        assert_eq!(original.validate(), Ok(()));
     }
 
     #[test]

@@ -3,11 +3,12 @@
 //! in `new`, so `step` does arithmetic only (no allocation, no fallible calls).
 
 use super::adaptation::AdaptiveLaw;
-use super::config::ControllerConfig;
+use super::config::{ControllerConfig, Estimator};
 use super::differentiator::link_coordinates;
+use super::estimator::{Eso, EsoDesign};
 use super::fuzzy::RuleBase;
 use super::lyapunov::{scaled_solution, unit_solution, Mat4};
-use super::reference::{advance, companion_coefficients, reference_input};
+use super::reference::{advance_foh, companion_coefficients, reference_input};
 use super::state::ControllerState;
 use super::MAX_RULES;
 
@@ -22,6 +23,10 @@ pub struct ControllerOutput {
     pub v: f64,
     /// Link-side coordinates used by the law.
     pub z: [f64; 4],
+    /// Lumped-disturbance estimate f̂ of the ESO (0 with the differencing estimator).
+    pub f_hat: f64,
+    /// Whether the gains were updated at this sample (false when off, or frozen by anti-windup).
+    pub adapted: bool,
 }
 
 /// Adaptive TS-fuzzy model-reference controller.
@@ -36,6 +41,9 @@ pub struct Controller {
     /// B_mᵀP, the last row of P.
     pb: [f64; 4],
     law: AdaptiveLaw,
+    eso: Eso,
+    /// b0 of the ESO: the disturbance compensation divides f̂ by it.
+    eso_input_gain: f64,
     k0: [[f64; 4]; MAX_RULES],
     l0: [f64; MAX_RULES],
     /// Mutable state; public so the FMI layer can snapshot it.
@@ -61,12 +69,17 @@ impl Controller {
         let b_hat = config.nominal.input_gain();
         let law = AdaptiveLaw::new(config.gamma_bar, w, b_hat, config.sigma, config.normalized)
             .with_rules(rules.n_rules());
+        let (eso, eso_input_gain) = build_observer(&config, &rules)?;
         let state = ControllerState {
             k: k0,
             l: l0,
             xm: [0.0; 4],
             x2_prev: 0.0,
             z3_prev: 0.0,
+            xi: [0.0; 6],
+            u_prev: 0.0,
+            r_prev: 0.0,
+            started: false,
         };
         Ok(Self {
             config,
@@ -75,25 +88,33 @@ impl Controller {
             p,
             pb,
             law,
+            eso,
+            eso_input_gain,
             k0,
             l0,
             state,
         })
     }
 
-    /// Change the tuning (adaptation on/off, γ̄, σ, normalisation, torque limit) in the middle
-    /// of a run, keeping gains, reference model and differentiator. The design fields (rule base,
-    /// ω0, Q1, nominal plant, Ω) define the initial gains and P, so they may not change here.
+    /// Change the tuning (adaptation on/off, γ̄, σ, normalisation, torque limit, disturbance
+    /// compensation) in the middle of a run, keeping gains, reference model and estimator. The
+    /// design fields (rule base, ω0, Q1, nominal plant, Ω, estimator and its design, sample
+    /// period) define the initial gains, P and the observer, so they may not change here.
     pub fn retune(&mut self, config: ControllerConfig) -> Result<(), String> {
         let c = &self.config;
         let same_design = config.fuzzy_model == c.fuzzy_model
             && config.omega0 == c.omega0
             && config.q1_diag == c.q1_diag
             && config.nominal == c.nominal
-            && config.omega_sector == c.omega_sector;
+            && config.omega_sector == c.omega_sector
+            && config.estimator == c.estimator
+            && config.eso_bandwidth == c.eso_bandwidth
+            && config.eso_stiffness == c.eso_stiffness
+            && config.sample_period == c.sample_period
+            && config.reference_from_plant == c.reference_from_plant;
         if !same_design {
             return Err(
-                "only adaptive, gammaBar, sigma, normalized and uMax can change during a run"
+                "only adaptive, gammaBar, sigma, normalized, uMax and disturbanceCompensation can change during a run"
                     .into(),
             );
         }
@@ -145,16 +166,29 @@ impl Controller {
         self.rules.weights(x1)
     }
 
-    /// Gains back to their initial values, x_m onto the trajectory, differentiator primed as if
-    /// the arm were unaccelerated.
-    pub fn reset(&mut self, x: &[f64; 4], qd: &[f64; 5]) {
+    /// Gains back to their initial values; the next `step` is the first sample of a run.
+    pub fn reset(&mut self) {
         self.state = ControllerState {
             k: self.k0,
             l: self.l0,
-            xm: [qd[0], qd[1], qd[2], qd[3]],
-            x2_prev: x[1],
+            xm: [0.0; 4],
+            x2_prev: 0.0,
             z3_prev: 0.0,
+            xi: [0.0; 6],
+            u_prev: 0.0,
+            r_prev: 0.0,
+            started: false,
         };
+    }
+
+    /// The reference-model state a run starts from: on the trajectory, or (referenceFromPlant)
+    /// at the measured link angle and velocity, so e(0) = 0.
+    pub fn initial_reference(&self, x: &[f64; 4], qd: &[f64; 5]) -> [f64; 4] {
+        if self.config.reference_from_plant {
+            [x[0], x[1], 0.0, 0.0]
+        } else {
+            [qd[0], qd[1], qd[2], qd[3]]
+        }
     }
 
     /// eᵀPe.
@@ -169,24 +203,51 @@ impl Controller {
         v
     }
 
-    /// One sample: measure, compute the torque for [t, t + h], adapt, advance the reference
-    /// model. `h > 0` is the caller's responsibility.
+    /// One sample at period h > 0 (the caller's responsibility; with the ESO, h is the design
+    /// period it was discretised at): estimate z from the measurement x, advance the reference
+    /// model to this sample, compute the torque for the interval that follows, adapt.
+    /// The first sample after `reset` primes the estimator and the reference model from x and qd.
     pub fn step(&mut self, x: &[f64; 4], qd: &[f64; 5], h: f64) -> ControllerOutput {
         let st = self.state;
-        let z = link_coordinates(x, st.x2_prev, st.z3_prev, h);
         let r = reference_input(&self.c, qd);
-        let e = [
-            z[0] - st.xm[0],
-            z[1] - st.xm[1],
-            z[2] - st.xm[2],
-            z[3] - st.xm[3],
-        ];
-        let m = self.rules.weights(z[0]);
-        let n = self.rules.n_rules();
-        let u = pdc_torque(&m, &st.k, &st.l, &z, r, n).clamp(-self.config.u_max, self.config.u_max);
-
+        let m = self.rules.weights(x[0]);
         let mut next = st;
-        if self.config.adaptive {
+        let z = if !st.started {
+            next.xm = self.initial_reference(x, qd);
+            next.xi = [x[0], x[1], 0.0, 0.0, 0.0, 0.0];
+            next.started = true;
+            [x[0], x[1], 0.0, 0.0]
+        } else {
+            next.xm = advance_foh(&self.c, &st.xm, st.r_prev, r, h);
+            match self.config.estimator {
+                Estimator::Eso => {
+                    next.xi = self.eso.update(&st.xi, st.u_prev, x[0], &m);
+                    [x[0], next.xi[1], next.xi[2], next.xi[3]]
+                }
+                Estimator::Differences => link_coordinates(x, st.x2_prev, st.z3_prev, h),
+            }
+        };
+        let f_hat = match self.config.estimator {
+            Estimator::Eso => next.xi[4],
+            Estimator::Differences => 0.0,
+        };
+        let e = [
+            z[0] - next.xm[0],
+            z[1] - next.xm[1],
+            z[2] - next.xm[2],
+            z[3] - next.xm[3],
+        ];
+        let n = self.rules.n_rules();
+        let mut u_free = pdc_torque(&m, &st.k, &st.l, &z, r, n);
+        if self.config.disturbance_compensation {
+            u_free -= f_hat / self.eso_input_gain;
+        }
+        let u_max = self.config.u_max;
+        let u = u_free.clamp(-u_max, u_max);
+
+        // Anti-windup: a clamped sample says nothing about the gains' fitness.
+        let adapted = self.config.adaptive && u_free.abs() <= u_max;
+        if adapted {
             let s: f64 = (0..4).map(|i| self.pb[i] * e[i]).sum();
             let d = self
                 .law
@@ -198,9 +259,10 @@ impl Controller {
                 next.l[j] += h * d.l[j];
             }
         }
-        next.xm = advance(&self.c, &st.xm, r, h);
         next.x2_prev = z[1];
         next.z3_prev = z[2];
+        next.u_prev = u;
+        next.r_prev = r;
         self.state = next;
 
         ControllerOutput {
@@ -208,8 +270,33 @@ impl Controller {
             e1: e[0],
             v: self.tracking_energy(&e),
             z,
+            f_hat,
+            adapted,
         }
     }
+}
+
+/// The ESO of the rule base (also built when the differencing estimator is selected, so a
+/// design error surfaces at initialization whatever the choice): rows a_j of the nominal rules,
+/// b0 = k_b/(ÎĴ).
+fn build_observer(config: &ControllerConfig, rules: &RuleBase) -> Result<(Eso, f64), String> {
+    let n = &config.nominal;
+    let ki = n.stiffness / n.link_inertia;
+    let kj = n.stiffness / n.rotor_inertia;
+    let slopes = rules.slopes();
+    let mut rows = [[0.0; 4]; MAX_RULES];
+    for (row, g) in rows.iter_mut().zip(slopes).take(rules.n_rules()) {
+        *row = rule_row(g * n.gravity_rate(), ki, kj);
+    }
+    let b0 = config.eso_stiffness / (n.link_inertia * n.rotor_inertia);
+    let eso = Eso::new(&EsoDesign {
+        period: config.sample_period,
+        bandwidth: config.eso_bandwidth,
+        input_gain: b0,
+        rows,
+        rules: rules.n_rules(),
+    })?;
+    Ok((eso, b0))
 }
 
 /// u = Σ m_j(−K_j·z + L_j r) over the first `rules` rules, before saturation.

@@ -5,6 +5,7 @@ pub mod adaptation;
 pub mod config;
 pub mod controller;
 pub mod differentiator;
+pub mod estimator;
 pub mod fuzzy;
 pub mod lyapunov;
 pub mod reference;
@@ -17,7 +18,7 @@ mod tests;
 /// Largest rule count of the supported rule bases (LFM has 3, EFM 2).
 pub const MAX_RULES: usize = 3;
 
-pub use config::{ControllerConfig, FuzzyModel, NominalPlant};
+pub use config::{ControllerConfig, Estimator, FuzzyModel, NominalPlant};
 pub use controller::{Controller, ControllerOutput};
 pub use state::ControllerState;
 pub use trajectory::Trajectory;

@@ -17,11 +17,20 @@ pub struct ControllerState {
     pub x2_prev: f64,
     /// Link acceleration estimate at the previous sample.
     pub z3_prev: f64,
+    /// ESO state [z1, z2, z3, z4, f, ḟ].
+    pub xi: [f64; 6],
+    /// Torque applied since the previous sample (after the clamp).
+    pub u_prev: f64,
+    /// Reference input r at the previous sample (first-order hold of the reference model).
+    pub r_prev: f64,
+    /// Whether the first sample has been taken (it primes the estimator and the reference model).
+    pub started: bool,
 }
 
 impl ControllerState {
-    /// Number of f64 in the flat layout: k (row-major), l, xm, x2_prev, z3_prev.
-    pub const LEN: usize = 4 * MAX_RULES + MAX_RULES + 4 + 2;
+    /// Number of f64 in the flat layout: k (row-major), l, xm, x2_prev, z3_prev, xi, u_prev,
+    /// r_prev, started (0 or 1).
+    pub const LEN: usize = 4 * MAX_RULES + MAX_RULES + 4 + 2 + 6 + 3;
 
     /// Write the flat layout into `out[..LEN]`. Panics if `out.len() < LEN` (a caller bug).
     pub fn write_to(&self, out: &mut [f64]) {
@@ -36,10 +45,29 @@ impl ControllerState {
         self.xm.iter().for_each(|&v| put(v));
         put(self.x2_prev);
         put(self.z3_prev);
+        self.xi.iter().for_each(|&v| put(v));
+        put(self.u_prev);
+        put(self.r_prev);
+        put(if self.started { 1.0 } else { 0.0 });
     }
 
-    /// Inverse of [`write_to`](Self::write_to). Panics if `buf.len() < LEN` (a caller bug).
-    pub fn read_from(buf: &[f64]) -> Self {
+    /// Inverse of [`write_to`](Self::write_to); refuses a `started` word other than 0 or 1 and
+    /// any non-finite word. Panics if `buf.len() < LEN` (a caller bug).
+    pub fn read_from(buf: &[f64]) -> Result<Self, String> {
+        let buf = &buf[..Self::LEN];
+        if let Some(i) = buf.iter().position(|v| !v.is_finite()) {
+            return Err(format!("controller state word {i} is not finite"));
+        }
+        let flag = buf[Self::LEN - 1];
+        if flag != 0.0 && flag != 1.0 {
+            return Err(format!(
+                "controller state: started flag {flag} is not 0 or 1"
+            ));
+        }
+        Ok(Self::read_unchecked(buf))
+    }
+
+    fn read_unchecked(buf: &[f64]) -> Self {
         let buf = &buf[..Self::LEN];
         let mut it = buf.iter().copied();
         let mut next = || it.next().unwrap_or(f64::NAN);
@@ -51,12 +79,21 @@ impl ControllerState {
         xm.iter_mut().for_each(|v| *v = next());
         let x2_prev = next();
         let z3_prev = next();
+        let mut xi = [0.0; 6];
+        xi.iter_mut().for_each(|v| *v = next());
+        let u_prev = next();
+        let r_prev = next();
+        let started = next() == 1.0;
         Self {
             k,
             l,
             xm,
             x2_prev,
             z3_prev,
+            xi,
+            u_prev,
+            r_prev,
+            started,
         }
     }
 }
@@ -71,13 +108,21 @@ mod tests {
         for (i, v) in buf.iter_mut().enumerate() {
             *v = i as f64 + 0.5;
         }
-        let s = ControllerState::read_from(&buf);
+        buf[ControllerState::LEN - 1] = 1.0;
+        let s = ControllerState::read_from(&buf).unwrap();
         assert_eq!(s.k[2][3], 11.5);
         assert_eq!(s.l, [12.5, 13.5, 14.5]);
         assert_eq!(s.z3_prev, 20.5);
+        assert_eq!(s.xi[5], 26.5);
+        assert!(s.started);
         let mut out = [f64::NAN; ControllerState::LEN];
         s.write_to(&mut out);
         assert_eq!(out[..], buf[..ControllerState::LEN]);
-        assert_eq!(ControllerState::read_from(&out), s);
+        assert_eq!(ControllerState::read_from(&out), Ok(s));
+        out[ControllerState::LEN - 1] = 0.5;
+        assert!(ControllerState::read_from(&out).is_err());
+        out[ControllerState::LEN - 1] = 0.0;
+        out[3] = f64::NAN;
+        assert!(ControllerState::read_from(&out).is_err());
     }
 }

@@ -94,25 +94,26 @@ fn fixed_gains_stay_fixed_and_reference_model_follows_the_trajectory() {
         freq: 1.0,
     };
     let x = [0.2, 0.1, 0.2, 0.0];
-    ctl.reset(&x, &tr.sample(0.0));
+    ctl.reset();
     let (k0, l0) = ctl.initial_gains();
     let h = 1e-3;
     for n in 0..2000 {
         let out = ctl.step(&x, &tr.sample(n as f64 * h), h);
         if n == 0 {
-            // Primed differentiator: unaccelerated arm at the first sample.
+            // Primed estimator: unaccelerated arm at the first sample.
             assert_eq!(out.z, [0.2, 0.1, 0.0, 0.0]);
+            assert_eq!(ctl.state.xm, [0.0, 0.5, 0.0, -0.5], "x_m starts on qd");
         }
     }
     assert_eq!(ctl.state.k, k0);
     assert_eq!(ctl.state.l, l0);
-    // r is held over each step, so x_m follows the trajectory delayed by about half a step;
-    // the hold distorts the fast components most (r varies by ~c0·h·qd' per step).
-    let qd = tr.sample(2000.0 * h - 0.5 * h);
-    let tol = [1e-6, 1e-5, 1e-3, 3e-2];
+    // r is interpolated linearly between samples, so x_m stays on the trajectory at the last
+    // sample instant up to the RK4 error of the reference model.
+    let qd = tr.sample(1999.0 * h);
+    let tol = [1e-6, 1e-6, 1e-6, 1e-5];
     for i in 0..4 {
         let err = (ctl.state.xm[i] - qd[i]).abs();
-        println!("x_m[{i}] - qd^({i})(t - h/2) = {err:.3e}");
+        println!("x_m[{i}] - qd^({i})(t) = {err:.3e}");
         assert!(err < tol[i], "x_m[{i}] off by {err:e}");
     }
 }
@@ -124,7 +125,7 @@ fn torque_is_saturated() {
         ..Default::default()
     };
     let mut ctl = Controller::new(cfg).expect("valid");
-    ctl.reset(&[0.0; 4], &[0.0; 5]);
+    ctl.reset();
     let out = ctl.step(&[2.0, 0.0, 0.0, 0.0], &[0.0; 5], 1e-3);
     assert_eq!(out.u, -0.5);
 }
@@ -298,7 +299,7 @@ fn matched_linear_plant_lyapunov_function_never_increases_and_error_vanishes() {
 #[test]
 fn retune_keeps_the_state_and_refuses_design_changes() {
     let mut c = Controller::new(ControllerConfig::default()).expect("default config");
-    c.reset(&[0.1, 0.0, 0.1, 0.0], &[0.0; 5]);
+    c.reset();
     c.step(&[0.1, 0.0, 0.1, 0.0], &[0.0; 5], 1e-3);
     let state = c.state;
     let tuned = ControllerConfig {

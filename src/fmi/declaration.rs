@@ -106,6 +106,11 @@ impl Decl {
         Self::new(name, vr, VarType::Boolean, Causality::Parameter).start(s)
     }
 
+    /// A fixed Integer parameter.
+    pub const fn integer(name: &'static str, vr: u32, start: i32) -> Self {
+        Self::new(name, vr, VarType::Integer, Causality::Parameter).start(start as f64)
+    }
+
     /// A fixed enumeration parameter; `start` is the 1-based item number.
     pub const fn enumeration(
         name: &'static str,
@@ -160,6 +165,15 @@ impl Decl {
         self.max = Some(Bound {
             value: max,
             exclusive: true,
+        });
+        self
+    }
+
+    /// Values must be <= `max`.
+    pub const fn at_most(mut self, max: f64) -> Self {
+        self.max = Some(Bound {
+            value: max,
+            exclusive: false,
         });
         self
     }

@@ -1,16 +1,38 @@
 //! Reading controller parameters from an FMU's values and writing its outputs back: shared by
 //! the controller FMU and the closed-loop FMU so both expose the controller identically.
 
-use super::declarations::{ControllerOutputVars, ControllerParameterVars, GAIN_ROWS};
+use super::declarations::{
+    ControllerOutputVars, ControllerParameterVars, EstimatorOutputVars, EstimatorVars, GAIN_ROWS,
+};
 use crate::control::{
-    Controller, ControllerConfig, ControllerOutput, ControllerState, FuzzyModel, NominalPlant,
+    Controller, ControllerConfig, ControllerOutput, ControllerState, Estimator, FuzzyModel,
+    NominalPlant,
 };
 use crate::fmi2::values::Values;
 
-pub fn read_config(v: &Values, p: &ControllerParameterVars) -> Result<ControllerConfig, String> {
+/// Where a model keeps the controller's variables.
+#[derive(Clone, Copy, Debug)]
+pub struct ControllerVars {
+    pub par: ControllerParameterVars,
+    pub estimator: EstimatorVars,
+    pub out: ControllerOutputVars,
+    pub estimate: EstimatorOutputVars,
+}
+
+/// The configuration from the parameters; `period` is the model's control period.
+pub fn read_config(
+    v: &Values,
+    c: &ControllerVars,
+    period: f64,
+) -> Result<ControllerConfig, String> {
+    let (p, e) = (&c.par, &c.estimator);
     let item = v.integer(p.fuzzy_model);
     let fuzzy_model = FuzzyModel::from_item(item)
         .ok_or_else(|| format!("parameter fuzzyModel = {item} must be 1 (EFM) or 2 (LFM)"))?;
+    let item = v.integer(e.kind);
+    let estimator = Estimator::from_item(item).ok_or_else(|| {
+        format!("parameter estimator = {item} must be 1 (ESO) or 2 (differences)")
+    })?;
     let config = ControllerConfig {
         fuzzy_model,
         adaptive: v.boolean(p.adaptive),
@@ -29,49 +51,55 @@ pub fn read_config(v: &Values, p: &ControllerParameterVars) -> Result<Controller
         },
         omega_sector: v.real(p.omega_sector),
         u_max: v.real(p.u_max),
+        estimator,
+        eso_bandwidth: v.real(e.bandwidth),
+        eso_stiffness: v.real(e.stiffness),
+        disturbance_compensation: v.boolean(e.compensation),
+        sample_period: period,
+        reference_from_plant: v.boolean(p.reference_from_plant),
     };
     config.validate()?;
     Ok(config)
 }
 
-/// A controller (Lyapunov solve, initial gains) from the parameters.
-pub fn build(v: &Values, p: &ControllerParameterVars) -> Result<Controller, String> {
-    Controller::new(read_config(v, p)?)
+/// A controller (Lyapunov solve, initial gains, observer design), reset: its first `step` is
+/// the first sample of the run.
+pub fn build(v: &Values, c: &ControllerVars, period: f64) -> Result<Controller, String> {
+    let mut controller = Controller::new(read_config(v, c, period)?)?;
+    controller.reset();
+    Ok(controller)
 }
 
-/// Reset the controller at the start of a run: gains to their initial values, the
-/// differentiator at the measured state, the reference model at the trajectory (or, with
-/// referenceFromPlant, at the measured link angle and velocity).
-pub fn start(
-    c: &mut Controller,
-    v: &Values,
-    p: &ControllerParameterVars,
-    x: &[f64; 4],
-    qd: &[f64; 5],
-) {
-    c.reset(x, qd);
-    if v.boolean(p.reference_from_plant) {
-        c.state.xm = [x[0], x[1], 0.0, 0.0];
-    }
-}
-
-/// True if any gain or reference state is not finite: the loop has diverged.
+/// True if any gain, reference or estimator state is not finite: the loop has diverged.
 pub fn state_is_finite(s: &ControllerState) -> bool {
     s.k.iter()
         .flatten()
         .chain(&s.l)
         .chain(&s.xm)
+        .chain(&s.xi)
         .all(|x| x.is_finite())
         && s.x2_prev.is_finite()
         && s.z3_prev.is_finite()
+        && s.u_prev.is_finite()
+        && s.r_prev.is_finite()
+}
+
+/// True if every value `write_outputs` would expose is finite.
+pub fn output_is_finite(out: &ControllerOutput) -> bool {
+    out.u.is_finite()
+        && out.e1.is_finite()
+        && out.v.is_finite()
+        && out.f_hat.is_finite()
+        && out.z.iter().all(|z| z.is_finite())
 }
 
 pub fn write_outputs(
     v: &mut Values,
-    o: &ControllerOutputVars,
+    c: &ControllerVars,
     s: &ControllerState,
     out: &ControllerOutput,
 ) {
+    let o = &c.out;
     v.set_real(o.u, out.u);
     v.set_real(o.e1, out.e1);
     v.set_real(o.v, out.v);
@@ -84,16 +112,29 @@ pub fn write_outputs(
         }
         v.set_real(o.lg[j], s.l[j]);
     }
+    for (r, z) in c.estimate.z.iter().zip(out.z) {
+        v.set_real(*r, z);
+    }
+    v.set_real(c.estimate.f, out.f_hat);
 }
 
-/// Outputs before the first step: zero torque, the initial reference state and gains.
-pub fn initial_output(c: &Controller, x: &[f64; 4]) -> ControllerOutput {
-    let s = &c.state;
+/// Outputs before the first sample: zero torque, the gains, and the reference model and
+/// estimate the first sample would start from if the inputs stayed as they are now.
+pub fn initial_output(
+    c: &Controller,
+    x: &[f64; 4],
+    qd: &[f64; 5],
+) -> (ControllerState, ControllerOutput) {
+    let mut s = c.state;
+    s.xm = c.initial_reference(x, qd);
     let e = [x[0] - s.xm[0], x[1] - s.xm[1], -s.xm[2], -s.xm[3]];
-    ControllerOutput {
+    let out = ControllerOutput {
         u: 0.0,
         e1: e[0],
         v: c.tracking_energy(&e),
         z: [x[0], x[1], 0.0, 0.0],
-    }
+        f_hat: 0.0,
+        adapted: false,
+    };
+    (s, out)
 }

@@ -59,6 +59,34 @@ pub const TRAJECTORY: EnumType = EnumType {
     ],
 };
 
+pub const VELOCITY_SENSOR: EnumType = EnumType {
+    name: "VelocitySensor",
+    items: &[
+        (
+            "tachometer",
+            "true velocity plus white Gaussian noise of standard deviation velocityNoise",
+        ),
+        (
+            "encoderDifference",
+            "backward difference of the measured angles over the sample period",
+        ),
+    ],
+};
+
+pub const ESTIMATOR: EnumType = EnumType {
+    name: "Estimator",
+    items: &[
+        (
+            "ESO",
+            "extended-state observer fed by the measured link angle (robust to sensor noise)",
+        ),
+        (
+            "differences",
+            "backward differences of the measured link velocity (exact sensors only)",
+        ),
+    ],
+};
+
 /// Number of gain rows exposed (the LFM's 3 rules; with EFM row 3 stays 0).
 pub const GAIN_ROWS: usize = 3;
 
@@ -135,13 +163,13 @@ declare_block! {
             .doc("TS rule base: 1 = EFM (exact sector, 2 rules), 2 = LFM (linearization, 3 rules)")],
         adaptive: BoolVar = [Decl::boolean("adaptive", 0, true).tunable()
             .doc("adapt the PDC gains online; false = fixed nominal-gain PDC baseline")],
-        omega0: RealVar = [Decl::parameter("omega0", 0, 20.0).unit("rad/s").above(0.0)
+        omega0: RealVar = [Decl::parameter("omega0", 0, 40.0).unit("rad/s").above(0.0).at_most(80.0)
             .doc("reference-model speed: characteristic polynomial s^4 + 5w s^3 + 10w^2 s^2 + 10w^3 s + 4w^4 (w = 1 is the paper's Eq. 39)")],
-        gamma_bar: RealVar = [Decl::parameter("gammaBar", 1, 100.0).tunable().at_least(0.0)
+        gamma_bar: RealVar = [Decl::parameter("gammaBar", 1, 300.0).tunable().at_least(0.0)
             .doc("normalised adaptation gain; the law uses gamma = gammaBar omega0^5 / bhat")],
         sigma: RealVar = [Decl::parameter("sigma", 2, 0.1).tunable().unit("1/s").at_least(0.0)
             .doc("sigma-modification rate pulling the gains toward their initial values")],
-        normalized: BoolVar = [Decl::boolean("normalized", 1, false).tunable()
+        normalized: BoolVar = [Decl::boolean("normalized", 1, true).tunable()
             .doc("divide the adaptive law by 1 + z'Gphi z + gr r^2 (normalised gradient)")],
         q1: [RealVar; 4] as [Decl; 4] = [
             Decl::parameter("Q1[1]", 3, 1.0).above(0.0)
@@ -231,8 +259,72 @@ declare_block! {
             .doc("angular frequency of the sine")],
         rise_time: RealVar = [Decl::parameter("qdRiseTime", 2, 2.0).unit("s").above(0.0)
             .doc("duration of the smooth step's rise")],
-        control_period: RealVar = [Decl::parameter("controlPeriod", 3, 1e-3).unit("s").above(0.0)
+        control_period: RealVar = [Decl::parameter("controlPeriod", 3, 1e-3).unit("s").above(0.0).at_most(2e-3)
             .doc("fixed sample period of the internal controller, whatever the communication step")],
+    }
+}
+
+declare_block! {
+    /// The plant's sensor model (defaults: exact sensors).
+    pub struct SensorVars, SensorDecls = SENSOR_PARAMETERS {
+        link_counts: IntVar = [Decl::integer("linkEncoderCounts", 0, 0).at_least(0.0)
+            .doc("link encoder counts per revolution: the measured link angle is rounded to 2 pi / counts (0 = exact)")],
+        motor_counts: IntVar = [Decl::integer("motorEncoderCounts", 1, 0).at_least(0.0)
+            .doc("motor encoder counts per revolution: the measured motor angle is rounded to 2 pi / counts (0 = exact)")],
+        velocity: IntVar = [Decl::enumeration("velocitySensor", 2, &VELOCITY_SENSOR, 1)
+            .doc("measured velocities: 1 = tachometer (true velocity + Gaussian noise velocityNoise), 2 = backward difference of the measured angles")],
+        seed: IntVar = [Decl::integer("noiseSeed", 3, 1).at_least(0.0)
+            .doc("seed of the sensor-noise generator (same seed, same noise)")],
+        noise: RealVar = [Decl::parameter("velocityNoise", 0, 0.0).unit("rad/s").at_least(0.0)
+            .doc("standard deviation of the tachometer noise on both velocities, per sample")],
+    }
+}
+
+declare_block! {
+    /// What the sensors report.
+    pub struct SensorOutputVars, SensorOutputDecls = SENSOR_OUTPUTS {
+        y: [RealVar; 4] as [Decl; 4] = [
+            Decl::output("y[1]", 0).unit("rad").doc("measured link angle"),
+            Decl::output("y[2]", 1).unit("rad/s").doc("measured link velocity"),
+            Decl::output("y[3]", 2).unit("rad").doc("measured motor angle"),
+            Decl::output("y[4]", 3).unit("rad/s").doc("measured motor velocity"),
+        ],
+    }
+}
+
+declare_block! {
+    /// The controller's estimator of the link-side coordinates and its design.
+    pub struct EstimatorVars, EstimatorDecls = ESTIMATOR_PARAMETERS {
+        kind: IntVar = [Decl::enumeration("estimator", 0, &ESTIMATOR, 1)
+            .doc("source of the link acceleration and jerk: 1 = extended-state observer on the measured link angle, 2 = backward differences of the measured link velocity")],
+        bandwidth: RealVar = [Decl::parameter("esoBandwidth", 0, 150.0).unit("rad/s").above(0.0).at_most(600.0)
+            .doc("ESO bandwidth: its error poles sit near this value (faster tracks the disturbance better and passes more encoder noise)")],
+        stiffness: RealVar = [Decl::parameter("esoStiffness", 1, 40.0).unit("N.m/rad").above(0.0)
+            .doc("upper bound of the true joint stiffness; the ESO input gain is esoStiffness/(Ihat Jhat) and must not underestimate the true one")],
+        compensation: BoolVar = [Decl::boolean("disturbanceCompensation", 0, false).tunable()
+            .doc("subtract the ESO's lumped-disturbance estimate fHat/b0 from the torque")],
+    }
+}
+
+declare_block! {
+    /// What the estimator sees.
+    pub struct EstimatorOutputVars, EstimatorOutputDecls = ESTIMATOR_OUTPUTS {
+        z: [RealVar; 4] as [Decl; 4] = [
+            Decl::output("zHat[1]", 0).unit("rad").doc("link angle used by the law (the measured one)"),
+            Decl::output("zHat[2]", 1).unit("rad/s").doc("estimated link velocity"),
+            Decl::output("zHat[3]", 2).unit("rad/s2").doc("estimated link acceleration"),
+            Decl::output("zHat[4]", 3).unit("rad/s3").doc("estimated link jerk"),
+        ],
+        f: RealVar = [Decl::output("fHat", 4).unit("rad/s4")
+            .doc("ESO estimate of the lumped disturbance in the link jerk's derivative (0 with differences)")],
+    }
+}
+
+declare_block! {
+    /// The controller FMU's sample period.
+    pub struct SamplePeriodVars, SamplePeriodDecls = SAMPLE_PERIOD {
+        period: RealVar = [Decl::parameter("controlPeriod", 0, 1e-3).unit("s").above(0.0).at_most(2e-3)
+            .doc("sample period the controller is designed for; a communication step longer than it is refused, shorter steps hold the torque between samples")],
     }
 }
 
@@ -244,16 +336,21 @@ declare_model! {
         out: PlantOutputVars = at(1, 0, 0),
         physics: PlantPhysicsVars = at(6, 0, 0),
         start: PlantStartVars = at(14, 0, 0),
+        sensors: SensorVars = at(19, 0, 0),
+        measured: SensorOutputVars = at(20, 0, 0),
     }
 }
 
 declare_model! {
     /// Value references of the controller FMU.
     pub struct TsFuzzyMracVars = TS_FUZZY_MRAC("TsFuzzyMrac", UNITS, 10.0,
-        "Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data, one sample per fmi2DoStep") {
+        "Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data at controlPeriod: one sample per period, longer steps refused, shorter steps hold the torque") {
         inp: ControllerInputVars = at(0, 0, 0),
         out: ControllerOutputVars = at(9, 0, 0),
         par: ControllerParameterVars = at(31, 0, 0),
+        estimator: EstimatorVars = at(46, 1, 3),
+        estimate: EstimatorOutputVars = at(48, 0, 0),
+        sampling: SamplePeriodVars = at(53, 0, 0),
     }
 }
 
@@ -268,6 +365,10 @@ declare_model! {
         start: PlantStartVars = at(36, 0, 0),
         controller: ControllerParameterVars = at(41, 0, 0),
         trajectory: TrajectoryVars = at(56, 1, 0),
+        estimator: EstimatorVars = at(60, 2, 3),
+        estimate: EstimatorOutputVars = at(62, 0, 0),
+        sensors: SensorVars = at(67, 3, 0),
+        measured: SensorOutputVars = at(68, 0, 0),
     }
 }
 

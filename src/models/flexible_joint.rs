@@ -1,9 +1,13 @@
-//! The plant FMU `FlexibleJoint`: torque input held over the communication step, state outputs.
-//! The state lives in the output values x[1..4], so FMU state needs nothing internal.
+//! The plant FMU `FlexibleJoint`: torque input held over the communication step, true state
+//! outputs x[1..4] and what the sensors measure of them, y[1..4], at every communication point.
+//! The state lives in the output values; the sensors' memory (noise generator, previous angles)
+//! is the only internal state.
 
 use super::declarations::{FlexibleJointVars, PlantPhysicsVars, PlantStartVars, PLANT_START};
+use super::sensor_io::{read_sensors, write_measured};
 use crate::fmi2::model::{Model, StepError};
 use crate::fmi2::values::Values;
+use crate::plant::sensor::{SensorConfig, Sensors, STATE_LEN as SENSOR_LEN};
 use crate::plant::{advance, substep_count, FlexibleJointParams};
 
 /// More internal steps than this in one communication step is a master's mistake, not a request.
@@ -14,6 +18,7 @@ pub struct FlexibleJointModel {
     vars: FlexibleJointVars,
     params: FlexibleJointParams,
     max_step: f64,
+    sensors: Sensors,
 }
 
 impl Default for FlexibleJointModel {
@@ -28,6 +33,7 @@ impl FlexibleJointModel {
             vars: FlexibleJointVars::new(),
             params: FlexibleJointParams::default(),
             max_step: PLANT_START.max_internal_step.real_start(),
+            sensors: Sensors::new(SensorConfig::default()),
         }
     }
 }
@@ -70,12 +76,16 @@ impl Model for FlexibleJointModel {
     fn initialize(&mut self, v: &mut Values, start_time: f64) -> Result<(), String> {
         let (params, max_step, x0) =
             read_plant_parameters(v, &self.vars.physics, &self.vars.start)?;
+        let mut sensors = read_sensors(v, &self.vars.sensors)?;
+        let y = sensors.start(&x0);
         self.params = params;
         self.max_step = max_step;
+        self.sensors = sensors;
         for (r, x) in self.vars.out.x.iter().zip(x0) {
             v.set_real(*r, x);
         }
         v.set_real(self.vars.out.m, params.mass(start_time));
+        write_measured(v, &self.vars.measured, &y);
         Ok(())
     }
 
@@ -89,10 +99,12 @@ impl Model for FlexibleJointModel {
                 last_successful_time: t,
             });
         }
+        let y = self.sensors.measure(&next, h);
         for (r, x) in self.vars.out.x.iter().zip(next) {
             v.set_real(*r, x);
         }
         v.set_real(self.vars.out.m, self.params.mass(t + h));
+        write_measured(v, &self.vars.measured, &y);
         Ok(())
     }
 
@@ -102,23 +114,38 @@ impl Model for FlexibleJointModel {
     }
 
     fn internal_len(&self) -> usize {
-        0
+        SENSOR_LEN
     }
 
-    fn save_internal(&self, _out: &mut [f64]) {}
+    fn save_internal(&self, out: &mut [f64]) {
+        match out.get_mut(..SENSOR_LEN) {
+            Some(words) => {
+                let mut buf = [0.0; SENSOR_LEN];
+                self.sensors.save(&mut buf);
+                words.copy_from_slice(&buf);
+            }
+            None => out.iter_mut().for_each(|x| *x = 0.0),
+        }
+    }
 
     fn restore_internal(
         &mut self,
         v: &mut Values,
         initialized: bool,
         _start_time: f64,
-        _buf: &[f64],
+        buf: &[f64],
     ) -> Result<(), String> {
+        let words: &[f64; SENSOR_LEN] = buf
+            .try_into()
+            .map_err(|_| format!("plant state has {} words, expected {SENSOR_LEN}", buf.len()))?;
         if initialized {
             let (params, max_step, _) =
                 read_plant_parameters(v, &self.vars.physics, &self.vars.start)?;
+            let mut sensors = read_sensors(v, &self.vars.sensors)?;
+            sensors.restore(words)?;
             self.params = params;
             self.max_step = max_step;
+            self.sensors = sensors;
         }
         Ok(())
     }

@@ -1,14 +1,17 @@
 //! The closed-loop FMU `FlexibleJointMrac`: plant + controller + trajectory generator. The
 //! controller samples on its own fixed grid t0 + n·controlPeriod, whatever communication step the
 //! master uses, so the trajectory does not depend on the master's step (a step that is not a
-//! multiple of the period only splits the plant integration at the communication point).
+//! multiple of the period only splits the plant integration at the communication point). The
+//! controller is fed what the sensor model measures of the plant at each sample instant.
 
-use super::controller_io;
+use super::controller_io::{self, ControllerVars};
 use super::declarations::{ClosedLoopVars, TRAJECTORY_PARAMETERS};
 use super::flexible_joint::{check_substeps, read_plant_parameters};
+use super::sensor_io::{read_sensors, write_measured};
 use crate::control::{Controller, ControllerState, Trajectory};
 use crate::fmi2::model::{Model, StepError};
 use crate::fmi2::values::Values;
+use crate::plant::sensor::{Sensors, STATE_LEN as SENSOR_LEN};
 use crate::plant::{advance, FlexibleJointParams};
 
 /// Sample instants closer than this fraction of the period to a communication point coincide.
@@ -29,6 +32,9 @@ struct Running {
     next_sample: u64,
     /// Torque held since the last sample.
     u: f64,
+    sensors: Sensors,
+    /// The measurement at the latest sample instant (the next sample uses it).
+    y: [f64; 4],
 }
 
 /// More controller samples than this in one communication step is a master's (or a
@@ -48,6 +54,7 @@ fn check_samples(h: f64, period: f64) -> Result<(), StepError> {
 #[derive(Clone)]
 pub struct FlexibleJointMracModel {
     vars: ClosedLoopVars,
+    io: ControllerVars,
     running: Option<Running>,
 }
 
@@ -57,8 +64,9 @@ impl Default for FlexibleJointMracModel {
     }
 }
 
-/// Words of internal state beyond the controller's: x (4), time, next_sample, u.
-const EXTRA_LEN: usize = 7;
+/// Words of internal state beyond the controller's: x (4), time, next_sample, u, the sensors'
+/// memory, the latest measurement y (4).
+const EXTRA_LEN: usize = 7 + SENSOR_LEN + 4;
 
 fn read_trajectory(v: &Values, vars: &ClosedLoopVars) -> Result<(Trajectory, f64), String> {
     let t = &vars.trajectory;
@@ -88,8 +96,15 @@ fn read_trajectory(v: &Values, vars: &ClosedLoopVars) -> Result<(Trajectory, f64
 
 impl FlexibleJointMracModel {
     pub fn new() -> Self {
+        let vars = ClosedLoopVars::new();
         Self {
-            vars: ClosedLoopVars::new(),
+            io: ControllerVars {
+                par: vars.controller,
+                estimator: vars.estimator,
+                out: vars.controller_out,
+                estimate: vars.estimate,
+            },
+            vars,
             running: None,
         }
     }
@@ -97,14 +112,9 @@ impl FlexibleJointMracModel {
     fn build(&self, v: &Values, start_time: f64) -> Result<Running, String> {
         let (plant, max_step, x0) = read_plant_parameters(v, &self.vars.physics, &self.vars.start)?;
         let (trajectory, period) = read_trajectory(v, &self.vars)?;
-        let mut controller = controller_io::build(v, &self.vars.controller)?;
-        controller_io::start(
-            &mut controller,
-            v,
-            &self.vars.controller,
-            &x0,
-            &trajectory.sample(start_time),
-        );
+        let controller = controller_io::build(v, &self.io, period)?;
+        let mut sensors = read_sensors(v, &self.vars.sensors)?;
+        let y = sensors.start(&x0);
         Ok(Running {
             plant,
             max_step,
@@ -116,6 +126,8 @@ impl FlexibleJointMracModel {
             time: start_time,
             next_sample: 0,
             u: 0.0,
+            sensors,
+            y,
         })
     }
 
@@ -126,6 +138,7 @@ impl FlexibleJointMracModel {
         }
         v.set_real(o.m, r.plant.mass(r.time));
         v.set_real(self.vars.qd.qd, r.trajectory.sample(r.time)[0]);
+        write_measured(v, &self.vars.measured, &r.y);
     }
 }
 
@@ -138,8 +151,9 @@ impl Running {
 impl Model for FlexibleJointMracModel {
     fn initialize(&mut self, v: &mut Values, start_time: f64) -> Result<(), String> {
         let r = self.build(v, start_time)?;
-        let out = controller_io::initial_output(&r.controller, &r.x);
-        controller_io::write_outputs(v, &self.vars.controller_out, &r.controller.state, &out);
+        let qd = r.trajectory.sample(start_time);
+        let (state, out) = controller_io::initial_output(&r.controller, &r.y, &qd);
+        controller_io::write_outputs(v, &self.io, &state, &out);
         self.write_plant(v, &r);
         self.running = Some(r);
         Ok(())
@@ -167,8 +181,10 @@ impl Model for FlexibleJointMracModel {
             let sample_at = r.sample_time(r.next_sample);
             if sample_at <= r.time + tol {
                 let qd = r.trajectory.sample(sample_at);
-                let out = r.controller.step(&r.x, &qd, r.period);
-                if !out.u.is_finite() || !controller_io::state_is_finite(&r.controller.state) {
+                let out = r.controller.step(&r.y, &qd, r.period);
+                if !controller_io::output_is_finite(&out)
+                    || !controller_io::state_is_finite(&r.controller.state)
+                {
                     return Err(self.diverged(sample_at));
                 }
                 r.u = out.u;
@@ -176,6 +192,7 @@ impl Model for FlexibleJointMracModel {
                 last_out = Some(out);
             }
             let next = r.sample_time(r.next_sample);
+            let at_sample = next < end + tol;
             let seg_end = if next < end - tol { next } else { end };
             let x = advance(&r.plant, r.time, &r.x, r.u, seg_end - r.time, r.max_step);
             if x.iter().any(|c| !c.is_finite()) {
@@ -183,10 +200,14 @@ impl Model for FlexibleJointMracModel {
             }
             r.x = x;
             r.time = seg_end;
+            if at_sample {
+                r.y = r.sensors.measure(&r.x, r.period);
+            }
         }
         r.time = end;
         if let Some(out) = last_out {
-            controller_io::write_outputs(v, &self.vars.controller_out, &r.controller.state, &out);
+            let state = r.controller.state;
+            controller_io::write_outputs(v, &self.io, &state, &out);
         }
         self.write_plant(v, &r);
         self.running = Some(r);
@@ -195,7 +216,8 @@ impl Model for FlexibleJointMracModel {
 
     fn parameters_changed(&mut self, v: &mut Values) -> Result<(), String> {
         let plant = read_plant_parameters(v, &self.vars.physics, &self.vars.start)?.0;
-        let config = controller_io::read_config(v, &self.vars.controller)?;
+        let period = v.real(self.vars.trajectory.control_period);
+        let config = controller_io::read_config(v, &self.io, period)?;
         if let Some(r) = self.running.as_mut() {
             r.controller.retune(config)?;
             r.plant = plant;
@@ -218,6 +240,10 @@ impl Model for FlexibleJointMracModel {
             extra[4] = r.time;
             extra[5] = r.next_sample as f64;
             extra[6] = r.u;
+            let mut words = [0.0; SENSOR_LEN];
+            r.sensors.save(&mut words);
+            extra[7..7 + SENSOR_LEN].copy_from_slice(&words);
+            extra[7 + SENSOR_LEN..].copy_from_slice(&r.y);
         }
     }
 
@@ -240,7 +266,7 @@ impl Model for FlexibleJointMracModel {
             return Ok(());
         }
         let mut r = self.build(v, start_time)?;
-        r.controller.state = ControllerState::read_from(&buf[..ControllerState::LEN]);
+        r.controller.state = ControllerState::read_from(&buf[..ControllerState::LEN])?;
         let extra = &buf[ControllerState::LEN..];
         r.x.copy_from_slice(&extra[..4]);
         r.time = extra[4];
@@ -260,6 +286,10 @@ impl Model for FlexibleJointMracModel {
             ));
         }
         r.u = extra[6];
+        let mut words = [0.0; SENSOR_LEN];
+        words.copy_from_slice(&extra[7..7 + SENSOR_LEN]);
+        r.sensors.restore(&words)?;
+        r.y.copy_from_slice(&extra[7 + SENSOR_LEN..]);
         self.running = Some(r);
         Ok(())
     }

@@ -1,22 +1,36 @@
-//! The controller FMU `TsFuzzyMrac`, a sampled-data controller: fmi2DoStep(t, h) samples the
-//! inputs set at t, computes the torque for [t, t+h], updates the gains and the reference model,
-//! and exposes that torque as `u`. A master sets the inputs, steps the controller, reads `u` and
-//! hands it to the plant for the same interval (controller first, then plant).
+//! The controller FMU `TsFuzzyMrac`, a sampled-data controller designed for `controlPeriod`. It
+//! samples on the grid t_start + n·controlPeriod: the fmi2DoStep(t, h) whose t reaches the next
+//! grid instant samples the inputs set at t, computes the torque for the period that follows,
+//! updates the gains, the reference model and the estimator, and exposes the torque as `u`;
+//! other steps (shorter than the period) hold it. A step longer than the period would skip
+//! samples the design needs, so it is refused. The first sample is the first fmi2DoStep, so it
+//! does not matter whether a master set the inputs during or after initialization mode.
+//! A master sets the inputs, steps the controller, reads `u` and hands it to the plant for the
+//! same interval (controller first, then plant).
 
-use super::controller_io;
+use super::controller_io::{self, ControllerVars};
 use super::declarations::TsFuzzyMracVars;
 use crate::control::{Controller, ControllerState};
 use crate::fmi2::model::{Model, StepError};
 use crate::fmi2::values::Values;
 
-/// One sample per step: a period beyond this is a master's mistake, refused as the plant
-/// refuses a step of more than 1e7 internal steps (1000 s at the default maxInternalStep).
-pub const MAX_SAMPLE_PERIOD: f64 = 1e3;
+/// Communication points within this fraction of the period of a grid instant are on it.
+const GRID_TOLERANCE: f64 = 1e-9;
+
+#[derive(Clone)]
+struct Running {
+    controller: Controller,
+    period: f64,
+    start_time: f64,
+    /// Index of the next sample (at start_time + next_sample·period).
+    next_sample: u64,
+}
 
 #[derive(Clone)]
 pub struct TsFuzzyMracModel {
     vars: TsFuzzyMracVars,
-    controller: Option<Controller>,
+    io: ControllerVars,
+    running: Option<Running>,
 }
 
 impl Default for TsFuzzyMracModel {
@@ -25,11 +39,21 @@ impl Default for TsFuzzyMracModel {
     }
 }
 
+/// Words of internal state beyond the controller's: the sample counter.
+const EXTRA_LEN: usize = 1;
+
 impl TsFuzzyMracModel {
     pub fn new() -> Self {
+        let vars = TsFuzzyMracVars::new();
         Self {
-            vars: TsFuzzyMracVars::new(),
-            controller: None,
+            io: ControllerVars {
+                par: vars.par,
+                estimator: vars.estimator,
+                out: vars.out,
+                estimate: vars.estimate,
+            },
+            vars,
+            running: None,
         }
     }
 
@@ -39,60 +63,88 @@ impl TsFuzzyMracModel {
             self.vars.inp.qd.map(|r| v.real(r)),
         )
     }
+
+    fn build(&self, v: &Values, start_time: f64) -> Result<Running, String> {
+        let period = v.real(self.vars.sampling.period);
+        Ok(Running {
+            controller: controller_io::build(v, &self.io, period)?,
+            period,
+            start_time,
+            next_sample: 0,
+        })
+    }
 }
 
 impl Model for TsFuzzyMracModel {
-    /// Builds the controller (Lyapunov solve, initial gains) and starts the reference model at
-    /// the trajectory inputs and the differentiator at the measured state set so far.
-    fn initialize(&mut self, v: &mut Values, _start_time: f64) -> Result<(), String> {
-        let mut c = controller_io::build(v, &self.vars.par)?;
+    /// Builds the controller (Lyapunov solve, initial gains, observer design); the outputs show
+    /// where the first sample would start from with the inputs set so far.
+    fn initialize(&mut self, v: &mut Values, start_time: f64) -> Result<(), String> {
+        let r = self.build(v, start_time)?;
         let (x, qd) = self.inputs(v);
-        controller_io::start(&mut c, v, &self.vars.par, &x, &qd);
-        let out = controller_io::initial_output(&c, &x);
-        controller_io::write_outputs(v, &self.vars.out, &c.state, &out);
-        self.controller = Some(c);
+        let (state, out) = controller_io::initial_output(&r.controller, &x, &qd);
+        controller_io::write_outputs(v, &self.io, &state, &out);
+        self.running = Some(r);
         Ok(())
     }
 
     fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), StepError> {
-        if h > MAX_SAMPLE_PERIOD {
-            return Err(StepError::Error(format!(
-                "step size {h} s exceeds the longest sample period {MAX_SAMPLE_PERIOD} s"
-            )));
-        }
         let (x, qd) = self.inputs(v);
-        let Some(c) = self.controller.as_mut() else {
+        let Some(r) = self.running.as_mut() else {
             return Err(StepError::Error("controller not initialized".into()));
         };
-        let saved = c.state;
-        let out = c.step(&x, &qd, h);
-        if !out.u.is_finite() || !out.v.is_finite() || !controller_io::state_is_finite(&c.state) {
-            c.state = saved;
+        let tol = GRID_TOLERANCE * r.period;
+        if h > r.period + tol {
+            return Err(StepError::Error(format!(
+                "communication step {h} s is longer than controlPeriod = {} s: the controller samples once per period and would skip samples; step at most {} s, or set controlPeriod (this design tolerates up to {} s)",
+                r.period,
+                r.period,
+                r.controller.config().max_sample_period()
+            )));
+        }
+        let due = r.start_time + r.next_sample as f64 * r.period;
+        if t < due - tol {
+            return Ok(()); // between samples: the torque is held
+        }
+        let saved = r.controller.state;
+        let out = r.controller.step(&x, &qd, r.period);
+        if !controller_io::output_is_finite(&out)
+            || !controller_io::state_is_finite(&r.controller.state)
+        {
+            r.controller.state = saved;
             return Err(StepError::Discard {
-                message: format!("controller diverged at t = {t}: torque, gains or reference state became non-finite; outputs keep their last finite values"),
+                message: format!("controller diverged at t = {t}: torque, gains, reference or estimator state became non-finite; outputs keep their last finite values"),
                 last_successful_time: t,
             });
         }
-        controller_io::write_outputs(v, &self.vars.out, &c.state, &out);
+        // A late sample (communication points off the grid) moves the grid on, never back:
+        // one sample per step at most, whatever history a restored state carries.
+        let behind = ((t - r.start_time) / r.period + GRID_TOLERANCE).floor();
+        r.next_sample = (r.next_sample + 1).max(behind as u64 + 1);
+        let state = r.controller.state;
+        controller_io::write_outputs(v, &self.io, &state, &out);
         Ok(())
     }
 
     fn parameters_changed(&mut self, v: &mut Values) -> Result<(), String> {
-        let config = controller_io::read_config(v, &self.vars.par)?;
-        match self.controller.as_mut() {
-            Some(c) => c.retune(config),
+        let period = v.real(self.vars.sampling.period);
+        let config = controller_io::read_config(v, &self.io, period)?;
+        match self.running.as_mut() {
+            Some(r) => r.controller.retune(config),
             None => Ok(()),
         }
     }
 
     fn internal_len(&self) -> usize {
-        ControllerState::LEN
+        ControllerState::LEN + EXTRA_LEN
     }
 
     fn save_internal(&self, out: &mut [f64]) {
-        match &self.controller {
-            Some(c) if out.len() >= ControllerState::LEN => c.state.write_to(out),
-            _ => out.iter_mut().for_each(|x| *x = 0.0),
+        out.iter_mut().for_each(|x| *x = 0.0);
+        if let (Some(r), true) = (&self.running, out.len() >= self.internal_len()) {
+            r.controller
+                .state
+                .write_to(&mut out[..ControllerState::LEN]);
+            out[ControllerState::LEN] = r.next_sample as f64;
         }
     }
 
@@ -100,23 +152,30 @@ impl Model for TsFuzzyMracModel {
         &mut self,
         v: &mut Values,
         initialized: bool,
-        _start_time: f64,
+        start_time: f64,
         buf: &[f64],
     ) -> Result<(), String> {
-        if buf.len() != ControllerState::LEN {
+        if buf.len() != self.internal_len() {
             return Err(format!(
                 "controller state has {} words, expected {}",
                 buf.len(),
-                ControllerState::LEN
+                self.internal_len()
             ));
         }
-        self.controller = if initialized {
-            let mut c = controller_io::build(v, &self.vars.par)?;
-            c.state = ControllerState::read_from(buf);
-            Some(c)
-        } else {
-            None
-        };
+        if !initialized {
+            self.running = None;
+            return Ok(());
+        }
+        let mut r = self.build(v, start_time)?;
+        r.controller.state = ControllerState::read_from(&buf[..ControllerState::LEN])?;
+        let n = buf[ControllerState::LEN];
+        if !((0.0..9.0e15).contains(&n) && n.fract() == 0.0) {
+            return Err(format!(
+                "controller state has an invalid sample counter {n}"
+            ));
+        }
+        r.next_sample = n as u64;
+        self.running = Some(r);
         Ok(())
     }
 

@@ -3,6 +3,7 @@
 
 pub mod flexible_joint;
 pub mod integrator;
+pub mod sensor;
 
 pub use flexible_joint::FlexibleJointParams;
 pub use integrator::{advance, substep_count};

@@ -596,7 +596,7 @@ pub fn run_steps(
         );
         t += h;
         let (s, out) = fmu.get_real(&all);
-        assert_eq!(s, OK);
+        assert_eq!(s, OK, "{:?}", fmu.log.messages());
         bits.extend(out.iter().map(|x| x.to_bits()));
     }
     (bits, t)

@@ -1,8 +1,10 @@
 """Closed-loop acceptance tests of FlexibleJointMrac (plant + TS-fuzzy MRAC + trajectory).
 
-Run through ``fmpy.simulate_fmu`` as a user would. The set-ups follow /work/shared/paper/ERRATA.md:
-the paper's plant (k = 31, M(t) = 0.2687 + 0.15 sin 3πt) and the working formulation
-(ω0 = 20, γ̄ = 100, σ = 0.1), controller sampled at controlPeriod = 1 ms.
+Run through ``fmpy.simulate_fmu`` as a user would: the paper's plant (k = 31,
+M(t) = 0.2687 + 0.15 sin 3πt) under the original working formulation (backward-difference
+estimator, ω0 = 20, γ̄ = 100, σ = 0.1, unnormalised; set explicitly below, since the FMU's default
+is now the faster ESO design tested in test_sensors.py), exact sensors, controller sampled at
+controlPeriod = 1 ms.
 
 Acceptance criteria (product spec):
 * tracking 0.5 sin t for 30 s from rest at q = 0: RMS(x1 − qd) ≤ 0.02 rad for EFM and LFM,
@@ -39,6 +41,8 @@ FROM_ZERO = {"x0[1]": 0.0, "x0[3]": 0.0}  # rest at q = 0 (ERRATA's tracking set
 SINE = {"trajectory": 2, "qdAmp": 0.5, "qdFreq": 1.0}
 REGULATION = {"trajectory": 1}
 MODELS = {"EFM": 1, "LFM": 2}
+#: The original working formulation (docs/formulation.md): what this module's bars were set for.
+ORIGINAL = {"estimator": 2, "omega0": 20.0, "gammaBar": 100.0, "normalized": False}
 
 RMS_MAX = 0.02  # rad
 ADAPTIVE_GAIN = 5.0  # adaptive must be at least this many times better than fixed gains
@@ -61,6 +65,7 @@ class Runs:
         self._cache: dict = {}
 
     def get(self, stop_time=30.0, output_interval=1e-3, **start):
+        start = {**ORIGINAL, **start}
         key = (stop_time, output_interval, tuple(sorted(start.items())))
         if key not in self._cache:
             kwargs = dict(stop_time=stop_time, start_values=dict(start), output=OUTPUTS)
@@ -228,6 +233,6 @@ def test_gains_adapt_and_signals_finite(runs, model, record_property):
         for name in ("e1", "V", "u") + tuple(STATE):
             assert np.all(np.isfinite(r[name])), f"{model}: {name} not finite"
         assert np.all(r["V"] >= 0.0)
-    # Output row k holds x(t_k) and the reference state xm(t_k) (already advanced by the sample
-    # at t_{k-1}); e1 is the error x1 - xm1 of that sample, i.e. of row k - 1.
-    assert np.allclose(ad["e1"][1:], ad["x[1]"][:-1] - ad["xm[1]"][:-1], atol=1e-12, rtol=0)
+    # Output row k holds x(t_k) and the controller outputs of the sample at t_{k-1}: its
+    # reference state xm(t_{k-1}) and its error e1 = x1(t_{k-1}) - xm1(t_{k-1}).
+    assert np.allclose(ad["e1"][1:], ad["x[1]"][:-1] - ad["xm[1]"][1:], atol=1e-12, rtol=0)

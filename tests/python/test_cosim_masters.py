@@ -13,6 +13,10 @@
    its derivatives before every step with the override manipulator: RMS <= 0.02. Both must
    agree with ``cosim.run_two_fmu(..., scheme="jacobi")`` to <= 1e-9 rad (an independent check
    of the delay model), and are compared with the fmpy closed-loop results.
+
+Every run uses the conservative design (ESO, ω0 = 20, γ̄ = 100, unnormalised: ``CONSERVATIVE``),
+whose torque stays below 5 N·m from rest at π/6; the faster default design saturates the first few
+samples there (test_sensors.py tests it). libcosim can set its Real and Boolean parameters.
 """
 
 from __future__ import annotations
@@ -44,6 +48,7 @@ MATCH_CLOSED_LOOP = 1e-9  # rad
 MATCH_PY_PLANT = 1e-6  # rad
 REG_MAX = 1e-3  # rad
 U_MAX = 5.0
+CONSERVATIVE = {"omega0": 20.0, "gammaBar": 100.0, "normalized": False}
 SUBPROCESS_TIMEOUT = 180  # s
 
 
@@ -70,7 +75,7 @@ def cache() -> Cache:
 
 
 def closed_loop(fmus, cache, model="EFM", stop_time=T_TRACK, **start):
-    sv = {"fuzzyModel": MODELS[model], **start}
+    sv = {**CONSERVATIVE, "fuzzyModel": MODELS[model], **start}
     key = ("closed", stop_time, tuple(sorted(sv.items())))
     return cache.get_or(key, lambda: fmpy.simulate_fmu(
         fmus["FlexibleJointMrac"], stop_time=stop_time, output_interval=STEP, start_values=sv))
@@ -82,7 +87,8 @@ def two_fmu(fmus, cache, model="EFM", trajectory=SINE, stop_time=T_TRACK, plant_
     key = ("two", plant, model, trajectory, stop_time, tuple(sorted(plant_start.items())), scheme)
     return cache.get_or(key, lambda: cosim.run_two_fmu(
         plant, fmus["TsFuzzyMrac"], stop_time, step=STEP, trajectory=trajectory,
-        plant_start=plant_start, controller_start={"fuzzyModel": MODELS[model]}, scheme=scheme))
+        plant_start=plant_start, controller_start={**CONSERVATIVE, "fuzzyModel": MODELS[model]},
+        scheme=scheme))
 
 
 # --------------------------------------------------------------------------------------------
@@ -262,9 +268,13 @@ def py_plant_fmu(tmp_path_factory) -> str:
 def test_python_plant_has_flexible_joint_interface(py_plant_fmu, fmus):
     ours = {v.name: v for v in fmpy.read_model_description(fmus["FlexibleJoint"]).modelVariables}
     theirs = {v.name: v for v in fmpy.read_model_description(py_plant_fmu).modelVariables}
-    assert set(ours) == set(theirs)
-    for name, v in ours.items():
-        w = theirs[name]
+    # the third-party plant has no sensor model: ours adds exactly that, the rest is the same
+    sensor_model = {"y[1]", "y[2]", "y[3]", "y[4]", "linkEncoderCounts", "motorEncoderCounts",
+                    "velocitySensor", "velocityNoise", "noiseSeed"}
+    assert set(ours) - set(theirs) == sensor_model
+    assert set(theirs) <= set(ours)
+    for name, w in theirs.items():
+        v = ours[name]
         assert (w.causality, w.variability) == (v.causality, v.variability), name
         if v.start is not None:
             assert float(w.start) == pytest.approx(float(v.start), rel=1e-12, abs=1e-15), name
@@ -318,8 +328,11 @@ LIBCOSIM_SCRIPT = textwrap.dedent('''
             assert ex.connect_real_variables(p, pv[f"x[{i}]"], c, cv[f"x[{i}]"]) == 0
         for n, v in plant_initial.items():
             assert ex.real_initial_value(p, pv[n], float(v)), n
-        for n, v in controller_initial.items():
-            assert ex.real_initial_value(c, cv[n], float(v)), n
+        for n, v in {**cfg["controller_design"], **controller_initial}.items():
+            if isinstance(v, bool):
+                assert ex.boolean_initial_value(c, cv[n], v), n
+            else:
+                assert ex.real_initial_value(c, cv[n], float(v)), n
         return ex, p, c, pv, cv
 
     out = {}
@@ -382,6 +395,7 @@ def libcosim_run(fmus, tmp_path_factory):
     script = d / "run_libcosim.py"
     script.write_text(LIBCOSIM_SCRIPT)
     cfg = dict(plant=fmus["FlexibleJoint"], controller=fmus["TsFuzzyMrac"], out=str(d / "result"),
+               controller_design=CONSERVATIVE,
                step_ns=1_000_000, reg_steps=round(T_REG / STEP), track_steps=round(T_TRACK / STEP),
                amp=SINE[1], freq=SINE[2], track_plant_initial=FROM_ZERO)
     proc = subprocess.run([sys.executable, str(script), json.dumps(cfg)], capture_output=True,

@@ -1,0 +1,23 @@
+//! Reading the sensor model's parameters and writing the measured outputs: shared by the plant
+//! FMU and the closed-loop FMU so both measure identically.
+
+use super::declarations::{SensorOutputVars, SensorVars};
+use crate::fmi2::values::Values;
+use crate::plant::sensor::{SensorConfig, Sensors};
+
+pub fn read_sensors(v: &Values, s: &SensorVars) -> Result<Sensors, String> {
+    let config = SensorConfig::from_parameters(
+        v.integer(s.link_counts),
+        v.integer(s.motor_counts),
+        v.integer(s.velocity),
+        v.real(s.noise),
+        v.integer(s.seed),
+    )?;
+    Ok(Sensors::new(config))
+}
+
+pub fn write_measured(v: &mut Values, o: &SensorOutputVars, y: &[f64; 4]) {
+    for (r, y) in o.y.iter().zip(y) {
+        v.set_real(*r, *y);
+    }
+}
