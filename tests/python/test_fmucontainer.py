@@ -7,8 +7,8 @@ container, and the result is compared with the run of ``cosim.run_two_fmu`` (Gau
 controller's inputs set inside initialization mode):
 
 - regulation from rest at pi/6, referenceFromPlant off: bit for bit;
-- regulation, referenceFromPlant on: bit for bit once the controller takes its first sample at
-  the first fmi2DoStep (the container sets the looped inputs only after initialization);
+- regulation, referenceFromPlant on: bit for bit, because the controller takes its first sample
+  at the first fmi2DoStep (the container sets the looped inputs only after initialization);
 - tracking 0.5 sin t from rest at 0 (qd and derivatives fed as container inputs): bit for bit,
   RMS(x1 - qd) <= 0.02 rad, and the closed-loop FMU FlexibleJointMrac to <= 1e-9 rad.
 """
@@ -36,7 +36,6 @@ SINE = ("sine", 0.5, 1.0)
 QD = ("qd", "qd_d1", "qd_d2", "qd_d3", "qd_d4")
 RMS_MAX = 0.02
 MATCH_CLOSED_LOOP = 1e-9
-START_UP_PENDING = "start-up fix pending (lead)"
 
 
 @pytest.fixture(scope="module")
@@ -78,10 +77,7 @@ def two_fmu(fmus, trajectory=("regulation",), plant_start=None, controller_start
                              controller_start=controller_start or {}, record_gains=False)
 
 
-@pytest.mark.parametrize("reference_from_plant", [
-    False,
-    pytest.param(True, marks=pytest.mark.xfail(reason=START_UP_PENDING, strict=False)),
-])
+@pytest.mark.parametrize("reference_from_plant", [False, True])
 def test_container_regulation_is_the_two_fmu_loop_bit_for_bit(fmus, container,
                                                                reference_from_plant):
     r = run_container(container, {"tsfuzzymrac.referenceFromPlant": reference_from_plant})
