@@ -110,6 +110,8 @@ def sensor_table(fmu: Path) -> tuple[str, dict]:
     for dname, design in DESIGNS.items():
         for model in ("EFM", "LFM"):
             for vname, variant in VARIANTS.items():
+                if variant.get("disturbanceCompensation") and design["estimator"] != 1:
+                    continue  # f̂ comes from the ESO; with differencing there is none
                 for sname, sensors in SENSOR_CASES.items():
                     m = run_case(fmu, {**design, "fuzzyModel": 1 if model == "EFM" else 2}, variant, sensors)
                     all_m[(dname, model, vname, sname)] = m
@@ -140,23 +142,25 @@ def plots(fmu: Path, results: Path) -> None:
     plt.close(fig)
 
     out = ("x[1]", "x[2]", "x[3]", "x[4]", "M", "zHat[3]", "zHat[4]", "qd", "u")
-    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    for dname, design, style in (("ESO (default)", DEFAULT, "-"), ("differencing", ORIGINAL, ":")):
+    fig, axes = plt.subplots(2, 2, figsize=(11, 6), sharex=True)
+    for col, (dname, design) in enumerate((("ESO (default)", DEFAULT), ("backward differences", ORIGINAL))):
         r = simulate(fmu, {**TRACKING, **design, **noisy}, stop=3.0, output=out)
         true3, true4 = true_link_derivatives(r)
         # row k's estimate belongs to the sample at t_{k-1}: compare with the true values there
         t = r["time"][:-1]
-        for ax, est, tru, name in ((axes[0], r["zHat[3]"][1:], true3[:-1], "acceleration"),
-                                   (axes[1], r["zHat[4]"][1:], true4[:-1], "jerk")):
-            if style == "-":
-                ax.plot(t, tru, "k", lw=1.5, label=f"true link {name}")
-            ax.plot(t, est, style, lw=0.6, label=f"estimate, {dname}")
-    axes[0].set(title="Link-side coordinates under 16-bit angles + σv = 1e-2 rad/s", ylabel="q̈1 [rad/s²]",
-                ylim=(-20, 20))
-    axes[1].set(xlabel="t [s]", ylabel="q⃛1 [rad/s³]", ylim=(-400, 400))
-    for ax in axes:
-        ax.legend(fontsize=8)
-        ax.grid(True)
+        shown = (t >= 1.0) & (t <= 2.0)
+        for row, (est, tru, name, unit) in enumerate(((r["zHat[3]"][1:], true3[:-1], "acceleration", "rad/s²"),
+                                                      (r["zHat[4]"][1:], true4[:-1], "jerk", "rad/s³"))):
+            ax = axes[row, col]
+            err = float(np.sqrt(np.mean((est[t >= 1.0] - tru[t >= 1.0]) ** 2)))
+            ax.plot(t[shown], est[shown], lw=0.6, color="tab:orange" if col else "tab:blue", label="estimate")
+            ax.plot(t[shown], tru[shown], "k", lw=1.4, label=f"true link {name}")
+            ax.set(title=f"{dname}: {name}, RMS error {err:.3g} {unit}", ylabel=unit)
+            ax.legend(fontsize=8, loc="upper right")
+            ax.grid(True)
+    for ax in axes[-1]:
+        ax.set_xlabel("t [s]")
+    fig.suptitle("Link-side coordinates the law uses, 16-bit angles + σv = 1e-2 rad/s (tracking 0.5 sin t)")
     fig.tight_layout()
     fig.savefig(results / "sensors_estimates.png", dpi=110)
     plt.close(fig)
