@@ -38,6 +38,7 @@ DESIGNS = {
 }
 VARIANTS = {
     "adaptive": {"adaptive": True},
+    "adaptive + f̂ comp.": {"adaptive": True, "disturbanceCompensation": True},
     "fixed PDC": {"adaptive": False},
     "fixed PDC + f̂ comp.": {"adaptive": False, "disturbanceCompensation": True},
 }
