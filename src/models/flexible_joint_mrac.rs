@@ -73,16 +73,15 @@ fn read_trajectory(v: &Values, vars: &ClosedLoopVars) -> Result<(Trajectory, f64
     let amp = v.real(t.amp);
     let freq = v.real(t.freq);
     let rise = v.real(t.rise_time);
+    // Checked whatever the trajectory, so the declared range is the enforced one.
+    TRAJECTORY_PARAMETERS.rise_time.check(rise)?;
     let trajectory = match v.integer(t.kind) {
         1 => Trajectory::Regulation,
         2 => Trajectory::Sine { amp, freq },
-        3 => {
-            TRAJECTORY_PARAMETERS.rise_time.check(rise)?;
-            Trajectory::SmoothStep {
-                amp,
-                duration: rise,
-            }
-        }
+        3 => Trajectory::SmoothStep {
+            amp,
+            duration: rise,
+        },
         other => {
             return Err(format!(
                 "parameter trajectory = {other} must be 1 (regulation), 2 (sine) or 3 (smoothStep)"
