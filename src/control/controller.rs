@@ -70,17 +70,7 @@ impl Controller {
         let law = AdaptiveLaw::new(config.gamma_bar, w, b_hat, config.sigma, config.normalized)
             .with_rules(rules.n_rules());
         let (eso, eso_input_gain) = build_observer(&config, &rules)?;
-        let state = ControllerState {
-            k: k0,
-            l: l0,
-            xm: [0.0; 4],
-            x2_prev: 0.0,
-            z3_prev: 0.0,
-            xi: [0.0; 6],
-            u_prev: 0.0,
-            r_prev: 0.0,
-            started: false,
-        };
+        let state = ControllerState::initial(k0, l0);
         Ok(Self {
             config,
             rules,
@@ -168,17 +158,7 @@ impl Controller {
 
     /// Gains back to their initial values; the next `step` is the first sample of a run.
     pub fn reset(&mut self) {
-        self.state = ControllerState {
-            k: self.k0,
-            l: self.l0,
-            xm: [0.0; 4],
-            x2_prev: 0.0,
-            z3_prev: 0.0,
-            xi: [0.0; 6],
-            u_prev: 0.0,
-            r_prev: 0.0,
-            started: false,
-        };
+        self.state = ControllerState::initial(self.k0, self.l0);
     }
 
     /// The reference-model state a run starts from: on the trajectory, or (referenceFromPlant)

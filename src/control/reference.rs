@@ -24,26 +24,10 @@ fn rhs(c: &[f64; 4], x: &[f64; 4], r: f64) -> [f64; 4] {
     ]
 }
 
-/// One classical RK4 step of length h with r held (the sampled input is constant over a step).
+/// One RK4 step of length h with r held (zero-order hold), for comparison with the hold in use.
 #[inline]
 pub fn advance(c: &[f64; 4], x: &[f64; 4], r: f64, h: f64) -> [f64; 4] {
-    let at = |s: f64, k: &[f64; 4]| {
-        [
-            x[0] + s * k[0],
-            x[1] + s * k[1],
-            x[2] + s * k[2],
-            x[3] + s * k[3],
-        ]
-    };
-    let k1 = rhs(c, x, r);
-    let k2 = rhs(c, &at(0.5 * h, &k1), r);
-    let k3 = rhs(c, &at(0.5 * h, &k2), r);
-    let k4 = rhs(c, &at(h, &k3), r);
-    let mut out = *x;
-    for i in 0..4 {
-        out[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-    }
-    out
+    advance_foh(c, x, r, r, h)
 }
 
 /// One RK4 step of length h with r interpolated linearly from r0 to r1 (first-order hold): the

@@ -28,6 +28,22 @@ pub struct ControllerState {
 }
 
 impl ControllerState {
+    /// The state before the first sample of a run: gains at their initial values, the rest
+    /// primed by that first sample.
+    pub fn initial(k: [[f64; 4]; MAX_RULES], l: [f64; MAX_RULES]) -> Self {
+        Self {
+            k,
+            l,
+            xm: [0.0; 4],
+            x2_prev: 0.0,
+            z3_prev: 0.0,
+            xi: [0.0; 6],
+            u_prev: 0.0,
+            r_prev: 0.0,
+            started: false,
+        }
+    }
+
     /// Number of f64 in the flat layout: k (row-major), l, xm, x2_prev, z3_prev, xi, u_prev,
     /// r_prev, started (0 or 1).
     pub const LEN: usize = 4 * MAX_RULES + MAX_RULES + 4 + 2 + 6 + 3;

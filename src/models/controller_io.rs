@@ -138,3 +138,24 @@ pub fn initial_output(
     };
     (s, out)
 }
+
+/// A saved word count must match the model's layout exactly.
+pub fn check_state_len(buf: &[f64], expected: usize, what: &str) -> Result<(), String> {
+    if buf.len() == expected {
+        Ok(())
+    } else {
+        Err(format!(
+            "{what} state has {} words, expected {expected}",
+            buf.len()
+        ))
+    }
+}
+
+/// A saved sample counter: a whole number a run can have reached.
+pub fn sample_counter(word: f64, what: &str) -> Result<u64, String> {
+    if (0.0..9.0e15).contains(&word) && word.fract() == 0.0 {
+        Ok(word as u64)
+    } else {
+        Err(format!("{what} state has an invalid sample counter {word}"))
+    }
+}

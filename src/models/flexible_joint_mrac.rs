@@ -253,13 +253,7 @@ impl Model for FlexibleJointMracModel {
         start_time: f64,
         buf: &[f64],
     ) -> Result<(), String> {
-        if buf.len() != self.internal_len() {
-            return Err(format!(
-                "closed-loop state has {} words, expected {}",
-                buf.len(),
-                self.internal_len()
-            ));
-        }
+        controller_io::check_state_len(buf, self.internal_len(), "closed-loop")?;
         if !initialized {
             self.running = None;
             return Ok(());
@@ -269,13 +263,7 @@ impl Model for FlexibleJointMracModel {
         let extra = &buf[ControllerState::LEN..];
         r.x.copy_from_slice(&extra[..4]);
         r.time = extra[4];
-        if !(extra[5] >= 0.0 && extra[5] < 9.0e15 && extra[5].fract() == 0.0) {
-            return Err(format!(
-                "closed-loop state has an invalid sample counter {}",
-                extra[5]
-            ));
-        }
-        r.next_sample = extra[5] as u64;
+        r.next_sample = controller_io::sample_counter(extra[5], "closed-loop")?;
         // The counter must agree with the restored time (a sample or so of rounding either way).
         let expected = (r.time - start_time) / r.period;
         if !(r.time >= start_time && (extra[5] - expected).abs() <= 2.0) {

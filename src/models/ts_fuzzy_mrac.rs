@@ -155,26 +155,14 @@ impl Model for TsFuzzyMracModel {
         start_time: f64,
         buf: &[f64],
     ) -> Result<(), String> {
-        if buf.len() != self.internal_len() {
-            return Err(format!(
-                "controller state has {} words, expected {}",
-                buf.len(),
-                self.internal_len()
-            ));
-        }
+        controller_io::check_state_len(buf, self.internal_len(), "controller")?;
         if !initialized {
             self.running = None;
             return Ok(());
         }
         let mut r = self.build(v, start_time)?;
         r.controller.state = ControllerState::read_from(&buf[..ControllerState::LEN])?;
-        let n = buf[ControllerState::LEN];
-        if !((0.0..9.0e15).contains(&n) && n.fract() == 0.0) {
-            return Err(format!(
-                "controller state has an invalid sample counter {n}"
-            ));
-        }
-        r.next_sample = n as u64;
+        r.next_sample = controller_io::sample_counter(buf[ControllerState::LEN], "controller")?;
         self.running = Some(r);
         Ok(())
     }
