@@ -56,7 +56,7 @@ def main():
         # the cluster is started first and not timed (a one-off cost per sweep, ~2 s here);
         # the FMU bytes are sent to the workers and extracted there within the timed part
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=None, silence_logs=40)
+                               host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=40)
         try:
             t0 = time.perf_counter()
             rows = sweep.sweep(s, out, scheduler=cluster.scheduler_address, progress=False, plots=False)

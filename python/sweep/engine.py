@@ -116,7 +116,7 @@ def _distribute(spec, store, todo, commit, scheduler, workers, batch, progress):
         old = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
         try:
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                   host="127.0.0.1", dashboard_address=None, silence_logs=40)
+                                   host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=40)
         finally:
             if main:
                 signal.signal(signal.SIGINT, old)
