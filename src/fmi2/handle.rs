@@ -62,7 +62,7 @@ unsafe fn handle<'a>(c: *mut std::ffi::c_void) -> Option<&'a Handle> {
 }
 
 /// Runs `f` with exclusive access to the instance, or refuses the call (fmi2Error) if the
-/// instance is null, unknown, or busy in another call. Returns None for null/unknown.
+/// instance is null, unknown, or busy in another call.
 ///
 /// # Safety
 /// As for `handle`.
