@@ -129,8 +129,14 @@ fn model_exchange_and_null_callbacks_return_null() {
     for m in models() {
         let guid = m.guid.to_str().unwrap();
         let log = Collector::new();
-        assert!(instantiate_raw(Some("me"), MODEL_EXCHANGE, Some(guid), &log, true).is_null());
-        assert!(log.contains("Model Exchange"), "{:?}", log.messages());
+        let me = instantiate_raw(Some("me"), MODEL_EXCHANGE, Some(guid), &log, true);
+        if m.iface.has_model_exchange() {
+            assert!(!me.is_null(), "{}: Model Exchange refused", m.name());
+            unsafe { (api().free_instance)(me) };
+        } else {
+            assert!(me.is_null(), "{}: Model Exchange accepted", m.name());
+            assert!(log.contains("Model Exchange"), "{:?}", log.messages());
+        }
         assert!(instantiate_raw(Some("x"), 7, Some(guid), &log, true).is_null());
         // No callback struct at all: NULL, and no crash trying to log.
         assert!(instantiate_raw(Some("nocb"), CO_SIMULATION, Some(guid), &log, false).is_null());

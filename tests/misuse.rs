@@ -598,9 +598,17 @@ impl<'a> World<'a> {
             }
             _ => Some(self.models[m].guid.clone()),
         };
+        // Model Exchange is refused only by models without it (the shadow models Co-Simulation;
+        // the ME calls are tested in tests/model_exchange.rs).
+        let has_me = self.models[m].iface.has_model_exchange();
         let kind = if self.rng.chance(0.03) {
             valid = false;
-            self.rng.pick(&[MODEL_EXCHANGE, 2, -1])
+            let invalid: &[i32] = if has_me {
+                &[2, -1]
+            } else {
+                &[MODEL_EXCHANGE, 2, -1]
+            };
+            self.rng.pick(invalid)
         } else {
             CO_SIMULATION
         };
@@ -936,7 +944,7 @@ impl<'a> World<'a> {
                     for (&vr, &x) in vrs.iter().zip(&reals) {
                         let settable = info
                             .variable(BaseType::Real, vr)
-                            .is_some_and(|v| v.causality != Causality::Output);
+                            .is_some_and(|v| matches!(v.causality, Causality::Input | Causality::Parameter));
                         let want = sh.real(info, vr);
                         if settable && x.to_bits() != want.to_bits() {
                             fail(

@@ -55,6 +55,8 @@ pub struct Decl {
     /// Appended to the range-violation message (why the range is what it is).
     pub reason: &'static str,
     pub shape: Shape,
+    /// Model Exchange: the name of the continuous state this variable is the derivative of.
+    pub derivative_of: Option<&'static str>,
 }
 
 impl Decl {
@@ -82,6 +84,7 @@ impl Decl {
             max: None,
             reason: "",
             shape: Shape::Scalar,
+            derivative_of: None,
         }
     }
 
@@ -93,6 +96,15 @@ impl Decl {
     /// A continuous Real output, calculated by the FMU (no start value).
     pub const fn output(name: &'static str, vr: u32) -> Self {
         Self::new(name, vr, VarType::Real, Causality::Output)
+    }
+
+    /// The time derivative of the continuous state named `state` (a calculated local), which
+    /// makes that state a Model Exchange state.
+    pub const fn derivative(name: &'static str, vr: u32, state: &'static str) -> Self {
+        let mut d = Self::new(name, vr, VarType::Real, Causality::Local);
+        d.initial = Some(Initial::Calculated);
+        d.derivative_of = Some(state);
+        d
     }
 
     /// A fixed Real parameter.

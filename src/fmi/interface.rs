@@ -91,6 +91,23 @@ impl Interface {
         self.variables.iter().find(|v| v.name == name)
     }
 
+    /// Model Exchange: (state, derivative) value-reference pairs in declaration order of the
+    /// derivatives; empty for a model that offers Co-Simulation only.
+    pub fn states(&self) -> Vec<(u32, u32)> {
+        self.variables
+            .iter()
+            .filter_map(|d| {
+                let state = self.by_name(d.derivative_of?)?;
+                Some((state.value_reference, d.value_reference))
+            })
+            .collect()
+    }
+
+    /// Whether the model has a Model Exchange interface (continuous states).
+    pub fn has_model_exchange(&self) -> bool {
+        self.variables.iter().any(|v| v.derivative_of.is_some())
+    }
+
     /// The FMI rules a declaration could break, so a bad table fails the build, not fmpy.
     fn check(&self) -> Result<(), String> {
         for (i, a) in self.variables.iter().enumerate() {
@@ -109,6 +126,17 @@ impl Interface {
                 if a.var_type.base() == b.var_type.base() && a.value_reference == b.value_reference
                 {
                     return Err(format!("{} and {} share a value reference", a.name, b.name));
+                }
+            }
+            if let Some(state) = a.derivative_of {
+                let ok = self.by_name(state).is_some_and(|s| {
+                    s.var_type == VarType::Real && s.variability == Variability::Continuous
+                });
+                if !ok {
+                    return Err(format!(
+                        "{}: derivative of {state}, which is not a continuous Real variable",
+                        a.name
+                    ));
                 }
             }
             let start_required = matches!(a.causality, Causality::Input | Causality::Parameter);

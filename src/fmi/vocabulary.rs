@@ -6,6 +6,8 @@ pub enum Causality {
     Parameter,
     Input,
     Output,
+    /// Computed inside the FMU and readable, not connected: the state derivatives of Model Exchange.
+    Local,
 }
 
 impl Causality {
@@ -15,6 +17,7 @@ impl Causality {
             Causality::Parameter => "parameter",
             Causality::Input => "input",
             Causality::Output => "output",
+            Causality::Local => "local",
         }
     }
 }

@@ -231,6 +231,10 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) 
     unsafe {
         with_state_call(c, Call::SetFmuState, function, |inst| {
             with_snapshot(inst, state, function, |inst, s| {
+                if !inst.accepts_state(s.state) {
+                    let msg = format!("{function}: a state saved in {} belongs to the other interface type (Model Exchange / Co-Simulation)", s.state.name());
+                    return inst.fail(&msg);
+                }
                 inst.restore(s);
                 Status::Ok
             })

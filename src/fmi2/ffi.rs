@@ -311,8 +311,8 @@ pub unsafe fn instantiate(
             report("fmi2Instantiate: functions (fmi2CallbackFunctions) is null");
             return std::ptr::null_mut();
         }
-        if fmu_type != FMI2_CO_SIMULATION {
-            report("fmi2Instantiate: only fmi2CoSimulation is supported (this FMU has no Model Exchange interface)");
+        if fmu_type != FMI2_CO_SIMULATION && fmu_type != FMI2_MODEL_EXCHANGE {
+            report(&format!("fmi2Instantiate: fmuType {fmu_type} is neither fmi2ModelExchange nor fmi2CoSimulation"));
             return std::ptr::null_mut();
         }
         let Some(guid) = guid else {
@@ -326,8 +326,18 @@ pub unsafe fn instantiate(
             ));
             return std::ptr::null_mut();
         };
+        let model_exchange = fmu_type == FMI2_MODEL_EXCHANGE;
+        if model_exchange && !(spec.interface)().has_model_exchange() {
+            report(&format!(
+                "fmi2Instantiate: {} has no Model Exchange interface (only fmi2CoSimulation)",
+                spec.model_identifier
+            ));
+            return std::ptr::null_mut();
+        }
         let log = Log::new(callbacks, name, logging_on != FMI2_FALSE);
-        Box::into_raw(Box::new(Handle::new(Instance::new(spec, log)))) as Fmi2Component
+        let mut inst = Instance::new(spec, log);
+        inst.model_exchange = model_exchange;
+        Box::into_raw(Box::new(Handle::new(inst))) as Fmi2Component
     }));
     result.unwrap_or(std::ptr::null_mut())
 }

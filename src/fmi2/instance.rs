@@ -46,6 +46,10 @@ pub struct Instance {
     /// value puts them back (sized once here, so fmi2DoStep does not allocate).
     step_backup: Vec<f64>,
     model: Box<dyn Model>,
+    /// Instantiated as fmi2ModelExchange (only for a model whose interface has states).
+    pub model_exchange: bool,
+    /// Model Exchange: (state, derivative) value references, in state-vector order.
+    states: Vec<(u32, u32)>,
 }
 
 /// Relative tolerance for matching the master's communication point with the FMU's time.
@@ -71,6 +75,8 @@ impl Instance {
             step_backup: values.reals.clone(),
             values,
             model: (spec.create)(),
+            model_exchange: false,
+            states: iface.states(),
         }
     }
 
@@ -155,6 +161,11 @@ impl Instance {
             return s;
         }
         match self.model.initialize(&mut self.values, self.start_time) {
+            Ok(()) if self.model_exchange => {
+                self.initialized = true;
+                self.state = State::EventMode;
+                Status::Ok
+            }
             Ok(()) => {
                 self.initialized = true;
                 self.state = State::StepComplete;
@@ -187,13 +198,22 @@ impl Instance {
         self.directory.lookup(self.iface, base, vr)
     }
 
-    /// In initialization mode the calculated outputs follow the parameters set so far.
+    /// In initialization mode the calculated outputs follow the parameters set so far; in
+    /// Model Exchange they follow the time, states and inputs the master set.
     fn refresh_initial_outputs(&mut self) {
         if self.state == State::InitializationMode {
             // A parameter error is reported at fmi2ExitInitializationMode; here outputs keep
             // their previous values.
             let _ = self.model.initialize(&mut self.values, self.start_time);
+        } else if self.me_running() {
+            // The states and inputs were checked finite when set; an error here leaves the
+            // outputs at their previous values, and fmi2GetDerivatives reports it.
+            let _ = self.model.evaluate(&mut self.values, self.time);
         }
+    }
+
+    fn me_running(&self) -> bool {
+        matches!(self.state, State::EventMode | State::ContinuousTimeMode)
     }
 
     fn check_vrs(&mut self, base: BaseType, vrs: &[u32], function: &str) -> Result<(), Status> {
@@ -254,18 +274,23 @@ impl Instance {
     ) -> Result<(), Status> {
         self.guard(Call::Set, function)?;
         self.check_vrs(base, vrs, function)?;
-        let stepping = self.state == State::StepComplete;
+        let stepping = self.state == State::StepComplete || self.state == State::EventMode;
+        let continuous = self.state == State::ContinuousTimeMode;
         for &vr in vrs {
             let Some(var) = self.variable(base, vr) else {
                 continue;
             };
-            let ok = if stepping {
+            let ok = if continuous {
+                var.causality == Causality::Input
+            } else if stepping {
                 var.settable_while_stepping()
             } else {
                 var.settable_before_step()
             };
             if !ok {
-                let why = if stepping {
+                let why = if continuous {
+                    "only inputs can be set in continuous-time mode"
+                } else if stepping {
                     "only inputs and tunable parameters can be set after initialization"
                 } else {
                     "outputs cannot be set"
@@ -283,7 +308,7 @@ impl Instance {
     /// A copy of the values, taken only when a write between steps touches a (tunable)
     /// parameter, so that setting inputs stays allocation-free.
     fn backup_if_tuning(&self, base: BaseType, vrs: &[u32]) -> Option<Values> {
-        let tuning = self.state == State::StepComplete
+        let tuning = (self.state == State::StepComplete || self.state == State::EventMode)
             && vrs.iter().any(|&vr| {
                 self.variable(base, vr)
                     .is_some_and(|v| v.causality == Causality::Parameter)
@@ -444,6 +469,163 @@ impl Instance {
         self.last_successful_time = t;
         self.state = State::StepFailed;
         Status::Discard
+    }
+
+    // ------------------------------------------------------------ Model Exchange
+
+    pub fn set_time(&mut self, t: f64) -> Status {
+        if let Err(s) = self.guard(Call::SetTime, "fmi2SetTime") {
+            return s;
+        }
+        if !t.is_finite() {
+            return self.fail(&format!("fmi2SetTime: time {t} is not finite"));
+        }
+        // No stopTime check: an integrator may evaluate the derivatives a little past it.
+        self.time = t;
+        self.last_successful_time = t;
+        Status::Ok
+    }
+
+    /// The state vector must have exactly the model's length: a master with another count
+    /// read another modelDescription.xml.
+    fn check_state_count(&mut self, n: usize, function: &str) -> Result<(), Status> {
+        if n == self.states.len() {
+            return Ok(());
+        }
+        let expected = self.states.len();
+        Err(self.fail(&format!(
+            "{function}: nx = {n}, but this model has {expected} continuous states"
+        )))
+    }
+
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Status {
+        let function = "fmi2SetContinuousStates";
+        if let Err(s) = self
+            .guard(Call::SetContinuousStates, function)
+            .and_then(|_| self.check_state_count(x.len(), function))
+        {
+            return s;
+        }
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            return self.fail(&format!(
+                "{function}: x[{}] = {} is not finite; nothing was set",
+                i + 1,
+                x[i]
+            ));
+        }
+        for (&(state, _), &v) in self.states.iter().zip(x) {
+            self.values.reals[state as usize] = v;
+        }
+        Status::Ok
+    }
+
+    pub fn get_continuous_states(&mut self, out: &mut [f64]) -> Status {
+        let function = "fmi2GetContinuousStates";
+        if let Err(s) = self
+            .guard(Call::GetContinuousStates, function)
+            .and_then(|_| self.check_state_count(out.len(), function))
+        {
+            return s;
+        }
+        self.refresh_initial_outputs();
+        for (o, &(state, _)) in out.iter_mut().zip(&self.states) {
+            *o = self.values.reals[state as usize];
+        }
+        Status::Ok
+    }
+
+    pub fn get_derivatives(&mut self, out: &mut [f64]) -> Status {
+        let function = "fmi2GetDerivatives";
+        if let Err(s) = self
+            .guard(Call::GetDerivatives, function)
+            .and_then(|_| self.check_state_count(out.len(), function))
+        {
+            return s;
+        }
+        let evaluated = match self.state {
+            State::InitializationMode => self.model.initialize(&mut self.values, self.start_time),
+            State::EventMode | State::ContinuousTimeMode => {
+                self.model.evaluate(&mut self.values, self.time)
+            }
+            _ => Ok(()),
+        };
+        if let Err(e) = evaluated {
+            return self.fail(&format!("{function}: {e}"));
+        }
+        for (o, &(_, der)) in out.iter_mut().zip(&self.states) {
+            *o = self.values.reals[der as usize];
+        }
+        if let Some(i) = out.iter().position(|v| !v.is_finite()) {
+            return self.fail(&format!(
+                "{function}: derivative {} is not finite at t = {}",
+                i + 1,
+                self.time
+            ));
+        }
+        Status::Ok
+    }
+
+    /// The model has no event indicators: only nz = 0 is accepted.
+    pub fn get_event_indicators(&mut self, n: usize) -> Status {
+        let function = "fmi2GetEventIndicators";
+        if let Err(s) = self.guard(Call::GetContinuousStates, function) {
+            return s;
+        }
+        if n != 0 {
+            return self.fail(&format!(
+                "{function}: ni = {n}, but this model has no event indicators"
+            ));
+        }
+        Status::Ok
+    }
+
+    /// Nominal values: 1 for every state (angles and velocities of order 1).
+    pub fn get_nominals(&mut self, out: &mut [f64]) -> Status {
+        let function = "fmi2GetNominalsOfContinuousStates";
+        if let Err(s) = self
+            .guard(Call::GetNominals, function)
+            .and_then(|_| self.check_state_count(out.len(), function))
+        {
+            return s;
+        }
+        out.iter_mut().for_each(|o| *o = 1.0);
+        Status::Ok
+    }
+
+    pub fn enter_event_mode(&mut self) -> Status {
+        self.transition(Call::EnterEventMode, "fmi2EnterEventMode", State::EventMode)
+    }
+
+    /// No discrete states and no time events: the event iteration ends at once.
+    pub fn new_discrete_states(&mut self) -> Status {
+        self.guard(Call::NewDiscreteStates, "fmi2NewDiscreteStates")
+            .map_or_else(|s| s, |()| Status::Ok)
+    }
+
+    pub fn enter_continuous_time_mode(&mut self) -> Status {
+        let function = "fmi2EnterContinuousTimeMode";
+        self.transition(
+            Call::EnterContinuousTimeMode,
+            function,
+            State::ContinuousTimeMode,
+        )
+    }
+
+    /// Nothing happens at an integrator step: no event, no request to terminate.
+    pub fn completed_integrator_step(&mut self) -> Status {
+        self.guard(Call::CompletedIntegratorStep, "fmi2CompletedIntegratorStep")
+            .map_or_else(|s| s, |()| Status::Ok)
+    }
+
+    /// A saved state of the other interface type (Model Exchange vs Co-Simulation) cannot be
+    /// restored: its state-machine state means nothing here.
+    pub fn accepts_state(&self, state: State) -> bool {
+        let me_state = matches!(state, State::EventMode | State::ContinuousTimeMode);
+        let cs_state = matches!(
+            state,
+            State::StepComplete | State::StepFailed | State::StepCanceled
+        );
+        !(me_state && !self.model_exchange || cs_state && self.model_exchange)
     }
 
     pub fn last_successful_time(&self) -> f64 {

@@ -9,6 +9,7 @@ pub mod instance;
 pub mod logger;
 pub mod model;
 pub mod model_description;
+pub mod model_exchange;
 pub mod serialization;
 pub mod state_machine;
 pub mod states;

@@ -54,6 +54,14 @@ pub trait Model: Send {
         buf: &[f64],
     ) -> Result<(), String>;
 
+    /// Model Exchange (only for an interface that declares state derivatives): compute the
+    /// derivatives and the outputs at time `t` from the states and inputs held in `values`.
+    /// Called whenever the master reads after changing time, states or inputs.
+    fn evaluate(&mut self, values: &mut Values, t: f64) -> Result<(), String> {
+        let _ = (values, t);
+        Err("this model has no Model Exchange interface".into())
+    }
+
     fn box_clone(&self) -> Box<dyn Model>;
 }
 

@@ -23,6 +23,17 @@ pub const CAPABILITIES: &[(&str, bool)] = &[
     ("providesDirectionalDerivative", false),
 ];
 
+/// The FMI 2.0 ME capabilities, written only for a model with continuous states.
+pub const ME_CAPABILITIES: &[(&str, bool)] = &[
+    ("needsExecutionTool", false),
+    ("completedIntegratorStepNotNeeded", true),
+    ("canBeInstantiatedOnlyOncePerProcess", false),
+    ("canNotUseMemoryManagementFunctions", true),
+    ("canGetAndSetFMUstate", true),
+    ("canSerializeFMUstate", true),
+    ("providesDirectionalDerivative", false),
+];
+
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
@@ -44,12 +55,14 @@ pub fn generate(iface: &Interface) -> (String, String) {
     (render(iface, &guid), guid)
 }
 
-fn type_element(v: &Variable) -> String {
+/// The type element; `derivative` is the Real's derivative="<index of the state>" (ME).
+fn type_element(v: &Variable, derivative: Option<(&'static str, String)>) -> String {
     let start = |f: &dyn Fn(f64) -> String| v.start.map(|s| ("start", f(s)));
     let mut a: Vec<(&str, String)> = Vec::new();
     let name = match v.var_type {
         VarType::Real => {
             a.extend(v.unit.map(|u| ("unit", u.to_string())));
+            a.extend(derivative);
             a.extend(start(&|s| format!("{s}")));
             a.extend(v.min.map(|b| ("min", format!("{}", b.value))));
             a.extend(v.max.map(|b| ("max", format!("{}", b.value))));
@@ -122,6 +135,11 @@ fn render(iface: &Interface, guid: &str) -> String {
         let _ = writeln!(x, "{}{s}", "  ".repeat(depth));
     };
     line(0, &format!("<fmiModelDescription{}>", attrs(&root)));
+    if iface.has_model_exchange() {
+        let mut me = vec![("modelIdentifier", iface.model_identifier.to_string())];
+        me.extend(ME_CAPABILITIES.iter().map(|&(k, v)| (k, v.to_string())));
+        line(1, &format!("<ModelExchange{}/>", attrs(&me)));
+    }
     let mut cs = vec![("modelIdentifier", iface.model_identifier.to_string())];
     for &(k, v) in CAPABILITIES {
         let v = match k {
@@ -197,6 +215,15 @@ fn render(iface: &Interface, guid: &str) -> String {
     ];
     line(1, &format!("<DefaultExperiment{}/>", attrs(&exp)));
 
+    // The 1-based ScalarVariable index of a variable (the interface check made every
+    // derivative's state exist).
+    let index_of = |name: &str| {
+        1 + iface
+            .variables
+            .iter()
+            .position(|v| v.name == name)
+            .unwrap_or(0)
+    };
     line(1, "<ModelVariables>");
     for v in &iface.variables {
         let mut a = vec![
@@ -208,27 +235,52 @@ fn render(iface: &Interface, guid: &str) -> String {
         ];
         a.extend(v.initial.map(|i| ("initial", i.as_str().to_string())));
         line(2, &format!("<ScalarVariable{}>", attrs(&a)));
-        line(3, &type_element(v));
+        let derivative = v
+            .derivative_of
+            .map(|state| ("derivative", index_of(state).to_string()));
+        line(3, &type_element(v, derivative));
         line(2, "</ScalarVariable>");
     }
     line(1, "</ModelVariables>");
 
-    let outputs = || {
-        (1..)
-            .zip(&iface.variables)
-            .filter(|(_, v)| v.causality == Causality::Output)
+    let indexed = || (1..).zip(&iface.variables);
+    // In Model Exchange an output that is a continuous state depends on that state; every other
+    // output (and every output in Co-Simulation) changes only at a step or an event, with no
+    // direct feedthrough from the inputs.
+    let me = iface.has_model_exchange();
+    let is_state = |v: &Variable| {
+        me && iface
+            .variables
+            .iter()
+            .any(|d| d.derivative_of == Some(v.name.as_str()))
     };
     line(1, "<ModelStructure>");
     line(2, "<Outputs>");
-    for (index, _) in outputs() {
+    for (index, v) in indexed().filter(|(_, v)| v.causality == Causality::Output) {
+        let deps = if is_state(v) {
+            index.to_string()
+        } else {
+            String::new()
+        };
         line(
             3,
-            &format!("<Unknown index=\"{index}\" dependencies=\"\"/>"),
+            &format!("<Unknown index=\"{index}\" dependencies=\"{deps}\"/>"),
         );
     }
     line(2, "</Outputs>");
+    if me {
+        line(2, "<Derivatives>");
+        for (index, _) in indexed().filter(|(_, v)| v.derivative_of.is_some()) {
+            line(3, &format!("<Unknown index=\"{index}\"/>"));
+        }
+        line(2, "</Derivatives>");
+    }
     line(2, "<InitialUnknowns>");
-    for (index, _) in outputs().filter(|(_, v)| v.initial == Some(Initial::Calculated)) {
+    let initial_unknown = |v: &Variable| {
+        matches!(v.causality, Causality::Output | Causality::Local)
+            && v.initial == Some(Initial::Calculated)
+    };
+    for (index, _) in indexed().filter(|(_, v)| initial_unknown(v)) {
         line(3, &format!("<Unknown index=\"{index}\"/>"));
     }
     line(2, "</InitialUnknowns>");

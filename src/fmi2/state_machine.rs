@@ -1,4 +1,4 @@
-//! The FMI 2.0 Co-Simulation state machine: which function may be called in which state, as a
+//! The FMI 2.0 Co-Simulation and Model Exchange state machine: which function may be called in which state, as a
 //! bit mask per function (after the Reference-FMUs' fmi2Functions.c).
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -13,6 +13,10 @@ pub enum State {
     Fatal = 1 << 7,
     /// Never entered: fmi2DoStep is synchronous. Kept so fmi2CancelStep's mask is explicit.
     StepInProgress = 1 << 8,
+    /// Model Exchange: after fmi2ExitInitializationMode and fmi2EnterEventMode.
+    EventMode = 1 << 9,
+    /// Model Exchange: the master integrates the continuous states.
+    ContinuousTimeMode = 1 << 10,
 }
 
 impl State {
@@ -27,6 +31,8 @@ impl State {
             State::Error => "error",
             State::Fatal => "fatal",
             State::StepInProgress => "stepInProgress",
+            State::EventMode => "eventMode",
+            State::ContinuousTimeMode => "continuousTimeMode",
         }
     }
 
@@ -43,6 +49,8 @@ impl State {
             State::StepCanceled,
             State::Terminated,
             State::Error,
+            State::EventMode,
+            State::ContinuousTimeMode,
         ]
         .into_iter()
         .find(|s| s.code() == code)
@@ -57,11 +65,22 @@ const STEP_CANCELED: u32 = State::StepCanceled as u32;
 const TERMINATED: u32 = State::Terminated as u32;
 const ERROR: u32 = State::Error as u32;
 const IN_PROGRESS: u32 = State::StepInProgress as u32;
+const EVENT: u32 = State::EventMode as u32;
+const CONTINUOUS: u32 = State::ContinuousTimeMode as u32;
+/// The two states of a Model Exchange instance after initialization.
+const ME_RUNNING: u32 = EVENT | CONTINUOUS;
 
 /// Every state but fatal.
-const ALIVE: u32 =
-    INSTANTIATED | INIT | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
-const READABLE: u32 = INIT | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
+const ALIVE: u32 = INSTANTIATED
+    | INIT
+    | STEP_COMPLETE
+    | STEP_FAILED
+    | STEP_CANCELED
+    | TERMINATED
+    | ERROR
+    | ME_RUNNING;
+const READABLE: u32 =
+    INIT | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR | ME_RUNNING;
 
 /// The functions that act on an instance, each with its allowed states.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -86,6 +105,16 @@ pub enum Call {
     DoStep,
     CancelStep,
     GetStatus,
+    SetTime,
+    SetContinuousStates,
+    /// fmi2GetContinuousStates, fmi2GetEventIndicators.
+    GetContinuousStates,
+    GetDerivatives,
+    GetNominals,
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
 }
 
 impl Call {
@@ -94,9 +123,9 @@ impl Call {
             Call::SetDebugLogging | Call::Reset => ALIVE,
             Call::SetupExperiment | Call::EnterInitializationMode => INSTANTIATED,
             Call::ExitInitializationMode => INIT,
-            Call::Terminate => STEP_COMPLETE | STEP_FAILED | STEP_CANCELED,
+            Call::Terminate => STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | ME_RUNNING,
             Call::Get => READABLE,
-            Call::Set => INSTANTIATED | INIT | STEP_COMPLETE,
+            Call::Set => INSTANTIATED | INIT | STEP_COMPLETE | ME_RUNNING,
             Call::GetFmuState
             | Call::SetFmuState
             | Call::FreeFmuState
@@ -111,6 +140,13 @@ impl Call {
             Call::DoStep => STEP_COMPLETE,
             Call::CancelStep => IN_PROGRESS,
             Call::GetStatus => STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED,
+            Call::SetTime | Call::EnterEventMode => ME_RUNNING,
+            Call::SetContinuousStates | Call::CompletedIntegratorStep => CONTINUOUS,
+            Call::GetContinuousStates | Call::GetDerivatives => {
+                INIT | ME_RUNNING | TERMINATED | ERROR
+            }
+            Call::GetNominals => INSTANTIATED | ME_RUNNING | TERMINATED | ERROR,
+            Call::NewDiscreteStates | Call::EnterContinuousTimeMode => EVENT,
         }
     }
 
@@ -134,5 +170,11 @@ mod tests {
         assert!(Call::SetFmuState.is_allowed_in(State::Error));
         assert!(!Call::CancelStep.is_allowed_in(State::StepComplete));
         assert!(!Call::Terminate.is_allowed_in(State::Instantiated));
+        assert!(Call::Terminate.is_allowed_in(State::ContinuousTimeMode));
+        assert!(!Call::DoStep.is_allowed_in(State::EventMode));
+        assert!(!Call::SetContinuousStates.is_allowed_in(State::EventMode));
+        assert!(Call::SetContinuousStates.is_allowed_in(State::ContinuousTimeMode));
+        assert!(!Call::NewDiscreteStates.is_allowed_in(State::ContinuousTimeMode));
+        assert!(!Call::GetDerivatives.is_allowed_in(State::StepComplete));
     }
 }

@@ -149,6 +149,18 @@ declare_block! {
 }
 
 declare_block! {
+    /// The plant's state derivatives (Model Exchange), with the torque and M(t) of that instant.
+    pub struct PlantDerivativeVars, PlantDerivativeDecls = PLANT_DERIVATIVES {
+        der_x: [RealVar; 4] as [Decl; 4] = [
+            Decl::derivative("der(x[1])", 0, "x[1]").unit("rad/s").doc("derivative of the link angle"),
+            Decl::derivative("der(x[2])", 1, "x[2]").unit("rad/s2").doc("link acceleration"),
+            Decl::derivative("der(x[3])", 2, "x[3]").unit("rad/s").doc("derivative of the motor angle"),
+            Decl::derivative("der(x[4])", 3, "x[4]").unit("rad/s2").doc("motor acceleration"),
+        ],
+    }
+}
+
+declare_block! {
     /// The plant FMU's torque input.
     pub struct PlantInputVars, PlantInputDecls = PLANT_INPUTS {
         u: RealVar = [Decl::input("u", 0, 0.0).unit("N.m")
@@ -338,6 +350,7 @@ declare_model! {
         start: PlantStartVars = at(14, 0, 0),
         sensors: SensorVars = at(19, 0, 0),
         measured: SensorOutputVars = at(20, 0, 0),
+        der: PlantDerivativeVars = at(24, 0, 0),
     }
 }
 

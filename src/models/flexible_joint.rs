@@ -1,7 +1,9 @@
 //! The plant FMU `FlexibleJoint`: torque input held over the communication step, true state
 //! outputs x[1..4] and what the sensors measure of them, y[1..4], at every communication point.
 //! The state lives in the output values; the sensors' memory (noise generator, previous angles)
-//! is the only internal state.
+//! is the only internal state. In Model Exchange the master's integrator owns x[1..4] (the
+//! continuous states, with derivatives der(x[i])), u and M(t) are continuous in time, and the
+//! sampled sensor outputs y keep their initial values (the sensors are a Co-Simulation feature).
 
 use super::declarations::{FlexibleJointVars, PlantPhysicsVars, PlantStartVars, PLANT_START};
 use super::sensor_io::{read_sensors, write_measured};
@@ -72,6 +74,16 @@ pub fn check_substeps(h: f64, max_step: f64) -> Result<(), StepError> {
     Ok(())
 }
 
+impl FlexibleJointModel {
+    /// der(x) at time t for the torque held in `v` (in Co-Simulation: at the communication point).
+    fn write_derivatives(&self, v: &mut Values, t: f64, x: &[f64; 4]) {
+        let dx = self.params.derivatives(t, x, v.real(self.vars.u.u));
+        for (r, d) in self.vars.der.der_x.iter().zip(dx) {
+            v.set_real(*r, d);
+        }
+    }
+}
+
 impl Model for FlexibleJointModel {
     fn initialize(&mut self, v: &mut Values, start_time: f64) -> Result<(), String> {
         let (params, max_step, x0) =
@@ -86,6 +98,14 @@ impl Model for FlexibleJointModel {
         }
         v.set_real(self.vars.out.m, params.mass(start_time));
         write_measured(v, &self.vars.measured, &y);
+        self.write_derivatives(v, start_time, &x0);
+        Ok(())
+    }
+
+    fn evaluate(&mut self, v: &mut Values, t: f64) -> Result<(), String> {
+        let x = self.vars.out.x.map(|r| v.real(r));
+        v.set_real(self.vars.out.m, self.params.mass(t));
+        self.write_derivatives(v, t, &x);
         Ok(())
     }
 
@@ -105,6 +125,7 @@ impl Model for FlexibleJointModel {
         }
         v.set_real(self.vars.out.m, self.params.mass(t + h));
         write_measured(v, &self.vars.measured, &y);
+        self.write_derivatives(v, t + h, &next);
         Ok(())
     }
 

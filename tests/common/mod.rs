@@ -389,7 +389,7 @@ impl ModelInfo {
             Some(v) => match v.causality {
                 Causality::Input => true,
                 Causality::Parameter => !stepping || v.variability == Variability::Tunable,
-                Causality::Output => false,
+                Causality::Output | Causality::Local => false,
             },
         }
     }

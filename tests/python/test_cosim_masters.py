@@ -271,7 +271,9 @@ def test_python_plant_has_flexible_joint_interface(py_plant_fmu, fmus):
     # the third-party plant has no sensor model: ours adds exactly that, the rest is the same
     sensor_model = {"y[1]", "y[2]", "y[3]", "y[4]", "linkEncoderCounts", "motorEncoderCounts",
                     "velocitySensor", "velocityNoise", "noiseSeed"}
-    assert set(ours) - set(theirs) == sensor_model
+    # ... and the state derivatives of its Model Exchange interface
+    derivatives = {f"der(x[{i}])" for i in range(1, 5)}
+    assert set(ours) - set(theirs) == sensor_model | derivatives
     assert set(theirs) <= set(ours)
     for name, w in theirs.items():
         v = ours[name]

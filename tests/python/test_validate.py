@@ -32,6 +32,14 @@ FMI2_FUNCTIONS = [
     "fmi2GetBooleanStatus", "fmi2GetStringStatus",
 ]
 assert len(FMI2_FUNCTIONS) == 34 and len(set(FMI2_FUNCTIONS)) == 34
+# model exchange (the one library serves every model; only FlexibleJoint declares ME)
+FMI2_ME_FUNCTIONS = [
+    "fmi2EnterEventMode", "fmi2NewDiscreteStates", "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep", "fmi2SetTime", "fmi2SetContinuousStates",
+    "fmi2GetDerivatives", "fmi2GetEventIndicators", "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
+]
+assert len(set(FMI2_FUNCTIONS + FMI2_ME_FUNCTIONS)) == 44
 
 FMUTOOL = REPO_ROOT / ".venv" / "bin" / "fmutool"
 
@@ -94,10 +102,11 @@ def test_binary_exports_all_fmi2_functions(fmu_path, tmp_path):
     defined = {line.split()[-1] for line in p.stdout.splitlines() if line.strip()}
     # strip symbol versions (name@@VERS), if any
     defined = {d.split("@")[0] for d in defined}
-    missing = [f for f in FMI2_FUNCTIONS if f not in defined]
+    missing = [f for f in FMI2_FUNCTIONS + FMI2_ME_FUNCTIONS if f not in defined]
     assert not missing, f"{member} does not export: {missing}"
     # nothing exported under an fmi2 prefix that the standard does not define
-    extra = sorted(d for d in defined if d.startswith("fmi2") and d not in FMI2_FUNCTIONS)
+    known = FMI2_FUNCTIONS + FMI2_ME_FUNCTIONS
+    extra = sorted(d for d in defined if d.startswith("fmi2") and d not in known)
     assert not extra, f"unexpected fmi2* exports: {extra}"
 
 
