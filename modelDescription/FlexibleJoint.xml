@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJoint" guid="{0e7f1f8d-c89c-1787-13ff-b535b0087248}" description="Single-link flexible-joint arm, Eq. (27), with time-varying link mass; torque held over each communication step, RK4" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJoint" guid="{e56870d9-1742-f582-bb2b-a9922d7d8ca4}" description="Single-link flexible-joint arm, Eq. (27), with time-varying link mass; torque held over each communication step, RK4" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="FlexibleJoint" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="FlexibleJoint" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -107,7 +107,7 @@
       <Real unit="rad/s" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="maxInternalStep" valueReference="18" description="longest RK4 step; each communication step is split into equal steps no longer than this" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" start="0.0005" min="0"/>
+      <Real unit="s" start="0.001" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="linkEncoderCounts" valueReference="0" description="link encoder counts per revolution: the measured link angle is rounded to 2 pi / counts (0 = exact)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJointMrac" guid="{6982309f-57da-64c2-4c37-83de44276660}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJointMrac" guid="{56572885-a332-a8e0-cee0-f7a3437064a6}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FlexibleJointMrac" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -200,7 +200,7 @@
       <Real unit="rad/s" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="maxInternalStep" valueReference="40" description="longest RK4 step; each communication step is split into equal steps no longer than this" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" start="0.0005" min="0"/>
+      <Real unit="s" start="0.001" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="fuzzyModel" valueReference="0" description="TS rule base: 1 = EFM (exact sector, 2 rules), 2 = LFM (linearization, 3 rules)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="FuzzyModel" start="1"/>

@@ -129,7 +129,7 @@ declare_block! {
                 .doc("initial motor angle (default: the spring holds gravity at x0[1] = pi/6)"),
             Decl::parameter("x0[4]", 3, 0.0).unit("rad/s").doc("initial motor velocity"),
         ],
-        max_internal_step: RealVar = [Decl::parameter("maxInternalStep", 4, 5e-4).unit("s")
+        max_internal_step: RealVar = [Decl::parameter("maxInternalStep", 4, 1e-3).unit("s")
             .above(0.0)
             .doc("longest RK4 step; each communication step is split into equal steps no longer than this")],
     }

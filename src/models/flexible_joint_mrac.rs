@@ -130,14 +130,25 @@ impl FlexibleJointMracModel {
         })
     }
 
-    fn write_plant(&self, v: &mut Values, r: &Running) {
-        let o = &self.vars.plant_out;
-        for (vr, x) in o.x.iter().zip(r.x) {
-            v.set_real(*vr, x);
-        }
-        v.set_real(o.m, r.plant.mass(r.time));
-        v.set_real(self.vars.qd.qd, r.trajectory.sample(r.time)[0]);
-        write_measured(v, &self.vars.measured, &r.y);
+}
+
+fn write_plant(vars: &ClosedLoopVars, v: &mut Values, r: &Running) {
+    let o = &vars.plant_out;
+    for (vr, x) in o.x.iter().zip(r.x) {
+        v.set_real(*vr, x);
+    }
+    v.set_real(o.m, r.plant.mass(r.time));
+    v.set_real(vars.qd.qd, r.trajectory.sample(r.time)[0]);
+    write_measured(v, &vars.measured, &r.y);
+}
+
+/// The loop diverged at `at` within the step from `last`: the outputs keep their values at `last`.
+fn diverged(at: f64, last: f64) -> StepError {
+    StepError::Discard {
+        message: format!(
+            "closed loop diverged at t = {at}: plant state or controller gains became non-finite; outputs keep their values at t = {last}"
+        ),
+        last_successful_time: last,
     }
 }
 
@@ -153,13 +164,16 @@ impl Model for FlexibleJointMracModel {
         let qd = r.trajectory.sample(start_time);
         let (state, out) = controller_io::initial_output(&r.controller, &r.y, &qd);
         controller_io::write_outputs(v, &self.io, &state, &out);
-        self.write_plant(v, &r);
+        write_plant(&self.vars, v, &r);
         self.running = Some(r);
         Ok(())
     }
 
     fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), StepError> {
-        let Some(mut r) = self.running.clone() else {
+        // In place, without a copy of the running state: a step that fails answers fmi2Discard,
+        // after which a master may only read, reset or restore (FMI 2.0, stepFailed), so the
+        // half-advanced internal state is never used; the outputs keep their last values.
+        let Some(r) = self.running.as_mut() else {
             return Err(StepError::Error("closed loop not initialized".into()));
         };
         check_substeps(h, r.max_step)?;
@@ -184,7 +198,7 @@ impl Model for FlexibleJointMracModel {
                 if !controller_io::output_is_finite(&out)
                     || !controller_io::state_is_finite(&r.controller.state)
                 {
-                    return Err(self.diverged(sample_at));
+                    return Err(diverged(sample_at, t));
                 }
                 r.u = out.u;
                 r.next_sample += 1;
@@ -195,7 +209,7 @@ impl Model for FlexibleJointMracModel {
             let seg_end = if next < end - tol { next } else { end };
             let x = advance(&r.plant, r.time, &r.x, r.u, seg_end - r.time, r.max_step);
             if x.iter().any(|c| !c.is_finite()) {
-                return Err(self.diverged(r.time));
+                return Err(diverged(r.time, t));
             }
             r.x = x;
             r.time = seg_end;
@@ -208,8 +222,7 @@ impl Model for FlexibleJointMracModel {
             let state = r.controller.state;
             controller_io::write_outputs(v, &self.io, &state, &out);
         }
-        self.write_plant(v, &r);
-        self.running = Some(r);
+        write_plant(&self.vars, v, r);
         Ok(())
     }
 
@@ -297,15 +310,4 @@ impl Model for FlexibleJointMracModel {
     }
 }
 
-impl FlexibleJointMracModel {
-    /// The loop diverged: keep the last finite outputs and report where they are valid.
-    fn diverged(&self, at: f64) -> StepError {
-        let last = self.running.as_ref().map_or(at, |r| r.time);
-        StepError::Discard {
-            message: format!(
-                "closed loop diverged at t = {at}: plant state or controller gains became non-finite; outputs keep their values at t = {last}"
-            ),
-            last_successful_time: last,
-        }
-    }
-}
+

@@ -278,7 +278,9 @@ def test_python_plant_has_flexible_joint_interface(py_plant_fmu, fmus):
     for name, w in theirs.items():
         v = ours[name]
         assert (w.causality, w.variability) == (v.causality, v.variability), name
-        if v.start is not None:
+        # the integrator step is each plant's own choice (ours: exponential RK4 at 1e-3 s, theirs:
+        # classical RK4 at 5e-4 s); every other default must agree
+        if v.start is not None and name != "maxInternalStep":
             assert float(w.start) == pytest.approx(float(v.start), rel=1e-12, abs=1e-15), name
 
 
