@@ -6,8 +6,11 @@
 pub mod control;
 pub mod fmi;
 pub mod fmi2;
+pub mod fmi3;
 pub mod models;
 pub mod plant;
 
 // The FMI 2.0 layer knows no model: it receives the table of shipped models here.
 fmi2_instantiate!(models::registry::MODELS);
+// The FMI 3.0 Co-Simulation layer, over the same models.
+fmi3_instantiate!(models::registry::MODELS);

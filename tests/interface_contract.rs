@@ -3,7 +3,7 @@
 //!   name, type, causality and unit (new variables are fine, changed ones are not);
 //! - the README's "FMU interfaces" tables are the generator's output
 //!   (`cargo run --bin interface_tables`);
-//! - the FMI layer (`src/fmi`, `src/fmi2`) names no model: it imports nothing from `crate::models`.
+//! - the FMI layers (`src/fmi`, `src/fmi2`, `src/fmi3`) name no model: it imports nothing from `crate::models`.
 
 use std::path::Path;
 use tsfuzzy_fmu::models::{documentation, registry};
@@ -65,7 +65,7 @@ fn readme_interface_tables_are_generated() {
 
 #[test]
 fn the_fmi_layer_imports_nothing_from_the_models() {
-    for dir in ["src/fmi", "src/fmi2"] {
+    for dir in ["src/fmi", "src/fmi2", "src/fmi3"] {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);
         for entry in std::fs::read_dir(&dir).unwrap() {
             let path = entry.unwrap().path();

@@ -942,9 +942,9 @@ impl<'a> World<'a> {
                     // Inputs and parameters hold what the shadow says was last written.
                     let sh = self.sh.as_ref().unwrap();
                     for (&vr, &x) in vrs.iter().zip(&reals) {
-                        let settable = info
-                            .variable(BaseType::Real, vr)
-                            .is_some_and(|v| matches!(v.causality, Causality::Input | Causality::Parameter));
+                        let settable = info.variable(BaseType::Real, vr).is_some_and(|v| {
+                            matches!(v.causality, Causality::Input | Causality::Parameter)
+                        });
                         let want = sh.real(info, vr);
                         if settable && x.to_bits() != want.to_bits() {
                             fail(

@@ -628,6 +628,11 @@ impl Instance {
         !(me_state && !self.model_exchange || cs_state && self.model_exchange)
     }
 
+    /// The FMU's current time (the FMI 3.0 layer's independent variable).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
     pub fn last_successful_time(&self) -> f64 {
         self.last_successful_time
     }

@@ -2,9 +2,11 @@
 //! every model: the generated modelDescription.xml, this build's shared library as
 //! binaries/<platform>/<id>.<ext> (on Linux linked against glibc 2.17 by cargo-zigbuild),
 //! libraries built on other hosts (`--add-binary win64=tsfuzzy_fmu.dll`), and
-//! documentation/index.html; then the reference results and fmu/FlexibleJointLoop.ssp.
+//! documentation/index.html; the FMI 3.0 archive fmu/fmi3/<ModelIdentifier>.fmu of the same
+//! library; then the reference results and fmu/FlexibleJointLoop.ssp.
 
 mod extras;
+mod fmi3;
 mod library;
 mod platform;
 
@@ -181,6 +183,8 @@ fn main() {
         binaries.append(&mut extra);
         for spec in registry::MODELS {
             let path = pack(root, &out_dir, &binaries, (spec.interface)())?;
+            println!("wrote {}", path.display());
+            let path = fmi3::pack(&out_dir, &binaries, (spec.interface)())?;
             println!("wrote {}", path.display());
         }
         extras::run(root, &out_dir)

@@ -1,0 +1,889 @@
+//! Every FMI 3.0 function with C linkage (fmi3Functions.h: common, Co-Simulation, and the
+//! Model Exchange and Scheduled Execution ones, which this Co-Simulation-only FMU refuses with
+//! a log line). Each body runs inside `catch_unwind`; a caught panic answers fmi3Fatal.
+//!
+//! `fmi3InstantiateCoSimulation` needs the model table; the crate root generates it with
+//! `fmi3_instantiate!(TABLE)`, so this layer never names a model.
+
+#![allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
+
+use super::instance::{Instance, LogMessage};
+use super::state_machine::{Call, State};
+use super::value_references::{fmi2_vr, TIME_VR};
+use crate::fmi::vocabulary::{BaseType, VarType};
+use crate::fmi2::ffi::{fits, slice, slice_mut};
+use crate::fmi2::serialization;
+use crate::fmi2::state_machine::State as EngineState;
+use crate::fmi2::states;
+use crate::fmi2::types::Status;
+use std::ffi::{c_char, c_void, CStr};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+pub type Fmi3Instance = *mut c_void;
+pub type Fmi3FmuState = *mut c_void;
+type Vr = u32;
+
+const MAGIC: u64 = 0x544f_4d33_4649_4d33; // "FMI3MOT" tag of a live instance
+
+/// The box behind an fmi3Instance: a magic word (catches a stale or foreign pointer, best
+/// effort) and the instance.
+pub struct Handle {
+    magic: u64,
+    inst: Instance,
+}
+
+impl Handle {
+    pub fn new(inst: Instance) -> Handle {
+        Handle { magic: MAGIC, inst }
+    }
+}
+
+/// Runs `f` on the instance behind `c`, or answers fmi3Error for a null or unknown instance
+/// and fmi3Fatal after a fatal error. One call at a time per instance is the master's duty
+/// (FMI 3.0, as 2.0); this layer does not add the FMI 2.0 layer's busy guard.
+///
+/// # Safety
+/// `c` is null or an instance from fmi3InstantiateCoSimulation not yet freed.
+unsafe fn with_instance(
+    c: Fmi3Instance,
+    function: &'static str,
+    f: impl FnOnce(&mut Instance) -> Status,
+) -> Status {
+    if c.is_null() {
+        return Status::Error;
+    }
+    // SAFETY: the caller's contract; the magic word refuses most stale pointers.
+    let h = unsafe { &mut *(c as *mut Handle) };
+    if h.magic != MAGIC {
+        return Status::Error;
+    }
+    let inst = &mut h.inst;
+    if inst.state() == State::Fatal {
+        return Status::Fatal;
+    }
+    if inst.engine.log.tracing() {
+        inst.engine.log.log(Status::Ok, function);
+    }
+    match catch_unwind(AssertUnwindSafe(|| f(inst))) {
+        Ok(s) => s,
+        Err(_) => {
+            inst.engine.state = EngineState::Fatal;
+            let msg =
+                format!("{function}: internal error (panic caught); the instance is unusable");
+            inst.engine.log.log(Status::Fatal, &msg);
+            Status::Fatal
+        }
+    }
+}
+
+/// `with_instance` after the FMI 3.0 guard of `call`.
+unsafe fn guarded(
+    c: Fmi3Instance,
+    call: Call,
+    function: &'static str,
+    f: impl FnOnce(&mut Instance) -> Status,
+) -> Status {
+    // SAFETY: forwarded under the caller's contract.
+    unsafe {
+        with_instance(c, function, |inst| match inst.guard(call, function) {
+            Ok(()) => f(inst),
+            Err(s) => s,
+        })
+    }
+}
+
+// ---------------------------------------------------------------- inquiry and life cycle
+
+#[no_mangle]
+pub extern "C" fn fmi3GetVersion() -> *const c_char {
+    c"3.0".as_ptr()
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3SetDebugLogging(
+    c: Fmi3Instance,
+    logging_on: bool,
+    n: usize,
+    categories: *const *const c_char,
+) -> Status {
+    let function = "fmi3SetDebugLogging";
+    // SAFETY: FMI requires categories to hold n NUL-terminated strings (each checked for null).
+    unsafe {
+        guarded(c, Call::SetDebugLogging, function, |inst| {
+            let Some(ptrs) = slice(categories, n) else {
+                return inst.fail("fmi3SetDebugLogging: null categories with nCategories > 0");
+            };
+            if ptrs.iter().any(|p| p.is_null()) {
+                return inst.fail("fmi3SetDebugLogging: null category name");
+            }
+            let names: Vec<String> = ptrs
+                .iter()
+                .map(|&p| CStr::from_ptr(p).to_string_lossy().into_owned())
+                .collect();
+            let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+            match inst.engine.log.set_categories(logging_on, &refs) {
+                Ok(()) => Status::Ok,
+                Err(e) => inst.fail(&e.replace("fmi2", "fmi3")),
+            }
+        })
+    }
+}
+
+/// The arguments of fmi3InstantiateCoSimulation that it reads.
+pub struct InstantiateArgs {
+    pub name: *const c_char,
+    pub token: *const c_char,
+    pub event_mode_used: bool,
+    pub early_return_allowed: bool,
+    pub logging_on: bool,
+    pub environment: *mut c_void,
+    pub log_message: Option<LogMessage>,
+}
+
+/// fmi3InstantiateCoSimulation for a model table; generated by `fmi3_instantiate!`.
+///
+/// # Safety
+/// Each string null or NUL-terminated; `log_message` null or a valid callback.
+pub unsafe fn instantiate(
+    table: &'static [crate::fmi2::model::ModelSpec],
+    a: InstantiateArgs,
+) -> Fmi3Instance {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        let report = |msg: &str| {
+            if let Some(log) = a.log_message {
+                let m = std::ffi::CString::new(msg).unwrap_or_default();
+                // SAFETY: the master's callback with its own environment; strings NUL-terminated.
+                unsafe {
+                    log(
+                        a.environment,
+                        Status::Error,
+                        c"logStatusError".as_ptr(),
+                        m.as_ptr(),
+                    )
+                };
+            }
+        };
+        // SAFETY: null or NUL-terminated (caller's contract).
+        let owned =
+            |s: *const c_char| unsafe { (!s.is_null()).then(|| CStr::from_ptr(s).to_owned()) };
+        let Some(name) = owned(a.name).filter(|n| !n.as_bytes().is_empty()) else {
+            report("fmi3InstantiateCoSimulation: instanceName must be a non-empty string");
+            return std::ptr::null_mut();
+        };
+        if a.event_mode_used {
+            report("fmi3InstantiateCoSimulation: eventModeUsed = true is not supported (hasEventMode = false)");
+            return std::ptr::null_mut();
+        }
+        if a.early_return_allowed {
+            report("fmi3InstantiateCoSimulation: earlyReturnAllowed = true is not supported (mightReturnEarlyFromDoStep = false)");
+            return std::ptr::null_mut();
+        }
+        let Some(token) = owned(a.token) else {
+            report("fmi3InstantiateCoSimulation: instantiationToken is null");
+            return std::ptr::null_mut();
+        };
+        let token = token.to_string_lossy();
+        let Some(spec) = crate::fmi2::model::ModelSpec::find(table, &token) else {
+            report(&format!("fmi3InstantiateCoSimulation: instantiationToken {token} matches no model of this binary (modelDescription.xml and binary disagree)"));
+            return std::ptr::null_mut();
+        };
+        let forward = super::instance::Forward {
+            environment: a.environment,
+            log_message: a.log_message,
+        };
+        let inst = Instance::new(spec, name, a.logging_on, forward);
+        Box::into_raw(Box::new(Handle::new(inst))) as Fmi3Instance
+    }));
+    result.unwrap_or(std::ptr::null_mut())
+}
+
+/// Generates the exported `fmi3InstantiateCoSimulation` for a table of `ModelSpec`s.
+#[macro_export]
+macro_rules! fmi3_instantiate {
+    ($table:expr) => {
+        #[no_mangle]
+        #[allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
+        pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
+            instance_name: *const ::std::ffi::c_char,
+            instantiation_token: *const ::std::ffi::c_char,
+            _resource_path: *const ::std::ffi::c_char,
+            _visible: bool,
+            logging_on: bool,
+            event_mode_used: bool,
+            early_return_allowed: bool,
+            _required_intermediate_variables: *const u32,
+            _n_required_intermediate_variables: usize,
+            instance_environment: *mut ::std::ffi::c_void,
+            log_message: Option<$crate::fmi3::instance::LogMessage>,
+            _intermediate_update: *mut ::std::ffi::c_void,
+        ) -> *mut ::std::ffi::c_void {
+            let args = $crate::fmi3::exports::InstantiateArgs {
+                name: instance_name,
+                token: instantiation_token,
+                event_mode_used,
+                early_return_allowed,
+                logging_on,
+                environment: instance_environment,
+                log_message,
+            };
+            let table: &'static [$crate::fmi2::model::ModelSpec] = $table;
+            // SAFETY: the master's arguments, forwarded under the same contract.
+            unsafe { $crate::fmi3::exports::instantiate(table, args) }
+        }
+    };
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3FreeInstance(c: Fmi3Instance) {
+    if c.is_null() {
+        return;
+    }
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: an instance from fmi3InstantiateCoSimulation (checked by its magic word).
+        unsafe {
+            let h = c as *mut Handle;
+            if (*h).magic != MAGIC {
+                return;
+            }
+            (*h).magic = 0;
+            let h = Box::from_raw(h);
+            states::free_all(h.inst.engine.id);
+        }
+    }));
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3EnterInitializationMode(
+    c: Fmi3Instance,
+    tolerance_defined: bool,
+    tolerance: f64,
+    start_time: f64,
+    stop_time_defined: bool,
+    stop_time: f64,
+) -> Status {
+    let tol = tolerance_defined.then_some(tolerance);
+    let stop = stop_time_defined.then_some(stop_time);
+    let function = "fmi3EnterInitializationMode";
+    // SAFETY: the master's instance; the other arguments are plain values.
+    unsafe {
+        guarded(
+            c,
+            Call::EnterInitializationMode,
+            function,
+            |inst| match inst.engine.setup_experiment(tol, start_time, stop) {
+                Status::Ok => inst.engine.enter_initialization_mode(),
+                s => s,
+            },
+        )
+    }
+}
+
+macro_rules! life_cycle {
+    ($($name:ident => $call:ident, $op:ident;)*) => {$(
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(c: Fmi3Instance) -> Status {
+            // SAFETY: the master's instance, checked by `with_instance`.
+            unsafe { guarded(c, Call::$call, stringify!($name), |inst| inst.engine.$op()) }
+        }
+    )*};
+}
+
+life_cycle! {
+    fmi3ExitInitializationMode => ExitInitializationMode, exit_initialization_mode;
+    fmi3Terminate => Terminate, terminate;
+    fmi3Reset => Reset, reset;
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3DoStep(
+    c: Fmi3Instance,
+    t: f64,
+    h: f64,
+    _no_set_fmu_state_prior: bool,
+    event_handling_needed: *mut bool,
+    terminate_simulation: *mut bool,
+    early_return: *mut bool,
+    last_successful_time: *mut f64,
+) -> Status {
+    let function = "fmi3DoStep";
+    // SAFETY: FMI requires the four outputs to be writable (checked for null first).
+    unsafe {
+        guarded(c, Call::DoStep, function, |inst| {
+            if event_handling_needed.is_null()
+                || terminate_simulation.is_null()
+                || early_return.is_null()
+                || last_successful_time.is_null()
+            {
+                return inst.fail("fmi3DoStep: null output argument");
+            }
+            let status = inst.engine.do_step(t, h);
+            event_handling_needed.write(false);
+            early_return.write(false);
+            // After a discarded (diverged) step the FMU cannot go on: ask the master to stop.
+            terminate_simulation.write(status == Status::Discard);
+            last_successful_time.write(inst.engine.last_successful_time());
+            status
+        })
+    }
+}
+
+// ---------------------------------------------------------------- get and set
+
+/// The engine's value references for FMI 3.0 ones of `base` whose variables have `ok` type;
+/// None (after logging) if one is unknown for that FMI 3.0 type.
+fn engine_vrs(
+    inst: &mut Instance,
+    function: &str,
+    base: BaseType,
+    vrs: &[Vr],
+    ok: fn(VarType) -> bool,
+) -> Option<Vec<u32>> {
+    let iface = inst.engine.iface;
+    let mut out = Vec::with_capacity(vrs.len());
+    for &vr in vrs {
+        let known = fmi2_vr(base, vr).filter(|&v2| {
+            iface
+                .variables
+                .iter()
+                .any(|v| v.value_reference == v2 && v.var_type.base() == base && ok(v.var_type))
+        });
+        match known {
+            Some(v2) => out.push(v2),
+            None => {
+                inst.fail(&format!(
+                    "{function}: unknown value reference {vr} for this type"
+                ));
+                return None;
+            }
+        }
+    }
+    Some(out)
+}
+
+/// nValues must equal nvr: every variable is a scalar.
+fn check_counts(inst: &mut Instance, function: &str, nvr: usize, n_values: usize) -> bool {
+    if nvr == n_values {
+        return true;
+    }
+    inst.fail(&format!(
+        "{function}: nValues = {n_values} but nValueReferences = {nvr} (every variable is a scalar)"
+    ));
+    false
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3GetFloat64(
+    c: Fmi3Instance,
+    vr: *const Vr,
+    nvr: usize,
+    values: *mut f64,
+    n_values: usize,
+) -> Status {
+    let function = "fmi3GetFloat64";
+    // SAFETY: FMI requires vr and values to hold nvr and nValues elements (null refused).
+    unsafe {
+        guarded(c, Call::Get, function, |inst| {
+            if !check_counts(inst, function, nvr, n_values) {
+                return Status::Error;
+            }
+            let (Some(vrs), Some(out)) = (slice(vr, nvr), slice_mut(values, n_values)) else {
+                return inst.fail("fmi3GetFloat64: null array with nValueReferences > 0");
+            };
+            // Float64 value references are the engine's: no copy unless `time` is asked for.
+            if !vrs.contains(&TIME_VR) {
+                return inst.engine.get_real(vrs, out);
+            }
+            for (o, &r) in out.iter_mut().zip(vrs) {
+                let s = if r == TIME_VR {
+                    *o = inst.engine.time();
+                    Status::Ok
+                } else {
+                    inst.engine.get_real(&[r], std::slice::from_mut(o))
+                };
+                if s != Status::Ok {
+                    return s;
+                }
+            }
+            Status::Ok
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3SetFloat64(
+    c: Fmi3Instance,
+    vr: *const Vr,
+    nvr: usize,
+    values: *const f64,
+    n_values: usize,
+) -> Status {
+    let function = "fmi3SetFloat64";
+    // SAFETY: FMI requires vr and values to hold nvr and nValues elements (null refused).
+    unsafe {
+        guarded(c, Call::Set, function, |inst| {
+            if !check_counts(inst, function, nvr, n_values) {
+                return Status::Error;
+            }
+            let (Some(vrs), Some(v)) = (slice(vr, nvr), slice(values, n_values)) else {
+                return inst.fail("fmi3SetFloat64: null array with nValueReferences > 0");
+            };
+            if vrs.contains(&TIME_VR) {
+                return inst.fail("fmi3SetFloat64: time (the independent variable) cannot be set");
+            }
+            inst.engine.set_real(vrs, v)
+        })
+    }
+}
+
+fn is_int32(t: VarType) -> bool {
+    t == VarType::Integer
+}
+fn is_enum(t: VarType) -> bool {
+    matches!(t, VarType::Enumeration(_))
+}
+fn is_bool(t: VarType) -> bool {
+    t == VarType::Boolean
+}
+
+/// Get/Set of Int32 (Integer), Int64 (Enumeration) and Boolean through the engine's i32 calls.
+macro_rules! integer_like {
+    ($($get:ident, $set:ident: $T:ty, $base:ident, $ok:ident, $eget:ident, $eset:ident;)*) => {$(
+        #[no_mangle]
+        pub unsafe extern "C" fn $get(
+            c: Fmi3Instance,
+            vr: *const Vr,
+            nvr: usize,
+            values: *mut $T,
+            n_values: usize,
+        ) -> Status {
+            let function = stringify!($get);
+            // SAFETY: FMI requires vr and values to hold nvr and nValues elements.
+            unsafe {
+                guarded(c, Call::Get, function, |inst| {
+                    if !check_counts(inst, function, nvr, n_values) {
+                        return Status::Error;
+                    }
+                    let (Some(vrs), Some(out)) = (slice(vr, nvr), slice_mut(values, n_values)) else {
+                        return inst.fail(&format!("{function}: null array with nValueReferences > 0"));
+                    };
+                    let Some(v2) = engine_vrs(inst, function, BaseType::$base, vrs, $ok) else {
+                        return Status::Error;
+                    };
+                    let mut buf = vec![0i32; v2.len()];
+                    let s = inst.engine.$eget(&v2, &mut buf);
+                    if s == Status::Ok {
+                        for (o, b) in out.iter_mut().zip(buf) {
+                            *o = convert_out(b);
+                        }
+                    }
+                    s
+                })
+            }
+        }
+
+        #[no_mangle]
+        pub unsafe extern "C" fn $set(
+            c: Fmi3Instance,
+            vr: *const Vr,
+            nvr: usize,
+            values: *const $T,
+            n_values: usize,
+        ) -> Status {
+            let function = stringify!($set);
+            // SAFETY: FMI requires vr and values to hold nvr and nValues elements.
+            unsafe {
+                guarded(c, Call::Set, function, |inst| {
+                    if !check_counts(inst, function, nvr, n_values) {
+                        return Status::Error;
+                    }
+                    let (Some(vrs), Some(v)) = (slice(vr, nvr), slice(values, n_values)) else {
+                        return inst.fail(&format!("{function}: null array with nValueReferences > 0"));
+                    };
+                    let Some(v2) = engine_vrs(inst, function, BaseType::$base, vrs, $ok) else {
+                        return Status::Error;
+                    };
+                    let mut buf = Vec::with_capacity(v.len());
+                    for &x in v {
+                        match convert_in(x) {
+                            Some(b) => buf.push(b),
+                            None => return inst.fail(&format!("{function}: value {x} is out of range; nothing was set")),
+                        }
+                    }
+                    inst.engine.$eset(&v2, &buf)
+                })
+            }
+        }
+    )*};
+}
+
+trait Convert: Sized + Copy {
+    fn from_i32(v: i32) -> Self;
+    fn to_i32(self) -> Option<i32>;
+}
+impl Convert for i32 {
+    fn from_i32(v: i32) -> Self {
+        v
+    }
+    fn to_i32(self) -> Option<i32> {
+        Some(self)
+    }
+}
+impl Convert for i64 {
+    fn from_i32(v: i32) -> Self {
+        v as i64
+    }
+    fn to_i32(self) -> Option<i32> {
+        i32::try_from(self).ok()
+    }
+}
+impl Convert for bool {
+    fn from_i32(v: i32) -> Self {
+        v != 0
+    }
+    fn to_i32(self) -> Option<i32> {
+        Some(self as i32)
+    }
+}
+fn convert_out<T: Convert>(v: i32) -> T {
+    T::from_i32(v)
+}
+fn convert_in<T: Convert + std::fmt::Display>(v: T) -> Option<i32> {
+    v.to_i32()
+}
+
+integer_like! {
+    fmi3GetInt32, fmi3SetInt32: i32, Integer, is_int32, get_integer, set_integer;
+    fmi3GetInt64, fmi3SetInt64: i64, Integer, is_enum, get_integer, set_integer;
+    fmi3GetBoolean, fmi3SetBoolean: bool, Boolean, is_bool, get_boolean, set_boolean;
+}
+
+/// Types no model uses: any value reference is unknown; an empty call is legal.
+macro_rules! no_variables {
+    ($($name:ident($($arg:ident: $t:ty),*) => $call:ident;)*) => {$(
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(c: Fmi3Instance, vr: *const Vr, nvr: usize, $($arg: $t),*) -> Status {
+            let function = stringify!($name);
+            $(let _ = $arg;)*
+            // SAFETY: FMI requires vr to hold nvr elements; values are never touched.
+            unsafe {
+                guarded(c, Call::$call, function, |inst| match slice(vr, nvr) {
+                    Some([]) => Status::Ok,
+                    Some([bad, ..]) => inst.fail(&format!("{function}: unknown value reference {bad} (this model has no variables of this type)")),
+                    None => inst.fail(&format!("{function}: null array with nValueReferences > 0")),
+                })
+            }
+        }
+    )*};
+}
+
+no_variables! {
+    fmi3GetFloat32(_v: *mut f32, _n: usize) => Get;
+    fmi3GetInt8(_v: *mut i8, _n: usize) => Get;
+    fmi3GetUInt8(_v: *mut u8, _n: usize) => Get;
+    fmi3GetInt16(_v: *mut i16, _n: usize) => Get;
+    fmi3GetUInt16(_v: *mut u16, _n: usize) => Get;
+    fmi3GetUInt32(_v: *mut u32, _n: usize) => Get;
+    fmi3GetUInt64(_v: *mut u64, _n: usize) => Get;
+    fmi3GetString(_v: *mut *const c_char, _n: usize) => Get;
+    fmi3GetBinary(_sizes: *mut usize, _v: *mut *const u8, _n: usize) => Get;
+    fmi3GetClock(_v: *mut bool) => Get;
+    fmi3SetFloat32(_v: *const f32, _n: usize) => Set;
+    fmi3SetInt8(_v: *const i8, _n: usize) => Set;
+    fmi3SetUInt8(_v: *const u8, _n: usize) => Set;
+    fmi3SetInt16(_v: *const i16, _n: usize) => Set;
+    fmi3SetUInt16(_v: *const u16, _n: usize) => Set;
+    fmi3SetUInt32(_v: *const u32, _n: usize) => Set;
+    fmi3SetUInt64(_v: *const u64, _n: usize) => Set;
+    fmi3SetString(_v: *const *const c_char, _n: usize) => Set;
+    fmi3SetBinary(_sizes: *const usize, _v: *const *const u8, _n: usize) => Set;
+    fmi3SetClock(_v: *const bool) => Set;
+}
+
+// ---------------------------------------------------------------- FMU state
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3GetFMUState(c: Fmi3Instance, state: *mut Fmi3FmuState) -> Status {
+    let function = "fmi3GetFMUState";
+    // SAFETY: FMI requires state to point to null or to a state from this library; its value
+    // is only looked up in the registry, never dereferenced.
+    unsafe {
+        guarded(c, Call::FmuState, function, |inst| {
+            if state.is_null() {
+                return inst.fail("fmi3GetFMUState: FMUState pointer is null");
+            }
+            if (*state).is_null() {
+                let snap = inst.engine.snapshot();
+                return match states::insert(inst.engine.id, Box::new(snap)) {
+                    Ok(token) => {
+                        *state = token;
+                        Status::Ok
+                    }
+                    Err(e) => inst.fail(&format!("{function}: {e}")),
+                };
+            }
+            with_snapshot(inst, *state, function, |inst, s| {
+                inst.engine.snapshot_into(s);
+                Status::Ok
+            })
+        })
+    }
+}
+
+fn with_snapshot(
+    inst: &mut Instance,
+    state: Fmi3FmuState,
+    function: &str,
+    f: impl FnOnce(&mut Instance, &mut crate::fmi2::instance::Snapshot) -> Status,
+) -> Status {
+    match states::take(state, inst.engine.id, inst.engine.spec.model_identifier) {
+        Ok(mut snap) => {
+            let status = f(inst, &mut snap);
+            states::put_back(state, snap);
+            status
+        }
+        Err(r) => inst.fail(&format!("{function}: {}", r.message())),
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3SetFMUState(c: Fmi3Instance, state: Fmi3FmuState) -> Status {
+    let function = "fmi3SetFMUState";
+    // SAFETY: the master's instance; state is only looked up in the registry.
+    unsafe {
+        guarded(c, Call::FmuState, function, |inst| {
+            with_snapshot(inst, state, function, |inst, s| {
+                if !inst.engine.accepts_state(s.state) {
+                    return inst
+                        .fail("fmi3SetFMUState: the state belongs to a Model Exchange instance");
+                }
+                inst.engine.restore(s);
+                Status::Ok
+            })
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3FreeFMUState(c: Fmi3Instance, state: *mut Fmi3FmuState) -> Status {
+    let function = "fmi3FreeFMUState";
+    // SAFETY: FMI requires state to point to null or to a state from this library.
+    unsafe {
+        guarded(c, Call::FmuState, function, |inst| {
+            if state.is_null() {
+                return inst.fail("fmi3FreeFMUState: FMUState pointer is null");
+            }
+            if (*state).is_null() {
+                return Status::Ok;
+            }
+            match states::remove(*state, inst.engine.id, inst.engine.spec.model_identifier) {
+                Ok(()) => {
+                    *state = std::ptr::null_mut();
+                    Status::Ok
+                }
+                Err(r) => inst.fail(&format!("{function}: {}", r.message())),
+            }
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
+    c: Fmi3Instance,
+    state: Fmi3FmuState,
+    size: *mut usize,
+) -> Status {
+    let function = "fmi3SerializedFMUStateSize";
+    // SAFETY: FMI requires size to be writable (checked for null).
+    unsafe {
+        guarded(c, Call::FmuState, function, |inst| {
+            if size.is_null() {
+                return inst.fail("fmi3SerializedFMUStateSize: size is null");
+            }
+            with_snapshot(inst, state, function, |inst, s| {
+                *size = serialization::serialize(s, inst.engine.spec.guid).len();
+                Status::Ok
+            })
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3SerializeFMUState(
+    c: Fmi3Instance,
+    state: Fmi3FmuState,
+    bytes: *mut u8,
+    size: usize,
+) -> Status {
+    let function = "fmi3SerializeFMUState";
+    // SAFETY: FMI requires bytes to hold size bytes; we write only after checking the length.
+    unsafe {
+        guarded(c, Call::FmuState, function, |inst| {
+            with_snapshot(inst, state, function, |inst, s| {
+                let data = serialization::serialize(s, inst.engine.spec.guid);
+                if size < data.len() || bytes.is_null() {
+                    return inst.fail(&format!("fmi3SerializeFMUState: buffer of {size} bytes is null or smaller than the {} needed", data.len()));
+                }
+                std::ptr::copy_nonoverlapping(data.as_ptr(), bytes, data.len());
+                Status::Ok
+            })
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3DeserializeFMUState(
+    c: Fmi3Instance,
+    bytes: *const u8,
+    size: usize,
+    state: *mut Fmi3FmuState,
+) -> Status {
+    let function = "fmi3DeserializeFMUState";
+    // SAFETY: FMI requires bytes to hold size bytes and state to point to null or our state.
+    unsafe {
+        guarded(c, Call::FmuState, function, |inst| {
+            if state.is_null() {
+                return inst.fail("fmi3DeserializeFMUState: FMUState pointer is null");
+            }
+            if !fits::<u8>(size) {
+                return inst.fail("fmi3DeserializeFMUState: size is too large");
+            }
+            let Some(buf) = slice(bytes, size) else {
+                return inst.fail("fmi3DeserializeFMUState: serializedState is null");
+            };
+            if !(*state).is_null() && !states::is_live(*state) {
+                return inst.fail(&format!(
+                    "{function}: {}",
+                    states::Refusal::Unknown.message()
+                ));
+            }
+            let spec = inst.engine.spec;
+            match serialization::deserialize(buf, spec, spec.guid) {
+                Ok(snap) if (*state).is_null() => {
+                    match states::insert(inst.engine.id, Box::new(snap)) {
+                        Ok(token) => {
+                            *state = token;
+                            Status::Ok
+                        }
+                        Err(e) => inst.fail(&format!("{function}: {e}")),
+                    }
+                }
+                Ok(snap) => with_snapshot(inst, *state, function, |_, old| {
+                    *old = snap;
+                    Status::Ok
+                }),
+                Err(e) => inst.fail(&format!("{function}: {e}")),
+            }
+        })
+    }
+}
+
+// ---------------------------------------------------------------- not provided
+
+/// Optional functions this FMU does not provide: a log line and fmi3Error in every state.
+macro_rules! unsupported {
+    ($($name:ident($($arg:ident: $t:ty),*) => $what:literal;)*) => {$(
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(c: Fmi3Instance, $($arg: $t),*) -> Status {
+            let function = stringify!($name);
+            $(let _ = $arg;)*
+            // SAFETY: the master's instance; the other arguments are never read.
+            unsafe {
+                guarded(c, Call::Unsupported, function, |inst| {
+                    inst.fail(&format!("{function}: {} is not supported by this FMU", $what))
+                })
+            }
+        }
+    )*};
+}
+
+type P = *mut c_void;
+
+unsupported! {
+    fmi3EnterEventMode() => "event mode (hasEventMode = false)";
+    fmi3EnterStepMode() => "event mode (hasEventMode = false)";
+    fmi3EnterConfigurationMode() => "configuration mode (no structural parameters)";
+    fmi3ExitConfigurationMode() => "configuration mode (no structural parameters)";
+    fmi3EvaluateDiscreteStates() => "providesEvaluateDiscreteStates";
+    fmi3UpdateDiscreteStates(_a: P, _b: P, _n: P, _d: P, _e: P, _f: P) => "event mode (hasEventMode = false)";
+    fmi3GetNumberOfVariableDependencies(_vr: Vr, _n: P) => "variable dependency information";
+    fmi3GetVariableDependencies(_vr: Vr, _a: P, _b: P, _k: P, _d: P, _n: usize) => "variable dependency information";
+    fmi3GetDirectionalDerivative(_a: P, _b: usize, _k: P, _d: usize, _e: P, _f: usize, _g: P, _h: usize) => "providesDirectionalDerivatives";
+    fmi3GetAdjointDerivative(_a: P, _b: usize, _k: P, _d: usize, _e: P, _f: usize, _g: P, _h: usize) => "providesAdjointDerivatives";
+    fmi3GetOutputDerivatives(_vr: P, _nvr: usize, _orders: P, _v: P, _n: usize) => "maxOutputDerivativeOrder > 0";
+    fmi3GetIntervalDecimal(_vr: P, _n: usize, _a: P, _b: P) => "clocks";
+    fmi3GetIntervalFraction(_vr: P, _n: usize, _a: P, _b: P, _q: P) => "clocks";
+    fmi3GetShiftDecimal(_vr: P, _n: usize, _a: P) => "clocks";
+    fmi3GetShiftFraction(_vr: P, _n: usize, _a: P, _b: P) => "clocks";
+    fmi3SetIntervalDecimal(_vr: P, _n: usize, _a: P) => "clocks";
+    fmi3SetIntervalFraction(_vr: P, _n: usize, _a: P, _b: P) => "clocks";
+    fmi3SetShiftDecimal(_vr: P, _n: usize, _a: P) => "clocks";
+    fmi3SetShiftFraction(_vr: P, _n: usize, _a: P, _b: P) => "clocks";
+    fmi3ActivateModelPartition(_clock: Vr, _t: f64) => "Scheduled Execution";
+    fmi3EnterContinuousTimeMode() => "Model Exchange (FMI 3.0)";
+    fmi3CompletedIntegratorStep(_a: bool, _b: P, _t: P) => "Model Exchange (FMI 3.0)";
+    fmi3SetTime(_t: f64) => "Model Exchange (FMI 3.0)";
+    fmi3SetContinuousStates(_x: P, _n: usize) => "Model Exchange (FMI 3.0)";
+    fmi3GetContinuousStateDerivatives(_x: P, _n: usize) => "Model Exchange (FMI 3.0)";
+    fmi3GetEventIndicators(_x: P, _n: usize) => "Model Exchange (FMI 3.0)";
+    fmi3GetContinuousStates(_x: P, _n: usize) => "Model Exchange (FMI 3.0)";
+    fmi3GetNominalsOfContinuousStates(_x: P, _n: usize) => "Model Exchange (FMI 3.0)";
+    fmi3GetNumberOfEventIndicators(_n: P) => "Model Exchange (FMI 3.0)";
+    fmi3GetNumberOfContinuousStates(_n: P) => "Model Exchange (FMI 3.0)";
+}
+
+/// Model Exchange and Scheduled Execution are not offered in FMI 3.0: NULL, with a log line.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3InstantiateModelExchange(
+    _name: *const c_char,
+    _token: *const c_char,
+    _resources: *const c_char,
+    _visible: bool,
+    _logging_on: bool,
+    environment: P,
+    log_message: Option<LogMessage>,
+) -> Fmi3Instance {
+    refuse_instantiation(
+        environment,
+        log_message,
+        "fmi3InstantiateModelExchange: this FMU offers FMI 3.0 Co-Simulation only",
+    );
+    std::ptr::null_mut()
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
+    _name: *const c_char,
+    _token: *const c_char,
+    _resources: *const c_char,
+    _visible: bool,
+    _logging_on: bool,
+    environment: P,
+    log_message: Option<LogMessage>,
+    _clock_update: P,
+    _lock: P,
+    _unlock: P,
+) -> Fmi3Instance {
+    refuse_instantiation(
+        environment,
+        log_message,
+        "fmi3InstantiateScheduledExecution: this FMU offers FMI 3.0 Co-Simulation only",
+    );
+    std::ptr::null_mut()
+}
+
+fn refuse_instantiation(environment: P, log_message: Option<LogMessage>, msg: &str) {
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        if let Some(log) = log_message {
+            let m = std::ffi::CString::new(msg).unwrap_or_default();
+            // SAFETY: the master's callback with its own environment; strings NUL-terminated.
+            unsafe {
+                log(
+                    environment,
+                    Status::Error,
+                    c"logStatusError".as_ptr(),
+                    m.as_ptr(),
+                )
+            };
+        }
+    }));
+}

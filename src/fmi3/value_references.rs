@@ -1,0 +1,31 @@
+//! FMI 3.0 value references are unique across all types (FMI 2.0's are per type): a Float64
+//! keeps its FMI 2.0 value reference, an Int32 or Enumeration takes INT_BASE + it, a Boolean
+//! BOOL_BASE + it, and the independent variable `time` is TIME_VR.
+
+use crate::fmi::interface::Variable;
+use crate::fmi::vocabulary::BaseType;
+
+pub const INT_BASE: u32 = 1000;
+pub const BOOL_BASE: u32 = 2000;
+pub const TIME_VR: u32 = 3000;
+
+/// The FMI 3.0 value reference of a variable.
+pub fn fmi3_vr(v: &Variable) -> u32 {
+    v.value_reference
+        + match v.var_type.base() {
+            BaseType::Real => 0,
+            BaseType::Integer => INT_BASE,
+            BaseType::Boolean => BOOL_BASE,
+        }
+}
+
+/// The FMI 2.0 value reference behind an FMI 3.0 one of the given base type, or None if the
+/// reference is outside that type's range (the layer then refuses it as unknown).
+pub fn fmi2_vr(base: BaseType, vr: u32) -> Option<u32> {
+    let (lo, hi) = match base {
+        BaseType::Real => (0, INT_BASE),
+        BaseType::Integer => (INT_BASE, BOOL_BASE),
+        BaseType::Boolean => (BOOL_BASE, TIME_VR),
+    };
+    (lo..hi).contains(&vr).then(|| vr - lo)
+}

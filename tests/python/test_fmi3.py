@@ -1,0 +1,148 @@
+"""The FMI 3.0 Co-Simulation archives fmu/fmi3/<Id>.fmu (same library, same model code as the
+FMI 2.0 ones): fmpy validates them, every fmi3* function is exported, the default experiment
+reproduces the FMI 2.0 run bit for bit, and the FMI 3.0 calls refuse what they should."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import fmpy
+from fmpy.fmi3 import FMU3Slave
+from fmpy.validation import validate_fmu
+from conftest import FMU_DIR, KNOWN_FMUS
+
+FMI3_CS_FUNCTIONS = """
+GetVersion SetDebugLogging InstantiateModelExchange InstantiateCoSimulation
+InstantiateScheduledExecution FreeInstance EnterInitializationMode ExitInitializationMode
+EnterEventMode Terminate Reset GetFloat32 GetFloat64 GetInt8 GetUInt8 GetInt16 GetUInt16
+GetInt32 GetUInt32 GetInt64 GetUInt64 GetBoolean GetString GetBinary GetClock SetFloat32
+SetFloat64 SetInt8 SetUInt8 SetInt16 SetUInt16 SetInt32 SetUInt32 SetInt64 SetUInt64
+SetBoolean SetString SetBinary SetClock GetNumberOfVariableDependencies GetVariableDependencies
+GetFMUState SetFMUState FreeFMUState SerializedFMUStateSize SerializeFMUState
+DeserializeFMUState GetDirectionalDerivative GetAdjointDerivative EnterConfigurationMode
+ExitConfigurationMode GetIntervalDecimal GetIntervalFraction GetShiftDecimal GetShiftFraction
+SetIntervalDecimal SetIntervalFraction SetShiftDecimal SetShiftFraction EvaluateDiscreteStates
+UpdateDiscreteStates EnterStepMode GetOutputDerivatives DoStep
+""".split()
+
+
+def fmi3_path(name: str) -> Path:
+    p = FMU_DIR / "fmi3" / f"{name}.fmu"
+    if not p.is_file():
+        pytest.skip(f"{p} has not been built (run `cargo fmu`)")
+    return p
+
+
+@pytest.fixture(params=KNOWN_FMUS)
+def name(request):
+    return request.param
+
+
+def test_fmpy_validate_is_clean(name):
+    assert validate_fmu(str(fmi3_path(name))) == []
+
+
+def test_model_description_is_fmi3_with_the_fmi2_guid_as_token(name):
+    md3 = fmpy.read_model_description(str(fmi3_path(name)))
+    md2 = fmpy.read_model_description(str(FMU_DIR / f"{name}.fmu"))
+    assert md3.fmiVersion == "3.0" and md3.coSimulation is not None
+    assert md3.guid == md2.guid
+    with zipfile.ZipFile(fmi3_path(name)) as z:
+        assert f"binaries/x86_64-linux/{name}.so" in z.namelist()
+    names2 = {v.name for v in md2.modelVariables}
+    names3 = {v.name for v in md3.modelVariables}
+    assert names3 == names2 | {"time"}
+
+
+def test_binary_exports_every_fmi3_function(name, tmp_path):
+    if shutil.which("nm") is None:
+        pytest.skip("nm is not available")
+    with zipfile.ZipFile(fmi3_path(name)) as z:
+        so = Path(z.extract(f"binaries/x86_64-linux/{name}.so", tmp_path))
+    out = subprocess.run(["nm", "-D", "--defined-only", str(so)], capture_output=True,
+                         text=True, check=True).stdout
+    defined = {line.split()[-1].split("@")[0] for line in out.splitlines() if line.strip()}
+    missing = [f"fmi3{f}" for f in FMI3_CS_FUNCTIONS if f"fmi3{f}" not in defined]
+    assert not missing
+
+
+def test_default_experiment_is_bit_identical_to_fmi2(name):
+    md = fmpy.read_model_description(str(FMU_DIR / f"{name}.fmu"))
+    h = float(md.defaultExperiment.stepSize)
+    r2 = fmpy.simulate_fmu(str(FMU_DIR / f"{name}.fmu"), output_interval=h)
+    r3 = fmpy.simulate_fmu(str(fmi3_path(name)), output_interval=h)
+    assert r2.dtype.names == r3.dtype.names and len(r2) == len(r3) > 1000
+    for col in r2.dtype.names:
+        assert np.array_equal(r2[col], r3[col]), col
+
+
+class Slave:
+    """An FMU3Slave of the plant with its log lines collected."""
+
+    def __init__(self, tmp_path, **kwargs):
+        path = fmi3_path("FlexibleJoint")
+        self.md = fmpy.read_model_description(str(path))
+        d = fmpy.extract(str(path), unzipdir=str(tmp_path / "fj3"))
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.lines = []
+        self.fmu = FMU3Slave(guid=self.md.guid, unzipDirectory=d,
+                             modelIdentifier=self.md.coSimulation.modelIdentifier,
+                             instanceName="fj3")
+        self.kwargs = kwargs
+
+    def instantiate(self, **kw):
+        def log(env, status, category, message):
+            self.lines.append(message.decode())
+        self.fmu.instantiate(logMessage=log, **kw)
+
+
+def test_step_outputs_state_and_refusals(tmp_path):
+    s = Slave(tmp_path)
+    s.instantiate()
+    f = s.fmu
+    # an illegal sequence is refused with the FMI 3.0 function named
+    with pytest.raises(Exception):
+        f.doStep(0.0, 1e-3)
+    assert any("illegal call sequence: fmi3DoStep in state Instantiated" in m for m in s.lines)
+    f.reset()
+    f.enterInitializationMode(startTime=0.0, stopTime=1.0)
+    f.exitInitializationMode()
+    x1 = s.vr["x[1]"]
+    event, terminate, early, last = f.doStep(0.0, 1e-3)
+    assert (event, terminate, early) == (False, False, False) and last == 1e-3
+    assert f.getFloat64([s.vr["time"]]) == [1e-3]
+    state = f.getFMUState()
+    blob = f.serializeFMUState(state)
+    a = [f.doStep(1e-3 * k, 1e-3) and f.getFloat64([x1])[0] for k in range(1, 4)]
+    f.setFMUState(f.deserializeFMUState(blob))
+    b = [f.doStep(1e-3 * k, 1e-3) and f.getFloat64([x1])[0] for k in range(1, 4)]
+    assert a == b
+    f.freeFMUState(state)
+    # enumerations through Int64, integers through Int32, wrong type refused
+    assert f.getInt64([s.vr["velocitySensor"]]) == [1]
+    assert f.getInt32([s.vr["noiseSeed"]]) == [1]
+    with pytest.raises(Exception):
+        f.getInt32([s.vr["velocitySensor"]])
+    assert any("unknown value reference" in m for m in s.lines)
+    # after fmi3Error only the recoveries: fmi3Terminate is refused, fmi3Reset works
+    with pytest.raises(Exception):
+        f.terminate()
+    f.reset()
+    f.enterInitializationMode()
+    f.exitInitializationMode()
+    f.terminate()
+    f.freeInstance()
+
+
+@pytest.mark.parametrize("flag", ["eventModeUsed", "earlyReturnAllowed"])
+def test_unsupported_instantiation_flags_are_refused(tmp_path, flag):
+    s = Slave(tmp_path)
+    with pytest.raises(Exception):
+        s.instantiate(**{flag: True})
+    assert any(flag in m for m in s.lines)
