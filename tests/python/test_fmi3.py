@@ -146,3 +146,14 @@ def test_unsupported_instantiation_flags_are_refused(tmp_path, flag):
     with pytest.raises(Exception):
         s.instantiate(**{flag: True})
     assert any(flag in m for m in s.lines)
+
+
+def test_fmutool_check_is_clean(name):
+    fmutool = FMU_DIR.parent / ".venv" / "bin" / "fmutool"
+    if not fmutool.exists():
+        pytest.skip("fmutool is not installed in .venv")
+    p = subprocess.run([str(fmutool), "-input", str(fmi3_path(name)), "-check"],
+                       capture_output=True, text=True, timeout=60)
+    out = p.stdout + p.stderr
+    assert p.returncode == 0 and "ERROR" not in out, out
+    assert "compliant with FMI-3.0" in out and "No semantic error" in out, out
