@@ -568,9 +568,15 @@ unsafe fn instantiate_op(w: &mut World, i: usize, input: &mut Bytes) {
             &cb as *const _,
         ),
         244..=246 => (null(), CO_SIMULATION, m.guid.as_ptr(), &cb as *const _),
+        // Model Exchange is valid for a model with state derivatives (the plant): there an
+        // unknown fmuType stands in for it.
         247..=249 => (
             c"fuzz".as_ptr(),
-            MODEL_EXCHANGE,
+            if m.vars.iter().any(|v| v.causality == "local") {
+                2
+            } else {
+                MODEL_EXCHANGE
+            },
             m.guid.as_ptr(),
             &cb as *const _,
         ),
