@@ -27,6 +27,9 @@ const RENAMES: &[(&str, &str)] = &[
     ("fmi2GetInteger", "fmi3GetInt32"),
     ("fmi2SetInteger", "fmi3SetInt32"),
     ("fmi2GetFMUstate", "fmi3GetFMUState"),
+    ("fmi2GetDerivatives", "fmi3GetContinuousStateDerivatives"),
+    ("fmi2NewDiscreteStates", "fmi3UpdateDiscreteStates"),
+    ("fmi2ExitInitializationMode", "fmi3ExitInitializationMode"),
     ("fmi2SetFMUstate", "fmi3SetFMUState"),
     ("fmi2", "fmi3"),
 ];
@@ -68,6 +71,7 @@ impl Instance {
         name: CString,
         logging_on: bool,
         forward: Forward,
+        model_exchange: bool,
     ) -> Instance {
         let forward = Box::new(forward);
         type Fixed = unsafe extern "C" fn(
@@ -90,8 +94,10 @@ impl Instance {
             step_finished: None,
             component_environment: &*forward as *const Forward as *mut c_void,
         };
+        let mut engine = Engine::new(spec, Log::new(callbacks, name, logging_on));
+        engine.model_exchange = model_exchange;
         Instance {
-            engine: Engine::new(spec, Log::new(callbacks, name, logging_on)),
+            engine,
             _forward: forward,
         }
     }
@@ -105,6 +111,8 @@ impl Instance {
             EngineState::StepFailed | EngineState::StepCanceled => State::StepDiscarded,
             EngineState::Terminated => State::Terminated,
             EngineState::Fatal => State::Fatal,
+            EngineState::EventMode => State::EventMode,
+            EngineState::ContinuousTimeMode => State::ContinuousTimeMode,
             _ => State::Error,
         }
     }

@@ -1,4 +1,5 @@
-//! Writes an `Interface` as FMI 3.0 Co-Simulation modelDescription.xml. The instantiation token
+//! Writes an `Interface` as FMI 3.0 modelDescription.xml: Co-Simulation for every model, and
+//! Model Exchange for a model that declares state derivatives. The instantiation token
 //! is the FMI 2.0 GUID (a hash of the FMI 2.0 XML of the same declarations), so both archives
 //! of a model name the same interface and the one binary checks both. Scalars only: arrays
 //! such as x[1..4] are written element by element (no `Dimension`).
@@ -27,6 +28,19 @@ pub const CAPABILITIES: &[(&str, &str)] = &[
     ("providesEvaluateDiscreteStates", "false"),
 ];
 
+/// The FMI 3.0 ME capabilities, written only for a model with continuous states.
+pub const ME_CAPABILITIES: &[(&str, &str)] = &[
+    ("needsExecutionTool", "false"),
+    ("canBeInstantiatedOnlyOncePerProcess", "false"),
+    ("canGetAndSetFMUState", "true"),
+    ("canSerializeFMUState", "true"),
+    ("providesDirectionalDerivatives", "false"),
+    ("providesAdjointDerivatives", "false"),
+    ("providesPerElementDependencies", "false"),
+    ("needsCompletedIntegratorStep", "false"),
+    ("providesEvaluateDiscreteStates", "false"),
+];
+
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
@@ -41,7 +55,7 @@ fn attrs(pairs: &[(&str, String)]) -> String {
         .collect()
 }
 
-fn variable(v: &Variable) -> String {
+fn variable(iface: &Interface, v: &Variable) -> String {
     let mut a = vec![
         ("name", v.name.clone()),
         ("valueReference", fmi3_vr(v).to_string()),
@@ -57,6 +71,8 @@ fn variable(v: &Variable) -> String {
             a.extend(start(&|s| format!("{s}")));
             a.extend(v.min.map(|b| ("min", format!("{}", b.value))));
             a.extend(v.max.map(|b| ("max", format!("{}", b.value))));
+            let state = v.derivative_of.and_then(|s| iface.by_name(s));
+            a.extend(state.map(|s| ("derivative", fmi3_vr(s).to_string())));
             "Float64"
         }
         VarType::Integer => {
@@ -98,6 +114,12 @@ pub fn generate(iface: &Interface, token: &str) -> String {
         ("variableNamingConvention", "structured".to_string()),
     ];
     line(0, &format!("<fmiModelDescription{}>", attrs(&root)));
+    let me = iface.has_model_exchange();
+    if me {
+        let mut a = vec![("modelIdentifier", iface.model_identifier.to_string())];
+        a.extend(ME_CAPABILITIES.iter().map(|&(k, v)| (k, v.to_string())));
+        line(1, &format!("<ModelExchange{}/>", attrs(&a)));
+    }
     let mut cs = vec![("modelIdentifier", iface.model_identifier.to_string())];
     cs.extend(CAPABILITIES.iter().map(|&(k, v)| (k, v.to_string())));
     line(1, &format!("<CoSimulation{}/>", attrs(&cs)));
@@ -178,30 +200,58 @@ pub fn generate(iface: &Interface, token: &str) -> String {
     ];
     line(2, &format!("<Float64{}/>", attrs(&time)));
     for v in &iface.variables {
-        line(2, &variable(v));
+        line(2, &variable(iface, v));
     }
     line(1, "</ModelVariables>");
 
-    // Outputs change only in fmi3DoStep: no direct feedthrough from the inputs.
+    // Outputs change only in fmi3DoStep (or, in Model Exchange, are states): no direct
+    // feedthrough from the inputs.
     line(1, "<ModelStructure>");
-    let outputs = || {
-        iface
+    let is_state = |v: &Variable| {
+        me && iface
             .variables
             .iter()
-            .filter(|v| v.causality == Causality::Output)
+            .any(|d| d.derivative_of == Some(v.name.as_str()))
     };
-    for v in outputs() {
+    for v in iface
+        .variables
+        .iter()
+        .filter(|v| v.causality == Causality::Output)
+    {
+        let deps = if is_state(v) {
+            fmi3_vr(v).to_string()
+        } else {
+            String::new()
+        };
         let a = [
             ("valueReference", fmi3_vr(v).to_string()),
-            ("dependencies", String::new()),
+            ("dependencies", deps),
         ];
         line(2, &format!("<Output{}/>", attrs(&a)));
     }
-    for v in outputs().filter(|v| v.initial == Some(Initial::Calculated)) {
+    for v in iface
+        .variables
+        .iter()
+        .filter(|v| me && v.derivative_of.is_some())
+    {
         line(
             2,
-            &format!("<InitialUnknown valueReference=\"{}\"/>", fmi3_vr(v)),
+            &format!(
+                "<ContinuousStateDerivative valueReference=\"{}\"/>",
+                fmi3_vr(v)
+            ),
         );
+    }
+    let mut initial: Vec<u32> = iface
+        .variables
+        .iter()
+        .filter(|v| v.initial == Some(Initial::Calculated))
+        .filter(|v| v.causality == Causality::Output || (me && v.derivative_of.is_some()))
+        .map(fmi3_vr)
+        .collect();
+    initial.sort_unstable();
+    for vr in initial {
+        line(2, &format!("<InitialUnknown valueReference=\"{vr}\"/>"));
     }
     line(1, "</ModelStructure>");
     line(0, "</fmiModelDescription>");

@@ -1,7 +1,7 @@
-//! The FMI 3.0 Co-Simulation state machine as an allowed-states mask per function (after the
-//! Reference-FMUs' fmi3Functions.c). Event mode is never entered (eventModeUsed is refused),
-//! so the states are those of CS without events; `StepDiscarded` is step mode after a
-//! discarded fmi3DoStep, where only reading, fmi3Terminate and the recoveries are legal.
+//! The FMI 3.0 state machine as an allowed-states mask per function (after the Reference-FMUs'
+//! fmi3Functions.c). Co-Simulation never enters event mode (eventModeUsed is refused);
+//! `StepDiscarded` is step mode after a discarded fmi3DoStep, where only reading, fmi3Terminate
+//! and the recoveries are legal. Model Exchange (the plant) uses event and continuous-time mode.
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum State {
@@ -12,6 +12,8 @@ pub enum State {
     Terminated = 1 << 4,
     Error = 1 << 5,
     Fatal = 1 << 6,
+    EventMode = 1 << 7,
+    ContinuousTimeMode = 1 << 8,
 }
 
 impl State {
@@ -24,6 +26,8 @@ impl State {
             State::Terminated => "Terminated",
             State::Error => "Error",
             State::Fatal => "Fatal",
+            State::EventMode => "EventMode",
+            State::ContinuousTimeMode => "ContinuousTimeMode",
         }
     }
 }
@@ -34,7 +38,10 @@ const STEP: u32 = State::StepMode as u32;
 const DISCARDED: u32 = State::StepDiscarded as u32;
 const TERMINATED: u32 = State::Terminated as u32;
 const ERROR: u32 = State::Error as u32;
-const ALIVE: u32 = INSTANTIATED | INIT | STEP | DISCARDED | TERMINATED | ERROR;
+const EVENT: u32 = State::EventMode as u32;
+const CONTINUOUS: u32 = State::ContinuousTimeMode as u32;
+const ME_RUNNING: u32 = EVENT | CONTINUOUS;
+const ALIVE: u32 = INSTANTIATED | INIT | STEP | DISCARDED | TERMINATED | ERROR | ME_RUNNING;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Call {
@@ -47,6 +54,17 @@ pub enum Call {
     Set,
     FmuState,
     DoStep,
+    SetTime,
+    SetContinuousStates,
+    CompletedIntegratorStep,
+    /// fmi3GetContinuousStates, fmi3GetContinuousStateDerivatives, fmi3GetEventIndicators.
+    GetContinuousStates,
+    GetNominals,
+    /// fmi3GetNumberOfContinuousStates, fmi3GetNumberOfEventIndicators.
+    GetNumbers,
+    EnterEventMode,
+    UpdateDiscreteStates,
+    EnterContinuousTimeMode,
     /// Every optional function this FMU does not provide: refused in any state, with a log line.
     Unsupported,
 }
@@ -54,13 +72,22 @@ pub enum Call {
 impl Call {
     pub fn allowed(self) -> u32 {
         match self {
-            Call::SetDebugLogging | Call::Reset | Call::FmuState | Call::Unsupported => ALIVE,
+            Call::SetDebugLogging
+            | Call::Reset
+            | Call::FmuState
+            | Call::Unsupported
+            | Call::GetNumbers => ALIVE,
             Call::EnterInitializationMode => INSTANTIATED,
             Call::ExitInitializationMode => INIT,
-            Call::Terminate => STEP | DISCARDED,
-            Call::Get => INIT | STEP | DISCARDED | TERMINATED | ERROR,
-            Call::Set => INSTANTIATED | INIT | STEP,
+            Call::Terminate => STEP | DISCARDED | ME_RUNNING,
+            Call::Get => INIT | STEP | DISCARDED | TERMINATED | ERROR | ME_RUNNING,
+            Call::Set => INSTANTIATED | INIT | STEP | ME_RUNNING,
             Call::DoStep => STEP,
+            Call::SetTime | Call::EnterEventMode => ME_RUNNING,
+            Call::SetContinuousStates | Call::CompletedIntegratorStep => CONTINUOUS,
+            Call::GetContinuousStates => INIT | ME_RUNNING | TERMINATED | ERROR,
+            Call::GetNominals => INSTANTIATED | ME_RUNNING | TERMINATED | ERROR,
+            Call::UpdateDiscreteStates | Call::EnterContinuousTimeMode => EVENT,
         }
     }
 
@@ -83,5 +110,9 @@ mod tests {
         assert!(!Call::Reset.is_allowed_in(State::Fatal));
         assert!(Call::Terminate.is_allowed_in(State::StepDiscarded));
         assert!(!Call::Terminate.is_allowed_in(State::Instantiated));
+        assert!(!Call::DoStep.is_allowed_in(State::EventMode));
+        assert!(Call::SetContinuousStates.is_allowed_in(State::ContinuousTimeMode));
+        assert!(!Call::SetContinuousStates.is_allowed_in(State::EventMode));
+        assert!(!Call::UpdateDiscreteStates.is_allowed_in(State::StepMode));
     }
 }

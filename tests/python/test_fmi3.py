@@ -1,6 +1,7 @@
-"""The FMI 3.0 Co-Simulation archives fmu/fmi3/<Id>.fmu (same library, same model code as the
-FMI 2.0 ones): fmpy validates them, every fmi3* function is exported, the default experiment
-reproduces the FMI 2.0 run bit for bit, and the FMI 3.0 calls refuse what they should."""
+"""The FMI 3.0 archives fmu/fmi3/<Id>.fmu (same library, same model code as the FMI 2.0 ones):
+fmpy validates them, every fmi3* function is exported, the default Co-Simulation experiment
+reproduces the FMI 2.0 run bit for bit, the FMI 3.0 calls refuse what they should, and the
+plant's FMI 3.0 Model Exchange interface integrated by CVode matches scipy's DOP853."""
 
 from __future__ import annotations
 
@@ -12,8 +13,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import ctypes
+
 import fmpy
-from fmpy.fmi3 import FMU3Slave
+from fmpy.fmi3 import FMU3Model, FMU3Slave
 from fmpy.validation import validate_fmu
 from conftest import FMU_DIR, KNOWN_FMUS
 
@@ -29,6 +32,10 @@ DeserializeFMUState GetDirectionalDerivative GetAdjointDerivative EnterConfigura
 ExitConfigurationMode GetIntervalDecimal GetIntervalFraction GetShiftDecimal GetShiftFraction
 SetIntervalDecimal SetIntervalFraction SetShiftDecimal SetShiftFraction EvaluateDiscreteStates
 UpdateDiscreteStates EnterStepMode GetOutputDerivatives DoStep
+EnterContinuousTimeMode CompletedIntegratorStep SetTime SetContinuousStates
+GetContinuousStateDerivatives GetEventIndicators GetContinuousStates
+GetNominalsOfContinuousStates GetNumberOfEventIndicators GetNumberOfContinuousStates
+ActivateModelPartition
 """.split()
 
 
@@ -157,3 +164,61 @@ def test_fmutool_check_is_clean(name):
     out = p.stdout + p.stderr
     assert p.returncode == 0 and "ERROR" not in out, out
     assert "compliant with FMI-3.0" in out and "No semantic error" in out, out
+
+
+@pytest.mark.parametrize("torque", [0.0, 0.05])
+def test_plant_model_exchange_matches_dop853(torque):
+    from test_model_exchange import reference
+
+    path = fmi3_path("FlexibleJoint")
+    assert fmpy.read_model_description(str(path)).modelExchange is not None
+    res = fmpy.simulate_fmu(str(path), fmi_type="ModelExchange", solver="CVode",
+                            relative_tolerance=1e-10, stop_time=5.0, output_interval=0.01,
+                            start_values={"u": torque}, output=["x[1]"])
+    ref = reference(torque, res["time"])
+    err = np.max(np.abs(res["x[1]"] - ref[:, 0]))
+    assert err <= 1e-7, f"max |x1_ME - x1_ref| = {err:.3e} rad"
+
+
+def test_model_exchange_only_for_the_plant_and_its_state_machine(tmp_path):
+    for name in ("TsFuzzyMrac", "FlexibleJointMrac"):
+        md = fmpy.read_model_description(str(fmi3_path(name)))
+        assert md.modelExchange is None
+    path = fmi3_path("FlexibleJoint")
+    md = fmpy.read_model_description(str(path))
+    d = fmpy.extract(str(path), unzipdir=str(tmp_path / "me3"))
+    lines = []
+    f = FMU3Model(guid=md.guid, unzipDirectory=d, modelIdentifier="FlexibleJoint",
+                  instanceName="me3")
+    f.instantiate(logMessage=lambda env, status, cat, msg: lines.append(msg.decode()))
+    x = (ctypes.c_double * 4)(0.1, 0.2, 0.3, 0.4)
+    with pytest.raises(Exception):
+        f.setContinuousStates(x, 4)
+    assert any("illegal call sequence: fmi3SetContinuousStates in state Instantiated" in m
+               for m in lines)
+    f.reset()
+    assert f.getNumberOfContinuousStates() == 4 and f.getNumberOfEventIndicators() == 0
+    f.enterInitializationMode()
+    f.exitInitializationMode()
+    assert f.updateDiscreteStates() == (False, False, False, False, False, 0.0)
+    # a Co-Simulation call on a Model Exchange instance is an illegal call sequence
+    flag, t = ctypes.c_bool(), ctypes.c_double()
+    do_step = getattr(f.dll, "fmi3DoStep")
+    do_step.restype = ctypes.c_int
+    assert do_step(f.component, ctypes.c_double(0.0), ctypes.c_double(1e-3), ctypes.c_bool(True),
+                   ctypes.byref(flag), ctypes.byref(flag), ctypes.byref(flag),
+                   ctypes.byref(t)) == 3
+    assert any("illegal call sequence: fmi3DoStep in state EventMode" in m for m in lines)
+    f.reset()
+    f.enterInitializationMode()
+    f.exitInitializationMode()
+    f.enterContinuousTimeMode()
+    f.setTime(0.25)
+    f.setContinuousStates(x, 4)
+    dx = (ctypes.c_double * 4)()
+    f.getContinuousStateDerivatives(dx, 4)
+    assert list(dx)[0] == 0.2 and list(dx)[2] == 0.4  # der(x1) = x2, der(x3) = x4
+    with pytest.raises(Exception):
+        f.getContinuousStateDerivatives(dx, 3)
+    assert any("nx = 3, but this model has 4 continuous states" in m for m in lines)
+    f.freeInstance()
