@@ -256,6 +256,10 @@ impl Controller {
     }
 }
 
+/// Largest (nominal mode)·(sample period) the observer design accepts; the default arm has
+/// about 0.09 (89 rad/s at 1 ms).
+const MAX_MODE_PERIOD: f64 = 1.0;
+
 /// The ESO of the rule base (also built when the differencing estimator is selected, so a
 /// design error surfaces at initialization whatever the choice): rows a_j of the nominal rules,
 /// b0 = k_b/(ÎĴ).
@@ -267,6 +271,20 @@ fn build_observer(config: &ControllerConfig, rules: &RuleBase) -> Result<(Eso, f
     let mut rows = [[0.0; 4]; MAX_RULES];
     for (row, g) in rows.iter_mut().zip(slopes).take(rules.n_rules()) {
         *row = rule_row(g * n.gravity_rate(), ki, kj);
+    }
+    // The observer integrates the nominal rule models over one period: a nominal mode faster
+    // than the sampling cannot be followed (and would make the design ill-conditioned).
+    let fastest = rows
+        .iter()
+        .take(rules.n_rules())
+        .map(|a| (a[0].abs() + a[2].abs()).sqrt())
+        .fold(0.0, f64::max);
+    let limit = MAX_MODE_PERIOD / config.sample_period;
+    if fastest.is_nan() || fastest > limit {
+        return Err(format!(
+            "Ihat, Jhat, khat give a nominal spring mode of about {fastest:.4e} rad/s, faster than controlPeriod = {} s can sample (limit {limit:.4e} rad/s)",
+            config.sample_period
+        ));
     }
     let b0 = config.eso_stiffness / (n.link_inertia * n.rotor_inertia);
     let eso = Eso::new(&EsoDesign {

@@ -98,10 +98,13 @@ impl Eso {
     }
 
     /// Continuous-time error poles of rule j's closed observer, |ln λ|/h, for tests and docs.
-    pub fn error_pole_magnitudes(&self, j: usize, period: f64) -> [f64; N] {
+    /// Computed in the time-scaled coordinates of the design (with `bandwidth` its ωo): unscaled,
+    /// the matrix spans twenty decades and its eigenvalues are not resolved.
+    pub fn error_pole_magnitudes(&self, j: usize, period: f64, bandwidth: f64) -> [f64; N] {
         let r = &self.rules[j.min(MAX_RULES - 1)];
-        let phi = Mat::from_fn(|i, k| r.phi[i][k]);
-        let m = Vec6::from_fn(|i, _| r.gain[i]);
+        let scale = |i: usize| bandwidth.powi(-(i as i32));
+        let phi = Mat::from_fn(|i, k| r.phi[i][k] * scale(i) / scale(k));
+        let m = Vec6::from_fn(|i, _| r.gain[i] * scale(i));
         let mut c = SMatrix::<f64, 1, N>::zeros();
         c[0] = 1.0;
         let closed = (Mat::identity() - m * c) * phi;
@@ -169,25 +172,40 @@ fn design_rule(d: &EsoDesign, a: &[f64; 4]) -> Result<RuleObserver, String> {
     Ok(out)
 }
 
+/// Doubling steps allowed: the doubling converges quadratically (the default design needs about a
+/// dozen), so hitting this means the design has no stabilising solution.
+const MAX_DOUBLING_STEPS: usize = 100;
+
 /// Steady-state gain of the current-estimator Kalman filter for ξ_{k+1} = Φξ_k + w_k (cov Qd),
-/// y_k = ξ_k1 + v_k (var R), by iterating the Riccati recursion to a fixed point.
+/// y_k = ξ_k1 + v_k (var R). The predictor covariance P solves the filter Riccati equation, the
+/// dual of the control one with A = Φᵀ, B = Cᵀ; it is found by the structure-preserving doubling
+/// algorithm, which converges quadratically where the plain Riccati recursion would crawl (a slow
+/// observer on the undamped spring mode needs 10⁵ and more recursion steps).
 fn kalman_gain(phi: &Mat, qd: &Mat, r: f64) -> Result<Vec6, String> {
-    let mut p_pred = *qd;
-    let mut gain = Vec6::zeros();
-    for _ in 0..200_000 {
-        let s = p_pred[(0, 0)] + r;
-        let new_gain: Vec6 = p_pred.column(0) / s;
-        let p_post = p_pred - new_gain * p_pred.row(0);
-        let next = phi * p_post * phi.transpose() + qd;
-        let next = (next + next.transpose()) * 0.5;
-        let change = (new_gain - gain).norm();
-        gain = new_gain;
-        p_pred = next;
-        if change <= 1e-14 * gain.norm().max(1e-300) {
+    let mut a = phi.transpose();
+    let mut g = Mat::zeros();
+    g[(0, 0)] = 1.0 / r;
+    let mut h = *qd;
+    for _ in 0..MAX_DOUBLING_STEPS {
+        let w = (Mat::identity() + g * h)
+            .try_inverse()
+            .ok_or("observer Riccati equation: singular doubling step")?;
+        let a_next = a * w * a;
+        let g_next = g + a * w * g * a.transpose();
+        let h_next = h + a.transpose() * h * w * a;
+        let change = (h_next - h).norm();
+        a = a_next;
+        g = (g_next + g_next.transpose()) * 0.5;
+        h = (h_next + h_next.transpose()) * 0.5;
+        if !h.iter().all(|x| x.is_finite()) {
+            break;
+        }
+        if change <= 1e-13 * h.norm() {
+            let gain: Vec6 = h.column(0) / (h[(0, 0)] + r);
             return Ok(gain);
         }
     }
-    Err("observer Riccati iteration did not converge: check the observer bandwidth and the sample period".into())
+    Err("observer Riccati equation did not converge: check esoBandwidth against controlPeriod and the nominal plant".into())
 }
 
 #[cfg(test)]
@@ -214,10 +232,17 @@ mod tests {
     }
 
     #[test]
+    fn the_riccati_iteration_converges_over_the_declared_bandwidth_range() {
+        for w in [1.0, 10.0, 20.0, 50.0, 150.0, 600.0] {
+            assert!(Eso::new(&design(w)).is_ok(), "bandwidth {w}");
+        }
+    }
+
+    #[test]
     fn error_poles_sit_near_the_bandwidth() {
         let eso = Eso::new(&design(150.0)).unwrap();
-        for p in eso.error_pole_magnitudes(0, 1e-3) {
-            assert!((100.0..220.0).contains(&p), "pole magnitude {p}");
+        for p in eso.error_pole_magnitudes(0, 1e-3, 150.0) {
+            assert!((130.0..170.0).contains(&p), "pole magnitude {p}");
         }
     }
 

@@ -129,7 +129,6 @@ impl FlexibleJointMracModel {
             y,
         })
     }
-
 }
 
 fn write_plant(vars: &ClosedLoopVars, v: &mut Values, r: &Running) {
@@ -309,5 +308,3 @@ impl Model for FlexibleJointMracModel {
         Box::new(self.clone())
     }
 }
-
-
