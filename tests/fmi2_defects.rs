@@ -627,6 +627,29 @@ isolated_test!(case2_nan_times_are_refused_by_every_model, 20, || {
     }
 });
 
+isolated_test!(
+    case2_restored_start_time_far_in_the_past_never_gives_fatal,
+    20,
+    || {
+        // Found by fuzz/deserialize_state: TsFuzzyMrac's sample counter overflowed when a
+        // forged start time put the grid 1e300 s in the past.
+        for name in MODELS {
+            let (f, good) = saved(name, 5);
+            let mut b = good.clone();
+            let at = time_field(&b, 1);
+            put_f64(&mut b, at, -1e300);
+            reseal(&mut b);
+            let mut s = null_mut();
+            if f.deserialize(&b, &mut s) == OK {
+                assert_eq!(f.set_state(s), OK);
+                let st = f.step(5e-3, 1e-3);
+                assert_ne!(st, FATAL, "{name}: {:?}", f.messages());
+                f.free_state(&mut s);
+            }
+        }
+    }
+);
+
 // ------------------------------------------------------------------ case 3
 
 isolated_test!(

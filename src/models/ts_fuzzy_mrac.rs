@@ -119,7 +119,8 @@ impl Model for TsFuzzyMracModel {
         // A late sample (communication points off the grid) moves the grid on, never back:
         // one sample per step at most, whatever history a restored state carries.
         let behind = ((t - r.start_time) / r.period + GRID_TOLERANCE).floor();
-        r.next_sample = (r.next_sample + 1).max(behind as u64 + 1);
+        // (Saturating: a restored start time far in the past makes `behind` huge.)
+        r.next_sample = (r.next_sample.saturating_add(1)).max((behind as u64).saturating_add(1));
         let state = r.controller.state;
         controller_io::write_outputs(v, &self.io, &state, &out);
         Ok(())
