@@ -276,3 +276,19 @@ fn fmu_state_round_trip_in_continuous_time_mode() {
         (a.free_instance)(me_c);
     }
 }
+
+#[test]
+fn model_exchange_calls_on_a_co_simulation_instance_are_refused() {
+    let (info, f) = (plant(), me());
+    let fmu = Fmu::new(&info, "cs", false);
+    let mut dx = [0.0; 4];
+    assert_eq!(fmu.enter_init(), OK);
+    // initialization mode is in fmi2GetDerivatives' mask, but this is a CS instance
+    assert_eq!(
+        unsafe { (f.get_derivatives)(fmu.c, dx.as_mut_ptr(), 4) },
+        ERROR
+    );
+    assert!(fmu
+        .log
+        .contains("a Model Exchange function, but this instance is Co-Simulation"));
+}

@@ -474,7 +474,7 @@ impl Instance {
     // ------------------------------------------------------------ Model Exchange
 
     pub fn set_time(&mut self, t: f64) -> Status {
-        if let Err(s) = self.guard(Call::SetTime, "fmi2SetTime") {
+        if let Err(s) = self.me_guard(Call::SetTime, "fmi2SetTime") {
             return s;
         }
         if !t.is_finite() {
@@ -484,6 +484,18 @@ impl Instance {
         self.time = t;
         self.last_successful_time = t;
         Status::Ok
+    }
+
+    /// The Model Exchange functions: refused on a Co-Simulation instance whatever its state
+    /// (the masks alone would let, say, fmi2GetDerivatives through in initialization mode).
+    fn me_guard(&mut self, call: Call, function: &str) -> Result<(), Status> {
+        if !self.model_exchange {
+            let msg = format!(
+                "{function}: a Model Exchange function, but this instance is Co-Simulation"
+            );
+            return Err(self.fail(&msg));
+        }
+        self.guard(call, function)
     }
 
     /// The state vector must have exactly the model's length: a master with another count
@@ -501,7 +513,7 @@ impl Instance {
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Status {
         let function = "fmi2SetContinuousStates";
         if let Err(s) = self
-            .guard(Call::SetContinuousStates, function)
+            .me_guard(Call::SetContinuousStates, function)
             .and_then(|_| self.check_state_count(x.len(), function))
         {
             return s;
@@ -522,7 +534,7 @@ impl Instance {
     pub fn get_continuous_states(&mut self, out: &mut [f64]) -> Status {
         let function = "fmi2GetContinuousStates";
         if let Err(s) = self
-            .guard(Call::GetContinuousStates, function)
+            .me_guard(Call::GetContinuousStates, function)
             .and_then(|_| self.check_state_count(out.len(), function))
         {
             return s;
@@ -537,7 +549,7 @@ impl Instance {
     pub fn get_derivatives(&mut self, out: &mut [f64]) -> Status {
         let function = "fmi2GetDerivatives";
         if let Err(s) = self
-            .guard(Call::GetDerivatives, function)
+            .me_guard(Call::GetDerivatives, function)
             .and_then(|_| self.check_state_count(out.len(), function))
         {
             return s;
@@ -568,7 +580,7 @@ impl Instance {
     /// The model has no event indicators: only nz = 0 is accepted.
     pub fn get_event_indicators(&mut self, n: usize) -> Status {
         let function = "fmi2GetEventIndicators";
-        if let Err(s) = self.guard(Call::GetContinuousStates, function) {
+        if let Err(s) = self.me_guard(Call::GetContinuousStates, function) {
             return s;
         }
         if n != 0 {
@@ -583,7 +595,7 @@ impl Instance {
     pub fn get_nominals(&mut self, out: &mut [f64]) -> Status {
         let function = "fmi2GetNominalsOfContinuousStates";
         if let Err(s) = self
-            .guard(Call::GetNominals, function)
+            .me_guard(Call::GetNominals, function)
             .and_then(|_| self.check_state_count(out.len(), function))
         {
             return s;
@@ -593,27 +605,31 @@ impl Instance {
     }
 
     pub fn enter_event_mode(&mut self) -> Status {
-        self.transition(Call::EnterEventMode, "fmi2EnterEventMode", State::EventMode)
+        if let Err(s) = self.me_guard(Call::EnterEventMode, "fmi2EnterEventMode") {
+            return s;
+        }
+        self.state = State::EventMode;
+        Status::Ok
     }
 
     /// No discrete states and no time events: the event iteration ends at once.
     pub fn new_discrete_states(&mut self) -> Status {
-        self.guard(Call::NewDiscreteStates, "fmi2NewDiscreteStates")
+        self.me_guard(Call::NewDiscreteStates, "fmi2NewDiscreteStates")
             .map_or_else(|s| s, |()| Status::Ok)
     }
 
     pub fn enter_continuous_time_mode(&mut self) -> Status {
         let function = "fmi2EnterContinuousTimeMode";
-        self.transition(
-            Call::EnterContinuousTimeMode,
-            function,
-            State::ContinuousTimeMode,
-        )
+        if let Err(s) = self.me_guard(Call::EnterContinuousTimeMode, function) {
+            return s;
+        }
+        self.state = State::ContinuousTimeMode;
+        Status::Ok
     }
 
     /// Nothing happens at an integrator step: no event, no request to terminate.
     pub fn completed_integrator_step(&mut self) -> Status {
-        self.guard(Call::CompletedIntegratorStep, "fmi2CompletedIntegratorStep")
+        self.me_guard(Call::CompletedIntegratorStep, "fmi2CompletedIntegratorStep")
             .map_or_else(|s| s, |()| Status::Ok)
     }
 
