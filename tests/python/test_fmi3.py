@@ -222,3 +222,35 @@ def test_model_exchange_only_for_the_plant_and_its_state_machine(tmp_path):
         f.getContinuousStateDerivatives(dx, 3)
     assert any("nx = 3, but this model has 4 continuous states" in m for m in lines)
     f.freeInstance()
+
+
+def _container(tmp_path: Path, sources: Path, fmi: str) -> Path:
+    exe = shutil.which("fmucontainer") or str(FMU_DIR.parent / ".venv" / "bin" / "fmucontainer")
+    if not Path(exe).exists():
+        pytest.skip("fmucontainer is not installed")
+    d = tmp_path / f"fmi{fmi}"
+    d.mkdir()
+    for n in ("TsFuzzyMrac", "FlexibleJoint"):
+        shutil.copy(sources / f"{n}.fmu", d)
+    recipe = FMU_DIR.parent / "docs" / "fmucontainer" / "FlexibleJointLoop.json"
+    p = subprocess.run([exe, "-fmi", fmi, "-container", str(recipe), "-fmu-directory", str(d)],
+                       capture_output=True, text=True, timeout=120, cwd=d)
+    out = d / "FlexibleJointLoop.fmu"
+    if p.returncode != 0 or not out.is_file():
+        pytest.skip(f"fmucontainer cannot build here: {(p.stdout + p.stderr)[-600:]}")
+    return out
+
+
+def test_fmucontainer_fmi3_master_reproduces_the_fmi2_loop(tmp_path):
+    """A second FMI 3.0 master: fmucontainer -fmi 3 around the FMI 3.0 controller and plant, run
+    by fmpy, against fmucontainer around the FMI 2.0 FMUs: bit for bit over the 10 s default."""
+    fmi3_path("TsFuzzyMrac"), fmi3_path("FlexibleJoint")
+    c3 = _container(tmp_path, FMU_DIR / "fmi3", "3")
+    c2 = _container(tmp_path, FMU_DIR, "2")
+    assert fmpy.read_model_description(str(c3)).fmiVersion == "3.0"
+    r3 = fmpy.simulate_fmu(str(c3), stop_time=10.0, output_interval=1e-3)
+    r2 = fmpy.simulate_fmu(str(c2), stop_time=10.0, output_interval=1e-3)
+    assert r2.dtype.names == r3.dtype.names and len(r2) == len(r3) == 10001
+    assert np.ptp(r2["x[1]"]) > 0.1
+    for col in r2.dtype.names:
+        assert np.array_equal(r2[col], r3[col]), col
