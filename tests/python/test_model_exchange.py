@@ -80,3 +80,72 @@ def test_co_simulation_still_works_from_the_same_archive(plant):
                             output_interval=1e-3, output=["x[1]"])
     ref = reference(0.0, res["time"])
     assert np.max(np.abs(res["x[1]"] - ref[:, 0])) <= 1e-6
+
+
+def test_controller_with_the_me_plant_tracks_like_the_cs_plant(require_fmu, tmp_path):
+    """The controller FMU (CS, 1 ms) with the plant as Model Exchange, integrated over each
+    communication interval by scipy's DOP853 through fmi2SetTime/SetContinuousStates/
+    GetDerivatives (torque held), against the same loop with the CS plant (RK4, 0.5 ms): the
+    tracking agrees to the integrators' tolerance."""
+    import ctypes
+    import sys
+    from fmpy.fmi2 import FMU2Model, FMU2Slave
+
+    sys.path.insert(0, str(require_fmu("FlexibleJoint").parents[1] / "python"))
+    import cosim
+
+    plant_path, ctrl_path = require_fmu("FlexibleJoint"), require_fmu("TsFuzzyMrac")
+    t_end, h = 2.0, 1e-3
+    cs = cosim.run_two_fmu(plant_path, ctrl_path, t_end, step=h, trajectory=("sine", 0.5, 1.0),
+                           record_gains=False)
+
+    def open_fmu(path, cls, name):
+        md = fmpy.read_model_description(str(path))
+        d = fmpy.extract(str(path), unzipdir=str(tmp_path / name))
+        ident = (md.modelExchange if cls is FMU2Model else md.coSimulation).modelIdentifier
+        f = cls(guid=md.guid, unzipDirectory=d, modelIdentifier=ident, instanceName=name)
+        return f, {v.name: v.valueReference for v in md.modelVariables}
+
+    plant, pv = open_fmu(plant_path, FMU2Model, "me_plant")
+    ctrl, cv = open_fmu(ctrl_path, FMU2Slave, "ctrl")
+    n = int(round(t_end / h))
+    times = np.arange(n + 1) * h
+    qd = cosim.trajectory_derivs(cosim.normalize_trajectory(("sine", 0.5, 1.0)), times)
+    vr_cin = [cv[s] for s in cosim.PLANT_STATE] + [cv[s] for s in cosim.TRAJECTORY_INPUTS]
+    x = (ctypes.c_double * 4)()
+    dx = (ctypes.c_double * 4)()
+    for f in (plant, ctrl):
+        f.instantiate()
+        f.setupExperiment(startTime=0.0)
+        f.enterInitializationMode()
+    plant.exitInitializationMode()
+    plant.newDiscreteStates()
+    plant.enterContinuousTimeMode()
+    plant.getContinuousStates(x, 4)
+    ctrl.setReal(vr_cin, list(x) + qd[:, 0].tolist())
+    ctrl.exitInitializationMode()
+
+    def rhs(t, state):
+        plant.setTime(t)
+        x[:] = state
+        plant.setContinuousStates(x, 4)
+        plant.getDerivatives(dx, 4)
+        return list(dx)
+
+    xs = np.empty((n + 1, 4))
+    xs[0] = list(x)
+    for k in range(n):
+        ctrl.setReal(vr_cin, xs[k].tolist() + qd[:, k].tolist())
+        ctrl.doStep(currentCommunicationPoint=times[k], communicationStepSize=h)
+        plant.setReal([pv["u"]], ctrl.getReal([cv["u"]]))
+        sol = solve_ivp(rhs, (times[k], times[k + 1]), xs[k], method="DOP853", rtol=1e-10,
+                        atol=1e-12)
+        assert sol.success, sol.message
+        xs[k + 1] = sol.y[:, -1]
+    for f in (plant, ctrl):
+        f.terminate()
+        f.freeInstance()
+    err = np.max(np.abs(xs[:, 0] - cs["x1"]))
+    print(f"ME plant vs CS plant in the loop: max |dx1| = {err:.3e} rad over {t_end} s")
+    assert np.ptp(cs["x1"]) > 0.1
+    assert err <= 1e-8, f"max |x1(ME plant) - x1(CS plant)| = {err:.3e} rad"
