@@ -1697,8 +1697,8 @@ impl<'a> World<'a> {
     }
 
     /// The models refuse (fmi2Error, before integrating anything) a step that would need more
-    /// than 1e7 internal plant steps of maxInternalStep (flexible_joint.rs check_substeps) or
-    /// more than 1e7 controller samples of controlPeriod (flexible_joint_mrac.rs check_samples).
+    /// than 1e6 internal plant steps of maxInternalStep (flexible_joint.rs check_substeps) or
+    /// more than 1e6 controller samples of controlPeriod (flexible_joint_mrac.rs check_samples).
     /// Both parameters are fixed, so the values set before initialization are the ones in use.
     fn step_refused(&self, sh: &Shadow, h: f64) -> bool {
         let iface = self.info().iface;
@@ -1709,10 +1709,10 @@ impl<'a> World<'a> {
         };
         let substeps = value(sh.max_internal_step, "maxInternalStep").is_some_and(|m| {
             let n = (h / m * (1.0 - 1e-12)).ceil();
-            m > 0.0 && n > 1e7
+            m > 0.0 && n > 1e6
         });
         let samples =
-            value(sh.control_period, "controlPeriod").is_some_and(|p| p > 0.0 && h / p > 1e7);
+            value(sh.control_period, "controlPeriod").is_some_and(|p| p > 0.0 && h / p > 1e6);
         // The controller FMU (qd is its input) takes one sample per controlPeriod and refuses a
         // step that would skip one (ts_fuzzy_mrac.rs).
         let controller = iface

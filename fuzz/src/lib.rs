@@ -306,10 +306,10 @@ pub fn check(function: &str, s: Status) -> Status {
     s
 }
 
-/// The models accept a step of up to 1e7 internal steps of maxInternalStep or 1e7 controller
+/// The models accept a step of up to 1e6 internal steps of maxInternalStep or 1e6 controller
 /// samples of controlPeriod (seconds of work, by design: what the master asked for). To keep
 /// "> 1 s for one input" meaning a hang, a step the models would accept is shortened to at
-/// most 1e5 of either; steps they refuse (more than 1e7) are left alone. The two parameters
+/// most 1e5 of either; steps they refuse (more than 1e6) are left alone. The two parameters
 /// are read from the instance (they may come from a restored state); if they cannot be read
 /// the step is refused by the state machine anyway.
 pub unsafe fn bounded_step(c: Component, m: &ModelInfo, h: f64) -> f64 {
@@ -327,7 +327,7 @@ pub unsafe fn bounded_step(c: Component, m: &ModelInfo, h: f64) -> f64 {
     }
     let mut h = h;
     for &p in &p {
-        if p > 0.0 && h <= 1e7 * p && h > 1e5 * p {
+        if p > 0.0 && h <= 1e6 * p && h > 1e5 * p {
             h = 1e5 * p;
         }
     }

@@ -13,7 +13,7 @@ use crate::plant::sensor::{SensorConfig, Sensors, STATE_LEN as SENSOR_LEN};
 use crate::plant::{advance, substep_count, FlexibleJointParams};
 
 /// More internal steps than this in one communication step is a master's mistake, not a request.
-pub const MAX_SUBSTEPS_PER_STEP: u64 = 10_000_000;
+pub const MAX_SUBSTEPS_PER_STEP: u64 = 1_000_000;
 
 #[derive(Clone)]
 pub struct FlexibleJointModel {

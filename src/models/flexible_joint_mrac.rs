@@ -39,7 +39,7 @@ struct Running {
 
 /// More controller samples than this in one communication step is a master's (or a
 /// controlPeriod's) mistake: refuse it instead of running for hours.
-const MAX_SAMPLES_PER_STEP: f64 = 1e7;
+const MAX_SAMPLES_PER_STEP: f64 = 1e6;
 
 fn check_samples(h: f64, period: f64) -> Result<(), StepError> {
     let n = h / period;
