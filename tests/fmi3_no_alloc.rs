@@ -1,0 +1,146 @@
+//! The FMI 3.0 step path allocates nothing either: after initialization and a warm-up, 500
+//! iterations of fmi3SetFloat64 (every Float64 input) + fmi3DoStep + fmi3GetFloat64 (every
+//! Float64 output) allocate 0 times for every model. A counting #[global_allocator] (this test
+//! binary is its own process with a single #[test]) counts while armed.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::ffi::CString;
+use std::ptr::null_mut;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use tsfuzzy_fmu::fmi::{Causality, VarType};
+use tsfuzzy_fmu::fmi2::types::Status;
+use tsfuzzy_fmu::fmi3::exports::*;
+use tsfuzzy_fmu::fmi3InstantiateCoSimulation;
+use tsfuzzy_fmu::models::registry::MODELS;
+
+struct CountingAlloc;
+static ARMED: AtomicBool = AtomicBool::new(false);
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for CountingAlloc {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if ARMED.load(Ordering::Relaxed) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if ARMED.load(Ordering::Relaxed) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAlloc = CountingAlloc;
+
+fn counted<R>(f: impl FnOnce() -> R) -> (R, usize) {
+    ALLOCATIONS.store(0, Ordering::SeqCst);
+    ARMED.store(true, Ordering::SeqCst);
+    let r = f();
+    ARMED.store(false, Ordering::SeqCst);
+    (r, ALLOCATIONS.load(Ordering::SeqCst))
+}
+
+/// Inputs that keep every model in its normal range (as in tests/no_alloc.rs).
+fn input_value(name: &str, t: f64) -> f64 {
+    let (s, c) = t.sin_cos();
+    match name {
+        "x[1]" => 0.5 * s + 0.01,
+        "x[2]" => 0.5 * c,
+        "x[3]" => 0.51 * s,
+        "x[4]" => 0.51 * c,
+        "qd" => 0.5 * s,
+        "qd_d1" => 0.5 * c,
+        "qd_d2" => -0.5 * s,
+        "qd_d3" => -0.5 * c,
+        "qd_d4" => 0.5 * s,
+        "u" => 0.3 * s,
+        _ => 0.0,
+    }
+}
+
+#[test]
+fn fmi3_step_path_does_not_allocate() {
+    let (v, n) = counted(|| std::hint::black_box(vec![1u8; 64]));
+    assert!(n >= 1, "counting allocator is not counting");
+    drop(v);
+    const H: f64 = 1e-3;
+    let name = CString::new("no_alloc").unwrap();
+    for spec in MODELS {
+        let iface = (spec.interface)();
+        let reals = |c: Causality| -> Vec<(u32, String)> {
+            iface
+                .variables
+                .iter()
+                .filter(|v| v.var_type == VarType::Real && v.causality == c)
+                .map(|v| (v.value_reference, v.name.clone()))
+                .collect()
+        };
+        let (inputs, outputs) = (reals(Causality::Input), reals(Causality::Output));
+        let in_vr: Vec<u32> = inputs.iter().map(|v| v.0).collect();
+        let out_vr: Vec<u32> = outputs.iter().map(|v| v.0).collect();
+        let mut in_val = vec![0.0; in_vr.len()];
+        let mut out_val = vec![0.0; out_vr.len()];
+        let token = CString::new(spec.guid).unwrap();
+        let (mut a, mut b, mut d, mut last) = (false, false, false, 0.0);
+        let mut allocations = [0usize; 3];
+        unsafe {
+            let c = fmi3InstantiateCoSimulation(
+                name.as_ptr(),
+                token.as_ptr(),
+                std::ptr::null(),
+                false,
+                false,
+                false,
+                false,
+                std::ptr::null(),
+                0,
+                null_mut(),
+                None,
+                null_mut(),
+            );
+            assert!(!c.is_null());
+            assert_eq!(
+                fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0),
+                Status::Ok
+            );
+            assert_eq!(fmi3ExitInitializationMode(c), Status::Ok);
+            for k in 0..510 {
+                let t = k as f64 * H;
+                for (v, (_, n)) in in_val.iter_mut().zip(&inputs) {
+                    *v = input_value(n, t);
+                }
+                let n_in = in_vr.len();
+                let (s, n1) =
+                    counted(|| fmi3SetFloat64(c, in_vr.as_ptr(), n_in, in_val.as_ptr(), n_in));
+                assert_eq!(s, Status::Ok, "{}", spec.model_identifier);
+                let (s, n2) =
+                    counted(|| fmi3DoStep(c, t, H, true, &mut a, &mut b, &mut d, &mut last));
+                assert_eq!(s, Status::Ok, "{} at t = {t}", spec.model_identifier);
+                let n_out = out_vr.len();
+                let (s, n3) = counted(|| {
+                    fmi3GetFloat64(c, out_vr.as_ptr(), n_out, out_val.as_mut_ptr(), n_out)
+                });
+                assert_eq!(s, Status::Ok);
+                if k >= 10 {
+                    // the first steps are a warm-up (lazily initialized statics)
+                    allocations[0] += n1;
+                    allocations[1] += n2;
+                    allocations[2] += n3;
+                }
+            }
+            fmi3FreeInstance(c);
+        }
+        assert_eq!(
+            allocations,
+            [0, 0, 0],
+            "{}: allocations in [fmi3SetFloat64, fmi3DoStep, fmi3GetFloat64]",
+            spec.model_identifier
+        );
+    }
+}
