@@ -256,8 +256,20 @@ impl Controller {
     }
 }
 
+/// The fastest natural frequency of q⁗ = a1·q + a3·q̈, i.e. the largest |s| with
+/// s⁴ − a3 s² − a1 = 0: |s²| is |a3|/2 + √(a3² + 4a1)/2 for real roots in s², √|a1| otherwise.
+fn fastest_mode(a1: f64, a3: f64) -> f64 {
+    let r = a3 * a3 + 4.0 * a1;
+    let s2 = if r >= 0.0 {
+        0.5 * (a3.abs() + r.sqrt())
+    } else {
+        a1.abs().sqrt()
+    };
+    s2.sqrt()
+}
+
 /// Largest (nominal mode)·(sample period) the observer design accepts; the default arm has
-/// about 0.09 (89 rad/s at 1 ms).
+/// about 0.089 (its spring mode, 89 rad/s with k̂ = 28, at 1 ms).
 const MAX_MODE_PERIOD: f64 = 1.0;
 
 /// The ESO of the rule base (also built when the differencing estimator is selected, so a
@@ -277,7 +289,7 @@ fn build_observer(config: &ControllerConfig, rules: &RuleBase) -> Result<(Eso, f
     let fastest = rows
         .iter()
         .take(rules.n_rules())
-        .map(|a| (a[0].abs() + a[2].abs()).sqrt())
+        .map(|a| fastest_mode(a[0], a[2]))
         .fold(0.0, f64::max);
     let limit = MAX_MODE_PERIOD / config.sample_period;
     if fastest.is_nan() || fastest > limit {

@@ -324,3 +324,25 @@ fn retune_keeps_the_state_and_refuses_design_changes() {
         .is_err());
     assert_eq!(c.config().u_max, 3.0, "a refused retune changes nothing");
 }
+
+#[test]
+fn a_nominal_mode_the_period_cannot_sample_is_refused() {
+    // Default arm: spring mode ≈ 89 rad/s, accepted at 1 ms and at the declared 2 ms.
+    for h in [1e-3, 2e-3] {
+        let cfg = ControllerConfig {
+            sample_period: h,
+            omega0: 20.0,
+            ..Default::default()
+        };
+        assert!(Controller::new(cfg).is_ok(), "h = {h}");
+    }
+    let tiny = ControllerConfig {
+        nominal: NominalPlant {
+            link_inertia: 1e-12,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let err = Controller::new(tiny).expect_err("mode ≈ 5e6 rad/s at 1 ms");
+    assert!(err.contains("nominal spring mode"), "{err}");
+}
