@@ -6,6 +6,7 @@ pub mod declaration;
 pub mod interface;
 pub mod log_category;
 pub mod vocabulary;
+pub mod xml;
 
 pub use declaration::{Base, BoolVar, Decl, IntVar, ModelDecl, Part, RealVar};
 pub use interface::{Interface, Variable};

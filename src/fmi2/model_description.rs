@@ -6,7 +6,8 @@
 
 use crate::fmi::interface::{Interface, Variable};
 use crate::fmi::log_category::LogCategory;
-use crate::fmi::vocabulary::{Causality, EnumType, Initial, VarType};
+use crate::fmi::vocabulary::{Causality, Initial, VarType};
+use crate::fmi::xml::{attrs, enum_types, unit_definitions};
 use std::fmt::Write as _;
 
 /// The optional FMI 2.0 CS capabilities this layer implements, whatever the model.
@@ -33,21 +34,6 @@ pub const ME_CAPABILITIES: &[(&str, bool)] = &[
     ("canSerializeFMUstate", true),
     ("providesDirectionalDerivative", false),
 ];
-
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
-/// ` name="value"` for each pair.
-fn attrs(pairs: &[(&str, String)]) -> String {
-    pairs
-        .iter()
-        .map(|(k, v)| format!(" {k}=\"{}\"", escape(v)))
-        .collect()
-}
 
 /// The XML text and its GUID. The GUID hashes the document with an empty guid attribute.
 pub fn generate(iface: &Interface) -> (String, String) {
@@ -150,33 +136,9 @@ fn render(iface: &Interface, guid: &str) -> String {
     }
     line(1, &format!("<CoSimulation{}/>", attrs(&cs)));
 
-    line(1, "<UnitDefinitions>");
-    for u in iface.units {
-        if !iface.variables.iter().any(|v| v.unit == Some(u.name)) {
-            continue;
-        }
-        line(
-            2,
-            &format!("<Unit{}>", attrs(&[("name", u.name.to_string())])),
-        );
-        let exps: Vec<(&str, String)> = [("kg", u.kg), ("m", u.m), ("s", u.s), ("rad", u.rad)]
-            .into_iter()
-            .filter(|&(_, e)| e != 0)
-            .map(|(k, e)| (k, e.to_string()))
-            .collect();
-        line(3, &format!("<BaseUnit{}/>", attrs(&exps)));
-        line(2, "</Unit>");
-    }
-    line(1, "</UnitDefinitions>");
+    unit_definitions(iface, &mut line);
 
-    let mut enums: Vec<&EnumType> = Vec::new();
-    for v in &iface.variables {
-        if let VarType::Enumeration(e) = v.var_type {
-            if !enums.iter().any(|t| t.name == e.name) {
-                enums.push(e);
-            }
-        }
-    }
+    let enums = enum_types(iface);
     if !enums.is_empty() {
         line(1, "<TypeDefinitions>");
         for e in enums {

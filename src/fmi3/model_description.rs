@@ -7,7 +7,8 @@
 use super::value_references::{fmi3_vr, TIME_VR};
 use crate::fmi::interface::{Interface, Variable};
 use crate::fmi::log_category::LogCategory;
-use crate::fmi::vocabulary::{Causality, EnumType, Initial, VarType};
+use crate::fmi::vocabulary::{Causality, Initial, VarType};
+use crate::fmi::xml::{attrs, enum_types, unit_definitions};
 use std::fmt::Write as _;
 
 /// The FMI 3.0 CS capabilities this layer implements, whatever the model.
@@ -40,20 +41,6 @@ pub const ME_CAPABILITIES: &[(&str, &str)] = &[
     ("needsCompletedIntegratorStep", "false"),
     ("providesEvaluateDiscreteStates", "false"),
 ];
-
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
-fn attrs(pairs: &[(&str, String)]) -> String {
-    pairs
-        .iter()
-        .map(|(k, v)| format!(" {k}=\"{}\"", escape(v)))
-        .collect()
-}
 
 fn variable(iface: &Interface, v: &Variable) -> String {
     let mut a = vec![
@@ -124,33 +111,9 @@ pub fn generate(iface: &Interface, token: &str) -> String {
     cs.extend(CAPABILITIES.iter().map(|&(k, v)| (k, v.to_string())));
     line(1, &format!("<CoSimulation{}/>", attrs(&cs)));
 
-    line(1, "<UnitDefinitions>");
-    for u in iface.units {
-        if !iface.variables.iter().any(|v| v.unit == Some(u.name)) {
-            continue;
-        }
-        line(
-            2,
-            &format!("<Unit{}>", attrs(&[("name", u.name.to_string())])),
-        );
-        let exps: Vec<(&str, String)> = [("kg", u.kg), ("m", u.m), ("s", u.s), ("rad", u.rad)]
-            .into_iter()
-            .filter(|&(_, e)| e != 0)
-            .map(|(k, e)| (k, e.to_string()))
-            .collect();
-        line(3, &format!("<BaseUnit{}/>", attrs(&exps)));
-        line(2, "</Unit>");
-    }
-    line(1, "</UnitDefinitions>");
+    unit_definitions(iface, &mut line);
 
-    let mut enums: Vec<&EnumType> = Vec::new();
-    for v in &iface.variables {
-        if let VarType::Enumeration(e) = v.var_type {
-            if !enums.iter().any(|t| t.name == e.name) {
-                enums.push(e);
-            }
-        }
-    }
+    let enums = enum_types(iface);
     if !enums.is_empty() {
         line(1, "<TypeDefinitions>");
         for e in enums {
