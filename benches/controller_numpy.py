@@ -4,7 +4,7 @@ Fmi2Slave with the interface names of the TsFuzzyMrac FMU (a subset of its outpu
 Build:   .venv/bin/pythonfmu build -f benches/controller_numpy.py -d <dir>
 Used by: benches/compare_pythonfmu.py (performance comparison against the Rust FMU).
 
-The formulation is exactly the one of src/control/ (ERRATA "A formulation that works"):
+The formulation is exactly the one of src/control/ (docs/formulation.md):
 - link-side coordinates z = [x1, x2, z3, z4] with z3, z4 backward differences of the sampled
   link velocity x2 (differentiator primed with x2_prev = x2(0), z3_prev = 0 at initialization);
 - reference model x_m' = A_m x_m + B_m r in companion form, c = [4w^4, 10w^3, 10w^2, 5w],

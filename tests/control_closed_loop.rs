@@ -129,7 +129,7 @@ const SINE: Trajectory = Trajectory::Sine {
     freq: 1.0,
 };
 
-/// Tracking from rest at qd(0) = 0: the set-up the ERRATA figures (0.012 / 0.116 rad EFM,
+/// Tracking from rest at qd(0) = 0: the set-up the original formulation's figures (0.012 / 0.116 rad EFM,
 /// 0.013 / 0.096 rad LFM) were measured in.
 #[test]
 fn tracking_sine_meets_the_rms_target_and_beats_fixed_gains() {

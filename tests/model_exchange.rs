@@ -1,6 +1,6 @@
 //! FMI 2.0 Model Exchange of the plant through the exported C ABI: the ME state machine
 //! (illegal calls answer fmi2Error and log), the state vector, and the derivatives against
-//! Eq. (27) written out here (ERRATA #1: k/J in row 4), not the crate's own plant code.
+//! Eq. (27) written out here (docs/formulation.md D1: k/J in row 4), not the crate's own plant code.
 
 mod common;
 

@@ -1,4 +1,4 @@
-//! The adaptive law, Eq. 23 with ERRATA #9 signs and the ω0 scaling of "Scaling matters". The
+//! The adaptive law, Eq. 23 with the signs and ω0 scaling of docs/formulation.md §6 (D8). The
 //! rates are a pure function so that the sampled controller (forward Euler) and the
 //! continuous-time Lyapunov test integrate exactly the same law.
 

@@ -10,9 +10,9 @@ use crate::models::declarations::{
 /// Which Takagi–Sugeno rule base approximates the gravity term sin(x1).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum FuzzyModel {
-    /// Exact fuzzy model (sector nonlinearity, 2 rules), Eq. 33–36 with ERRATA #3–#5.
+    /// Exact fuzzy model (sector nonlinearity, 2 rules), Eq. 33–36 corrected as docs/formulation.md D6.
     Efm,
-    /// Linearised fuzzy model (3 rules at −π, 0, π), Eq. 38 with ERRATA #7.
+    /// Linearised fuzzy model (3 rules at −π, 0, π), Eq. 38 as docs/formulation.md D7.
     Lfm,
 }
 
@@ -37,7 +37,7 @@ impl Estimator {
     }
 }
 
-/// The designer's nominal arm: the only plant knowledge the controller has (ERRATA #13).
+/// The designer's nominal arm: the only plant knowledge the controller has (docs/formulation.md D9).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NominalPlant {
     /// Î, link inertia (kg·m²).
@@ -120,7 +120,7 @@ pub struct ControllerConfig {
 }
 
 impl Default for ControllerConfig {
-    /// The tuned working point of ERRATA "A formulation that works".
+    /// The default design of docs/formulation.md (ESO, ω0 = 40, normalised law).
     fn default() -> Self {
         Self {
             fuzzy_model: FuzzyModel::from_item(P.fuzzy_model.int_start())

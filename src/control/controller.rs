@@ -1,5 +1,5 @@
 //! The sampled adaptive TS-fuzzy MRAC: PDC law (Eq. 11) with gains adapted by Eq. 23 in the
-//! link-side coordinates of ERRATA "A formulation that works". Everything constant is computed
+//! link-side coordinates of docs/formulation.md §4–§7. Everything constant is computed
 //! in `new`, so `step` does arithmetic only (no allocation, no fallible calls).
 
 use super::adaptation::AdaptiveLaw;

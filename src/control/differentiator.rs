@@ -1,6 +1,6 @@
 //! Link-side coordinates z = [q1, q̇1, q̈1, q⃛1] from measurements only: q1 and q̇1 are measured,
 //! q̈1 and q⃛1 are backward differences of the sampled link velocity. Computing them from the
-//! nominal model instead would feed the model error back into the adaptation (ERRATA).
+//! nominal model instead would feed the model error back into the adaptation (docs/formulation.md §4).
 
 /// z at the current sample from x = [q1, q̇1, q2, q̇2], the previous velocity and acceleration
 /// estimate, and the sample period h > 0. z[2] is the acceleration to remember for the next call.

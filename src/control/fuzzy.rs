@@ -10,7 +10,7 @@ use std::f64::consts::PI;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RuleBase {
     model: FuzzyModel,
-    /// α = sin(Ω)/Ω: the smallest slope of the sector [−Ω, Ω] (ERRATA #3).
+    /// α = sin(Ω)/Ω: the smallest slope of the sector [−Ω, Ω] (docs/formulation.md D6).
     alpha: f64,
     /// Ω, the sector half-width.
     omega: f64,
@@ -57,7 +57,7 @@ impl RuleBase {
         }
     }
 
-    /// μ1 = (sinc x1 − α)/(1 − α) (ERRATA #5). Outside the sector the sinc is saturated at α
+    /// μ1 = (sinc x1 − α)/(1 − α) (docs/formulation.md D6). Outside the sector the sinc is saturated at α
     /// (rule 2 fully active) rather than clipped, because sin(x)/x exceeds α again beyond π
     /// (e.g. at x ≈ 7.7) and a clipped sinc would switch rule 1 back on far from the origin.
     fn efm_memberships(&self, x1: f64) -> [f64; MAX_RULES] {
@@ -73,7 +73,7 @@ impl RuleBase {
     }
 }
 
-/// Triangles centred at −π, 0, π, saturated outside [−π, π] (ERRATA #7).
+/// Triangles centred at −π, 0, π, saturated outside [−π, π] (docs/formulation.md D7).
 fn lfm_memberships(x1: f64) -> [f64; MAX_RULES] {
     let x = x1.clamp(-PI, PI);
     if x <= 0.0 {

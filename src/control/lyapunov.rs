@@ -1,6 +1,6 @@
 //! P from the Lyapunov equation. It is solved once for the ω0 = 1 reference model and rescaled,
 //! because at ω0 = 20 the components of z differ by ~10⁴ and a direct solve loses accuracy
-//! (ERRATA "Scaling matters"). With D = diag(1, ω0⁻¹, ω0⁻², ω0⁻³), A_m(ω0) = ω0·D⁻¹A_1D, so
+//! (docs/formulation.md §5). With D = diag(1, ω0⁻¹, ω0⁻², ω0⁻³), A_m(ω0) = ω0·D⁻¹A_1D, so
 //! P = ω0³·D P1 D solves A_mᵀP + PA_m = −ω0⁴·D Q1 D.
 
 use super::reference::companion_coefficients;

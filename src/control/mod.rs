@@ -1,5 +1,5 @@
 //! Adaptive Takagi–Sugeno fuzzy model-reference control of the flexible-joint arm, in the working
-//! formulation of the paper's ERRATA. Plain Rust: no FFI and no FMI.
+//! formulation of docs/formulation.md. Plain Rust: no FFI and no FMI.
 
 pub mod adaptation;
 pub mod config;

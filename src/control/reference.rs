@@ -1,5 +1,5 @@
 //! Reference model ẋ_m = A_m x_m + B_m r in companion form with the paper's coefficient pattern
-//! scaled by ω0 (ERRATA "Reference model"): poles at ω0·{−1, −2, −1 ± j}.
+//! scaled by ω0 (docs/formulation.md §5, D4): poles at ω0·{−1, −2, −1 ± j}.
 
 /// Companion coefficients c = [4ω0⁴, 10ω0³, 10ω0², 5ω0]: A_m's last row is −c.
 pub fn companion_coefficients(omega0: f64) -> [f64; 4] {

@@ -1,5 +1,5 @@
 //! Cross-module checks of the controller against independent facts: the x-coordinate plant
-//! model of the paper (Eq. 35 with ERRATA #2) and the Lyapunov argument on a matched linear plant.
+//! model of the paper (Eq. 35 corrected as docs/formulation.md D2) and the Lyapunov argument on a matched linear plant.
 
 // Index loops mirror the matrix formulas being checked.
 #![allow(clippy::needless_range_loop)]
@@ -9,7 +9,7 @@ use super::reference::{companion_coefficients, reference_input};
 use super::*;
 use nalgebra::{Matrix4, Vector4};
 
-/// Eq. 35 (ERRATA #2) in x = [q1, q̇1, q2, q̇2] and the map T to z = [q1, q̇1, q̈1, q⃛1].
+/// Eq. 35 (corrected, docs/formulation.md D2) in x = [q1, q̇1, q2, q̇2] and the map T to z = [q1, q̇1, q̈1, q⃛1].
 fn x_model(gamma: f64, k: f64, i: f64, j: f64) -> (Matrix4<f64>, Vector4<f64>, Matrix4<f64>) {
     #[rustfmt::skip]
     let a = Matrix4::new(

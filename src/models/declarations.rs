@@ -113,7 +113,7 @@ declare_block! {
 }
 
 /// Default initial motor angle: the arm at rest at q = pi/6, the spring holding gravity with
-/// the default M0, g, L, k (ERRATA #12): pi/6 + M0 g L sin(pi/6) / k.
+/// the default M0, g, L, k (docs/formulation.md D10): pi/6 + M0 g L sin(pi/6) / k.
 const X3_AT_REST: f64 = {
     let p = PLANT_PHYSICS;
     PI / 6.0 + p.m0.real_start() * p.g.real_start() * p.l.real_start() * 0.5 / p.k.real_start()

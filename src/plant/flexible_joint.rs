@@ -103,7 +103,7 @@ impl FlexibleJointParams {
             + self.mass(t) * self.gravity * self.length * (1.0 - x[0].cos())
     }
 
-    /// Motor angle that makes the arm rest at link angle q: the spring holds gravity (ERRATA #12).
+    /// Motor angle that makes the arm rest at link angle q: the spring holds gravity (docs/formulation.md D10).
     pub fn rest_motor_angle(&self, q: f64) -> f64 {
         q + self.mass_mean * self.gravity * self.length * q.sin() / self.stiffness
     }

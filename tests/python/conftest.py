@@ -41,7 +41,7 @@ FJ_VR = {
 }
 FJ_OUTPUTS = [1, 2, 3, 4, 5]
 
-# Independent copy of the paper's parameters (Eq. 42, Section 4, ERRATA #12).
+# Independent copy of the paper's parameters (Eq. 42, Section 4, docs/formulation.md D10).
 PLANT = dict(I=0.03, J=0.004, L=1.0, g=9.8, k=31.0, M0=0.2687, Mamp=0.15, Mfreq=3.0 * math.pi)
 PLANT_X0 = (
     math.pi / 6,

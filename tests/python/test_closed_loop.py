@@ -37,7 +37,7 @@ import cosim  # noqa: E402  (the reusable master module in python/)
 STATE = ["x[1]", "x[2]", "x[3]", "x[4]"]
 OUTPUTS = STATE + ["M", "u", "xm[1]", "e1", "V", "qd"] + list(cosim.GAIN_NAMES)
 
-FROM_ZERO = {"x0[1]": 0.0, "x0[3]": 0.0}  # rest at q = 0 (ERRATA's tracking set-up)
+FROM_ZERO = {"x0[1]": 0.0, "x0[3]": 0.0}  # rest at q = 0 (the tracking set-up of docs/formulation.md)
 SINE = {"trajectory": 2, "qdAmp": 0.5, "qdFreq": 1.0}
 REGULATION = {"trajectory": 1}
 MODELS = {"EFM": 1, "LFM": 2}

@@ -1,7 +1,7 @@
 """FlexibleJoint as an FMI 2.0 Model Exchange FMU (same archive as its Co-Simulation interface).
 
 fmpy's CVode (rtol 1e-10) integrates the FMU's derivatives; the reference is scipy's DOP853 of
-Eq. (27) written out independently here (ERRATA #1: k/J in row 4), with the torque constant, so
+Eq. (27) written out independently here (docs/formulation.md D1: k/J in row 4), with the torque constant, so
 a master's input handling cannot differ from the reference's."""
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """FlexibleJoint over 30 s against a tight independent reference: scipy's DOP853 at rtol = 1e-12,
-atol = 1e-14 (Eq. (27), ERRATA #1), each hold interval integrated on its own with the torque
+atol = 1e-14 (Eq. (27), docs/formulation.md D1), each hold interval integrated on its own with the torque
 held (zero-order hold, the FMU's input semantics).
 
 The FMU steps at 1 ms (the closed loop's controller period) with its default maxInternalStep;

@@ -1,4 +1,4 @@
-"""FlexibleJoint against an independent high-accuracy solution of Eq. (27) (ERRATA #1: k/J in row 4).
+"""FlexibleJoint against an independent high-accuracy solution of Eq. (27) (docs/formulation.md D1: k/J in row 4).
 
 The reference integrates each communication interval [t_k, t_k + h] separately with scipy's DOP853
 at rtol = 1e-10, atol = 1e-12, with the torque held at u(t_k) (zero-order hold), which is the FMU's
