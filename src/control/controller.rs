@@ -25,8 +25,6 @@ pub struct ControllerOutput {
     pub z: [f64; 4],
     /// Lumped-disturbance estimate f̂ of the ESO (0 with the differencing estimator).
     pub f_hat: f64,
-    /// Whether the gains were updated at this sample (false when off, or frozen by anti-windup).
-    pub adapted: bool,
 }
 
 /// Adaptive TS-fuzzy model-reference controller.
@@ -226,8 +224,7 @@ impl Controller {
         let u = u_free.clamp(-u_max, u_max);
 
         // Anti-windup: a clamped sample says nothing about the gains' fitness.
-        let adapted = self.config.adaptive && u_free.abs() <= u_max;
-        if adapted {
+        if self.config.adaptive && u_free.abs() <= u_max {
             let s: f64 = (0..4).map(|i| self.pb[i] * e[i]).sum();
             let d = self
                 .law
@@ -251,7 +248,6 @@ impl Controller {
             v: self.tracking_energy(&e),
             z,
             f_hat,
-            adapted,
         }
     }
 }

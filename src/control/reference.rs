@@ -24,12 +24,6 @@ fn rhs(c: &[f64; 4], x: &[f64; 4], r: f64) -> [f64; 4] {
     ]
 }
 
-/// One RK4 step of length h with r held (zero-order hold), for comparison with the hold in use.
-#[inline]
-pub fn advance(c: &[f64; 4], x: &[f64; 4], r: f64, h: f64) -> [f64; 4] {
-    advance_foh(c, x, r, r, h)
-}
-
 /// One RK4 step of length h with r interpolated linearly from r0 to r1 (first-order hold): the
 /// sampled r is a smooth signal, and holding it would make x_m lag the trajectory by h/2.
 #[inline]
@@ -57,6 +51,11 @@ pub fn advance_foh(c: &[f64; 4], x: &[f64; 4], r0: f64, r1: f64, h: f64) -> [f64
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// r held over the step (zero-order hold), the comparison for the hold in use.
+    fn advance(c: &[f64; 4], x: &[f64; 4], r: f64, h: f64) -> [f64; 4] {
+        advance_foh(c, x, r, r, h)
+    }
 
     #[test]
     fn coefficients_match_the_pole_pattern() {

@@ -134,7 +134,6 @@ pub fn initial_output(
         v: c.tracking_energy(&e),
         z: [x[0], x[1], 0.0, 0.0],
         f_hat: 0.0,
-        adapted: false,
     };
     (s, out)
 }
