@@ -1,4 +1,4 @@
-"""A small fixed-step FMI 2.0 co-simulation master for the plant + controller pair.
+"""A small fixed-step co-simulation master (FMI 2.0 or FMI 3.0) for the plant + controller pair.
 
 It couples a plant FMU (``FlexibleJoint`` or any FMU with the same interface: input ``u``,
 outputs ``x[1]`` .. ``x[4]``) and the controller FMU ``TsFuzzyMrac`` with the controller's timing
@@ -35,7 +35,15 @@ controller_start={}, record_gains=True, scheme="gauss-seidel")``  the master loo
 numpy arrays.
 ``rms(a)``, ``GAIN_NAMES``, ``CONTROLLER_INPUTS``, ``PLANT_STATE``  small helpers/constants.
 
-Only numpy and fmpy are needed. Example::
+The FMUs may be FMI 2.0 (``fmpy.fmi2.FMU2Slave``) or FMI 3.0 (``fmpy.fmi3.FMU3Slave``) Co-Simulation
+archives, told apart by their model description: ``slaves.py`` makes the same calls in the same
+order under either standard (FMI 3.0 has no fmi2SetupExperiment: the start and stop time go to
+fmi3EnterInitializationMode) and addresses variables by their FMI 2.0 names, mapping them onto
+FMI 3.0 array variables where the FMI 3.0 XML declares ``<Dimension>`` (``fmi3_names.py``). With
+the same model code the FMI 3.0 run is the FMI 2.0 run bit for bit
+(``tests/python/test_fmi3_scenarios.py``).
+
+Only numpy, fmpy and the two sibling modules are needed. Example::
 
     import cosim
     r = cosim.run_two_fmu("fmu/FlexibleJoint.fmu", "fmu/TsFuzzyMrac.fmu", 30.0,
@@ -47,11 +55,11 @@ Only numpy and fmpy are needed. Example::
 from __future__ import annotations
 
 import math
-import shutil
-from pathlib import Path
 from typing import Mapping, Sequence, Union
 
 import numpy as np
+
+from slaves import open_slave
 
 __all__ = [
     "trajectory_derivs",
@@ -149,65 +157,6 @@ def rms(a) -> float:
     return float(np.sqrt(np.mean(a * a)))
 
 
-class _Fmu:
-    """An extracted FMU with name -> (value reference, type) lookup."""
-
-    def __init__(self, path, instance_name: str):
-        import fmpy
-        from fmpy.fmi2 import FMU2Slave
-
-        self.path = str(path)
-        self.md = fmpy.read_model_description(self.path)
-        if self.md.coSimulation is None:
-            raise ValueError(f"{self.path} has no Co-Simulation interface")
-        self.unzipdir = fmpy.extract(self.path)
-        self.vars = {v.name: v for v in self.md.modelVariables}
-        self.slave = FMU2Slave(
-            guid=self.md.guid,
-            unzipDirectory=self.unzipdir,
-            modelIdentifier=self.md.coSimulation.modelIdentifier,
-            instanceName=instance_name,
-        )
-        self.instantiated = False
-
-    def vr(self, name: str) -> int:
-        try:
-            return self.vars[name].valueReference
-        except KeyError:
-            raise KeyError(f"{Path(self.path).name} has no variable {name!r}") from None
-
-    def set_values(self, values: Mapping[str, object]):
-        """Set start values by name, dispatching on the declared type."""
-        for name, value in values.items():
-            v = self.vars.get(name)
-            if v is None:
-                raise KeyError(f"{Path(self.path).name} has no variable {name!r}")
-            if v.type == "Real":
-                self.slave.setReal([v.valueReference], [float(value)])
-            elif v.type in ("Integer", "Enumeration"):
-                self.slave.setInteger([v.valueReference], [int(value)])
-            elif v.type == "Boolean":
-                self.slave.setBoolean([v.valueReference], [bool(value)])
-            elif v.type == "String":
-                self.slave.setString([v.valueReference], [str(value)])
-            else:  # pragma: no cover
-                raise TypeError(f"unsupported type {v.type} of {name}")
-
-    def close(self):
-        if self.instantiated:
-            try:
-                self.slave.terminate()
-            except Exception:
-                pass
-            try:
-                self.slave.freeInstance()
-            except Exception:
-                pass
-            self.instantiated = False
-        # the shared library stays loaded; only the extracted files go
-        shutil.rmtree(self.unzipdir, ignore_errors=True)
-
-
 def run_two_fmu(
     plant_fmu,
     controller_fmu,
@@ -220,11 +169,12 @@ def run_two_fmu(
     scheme: str = "gauss-seidel",
     measured: bool = True,
 ) -> dict:
-    """Co-simulate plant and controller FMUs (FMI 2.0 CS) from t = 0 to ``stop_time``.
+    """Co-simulate plant and controller FMUs (FMI 2.0 or 3.0 CS) from t = 0 to ``stop_time``.
 
     Parameters
     ----------
-    plant_fmu, controller_fmu : path of the ``.fmu`` files.
+    plant_fmu, controller_fmu : path of the ``.fmu`` files (FMI 2.0 or 3.0 Co-Simulation; the
+        variable names below are FMI 2.0 names, mapped onto FMI 3.0 arrays where needed).
     stop_time : end time in s; the loop runs N = round(stop_time / step) steps.
     step : communication step = controller sample period, in s.
     trajectory : ``("sine", amp, freq)``, ``("regulation",)`` or ``("smoothstep", amp, rise)``.
@@ -245,7 +195,7 @@ def run_two_fmu(
     outputs at t_k), ``qd`` (qd(t_k)), ``u``, ``e1``, ``V``, ``xm1`` .. ``xm4`` (controller
     outputs of the sample at t_{k-1}; initial outputs at row 0) and, with ``record_gains``, one
     entry per name in ``GAIN_NAMES`` (only those the controller FMU has). Raises
-    ``fmpy.fmi2.FMICallException`` if an FMU call fails (e.g. the controller diverges).
+    ``fmpy.fmi1.FMICallException`` if an FMU call fails (e.g. the controller diverges).
     """
     if not (step > 0.0 and math.isfinite(step)):
         raise ValueError("step must be a positive finite number")
@@ -259,59 +209,54 @@ def run_two_fmu(
     times = np.arange(n + 1) * step
     qd_all = trajectory_derivs(spec, times)
 
-    plant = _Fmu(plant_fmu, "plant")
-    ctrl = _Fmu(controller_fmu, "controller")
+    plant = open_slave(plant_fmu, "plant")
+    ctrl = open_slave(controller_fmu, "controller")
     try:
-        vr_px = [plant.vr(nm) for nm in PLANT_STATE]
-        has_y = measured and all(nm in plant.vars for nm in PLANT_MEASURED)
-        vr_py = [plant.vr(nm) for nm in PLANT_MEASURED] if has_y else vr_px
-        vr_pu = [plant.vr("u")]
-        vr_cx = [ctrl.vr(nm) for nm in PLANT_STATE]
-        vr_cq = [ctrl.vr(nm) for nm in TRAJECTORY_INPUTS]
-        vr_cin = vr_cx + vr_cq
-        vr_cu = [ctrl.vr("u")]
-        gain_names = [g for g in GAIN_NAMES if g in ctrl.vars] if record_gains else []
-        scalar_names = [s for s in CONTROLLER_SCALARS if s in ctrl.vars]
+        has_y = measured and all(plant.has(nm) for nm in PLANT_MEASURED)
+        gain_names = [g for g in GAIN_NAMES if ctrl.has(g)] if record_gains else []
+        scalar_names = [s for s in CONTROLLER_SCALARS if ctrl.has(s)]
         out_names = scalar_names + gain_names
-        vr_cout = [ctrl.vr(nm) for nm in out_names]
+        # bound readers and writers, resolved once (FMI 3.0: whole arrays, gathered here)
+        p_get_x = plant.real_getter(PLANT_STATE)
+        p_get_y = plant.real_getter(PLANT_MEASURED) if has_y else p_get_x
+        p_set_u = plant.real_setter(["u"])
+        c_set_in = ctrl.real_setter(CONTROLLER_INPUTS)
+        c_get_u = ctrl.real_getter(["u"])
+        c_get_out = ctrl.real_getter(out_names)
 
         for f in (plant, ctrl):
-            f.slave.instantiate()
-            f.instantiated = True
-            f.slave.setupExperiment(startTime=0.0, stopTime=float(stop_time))
+            f.instantiate(0.0, float(stop_time))
 
         plant.set_values(plant_start or {})
-        plant.slave.enterInitializationMode()
-        plant.slave.exitInitializationMode()
-        x = plant.slave.getReal(vr_px)
-        y = plant.slave.getReal(vr_py)
+        plant.enter_initialization()
+        plant.exit_initialization()
+        x = p_get_x()
+        y = p_get_y()
 
         ctrl.set_values(controller_start or {})
-        ctrl.slave.enterInitializationMode()
-        ctrl.slave.setReal(vr_cin, list(y) + qd_all[:, 0].tolist())
-        ctrl.slave.exitInitializationMode()
+        ctrl.enter_initialization()
+        c_set_in(list(y) + qd_all[:, 0].tolist())
+        ctrl.exit_initialization()
 
         xs = np.empty((n + 1, 4))
         cs = np.empty((n + 1, len(out_names)))
         xs[0] = x
-        cs[0] = ctrl.slave.getReal(vr_cout)
-        # bind the hot calls once
-        c_set, c_get, c_step = ctrl.slave.setReal, ctrl.slave.getReal, ctrl.slave.doStep
-        p_set, p_get, p_step = plant.slave.setReal, plant.slave.getReal, plant.slave.doStep
+        cs[0] = c_get_out()
+        c_step, p_step = ctrl.do_step, plant.do_step
         qd_rows = qd_all.T.tolist()
-        u_prev = c_get(vr_cu)  # initial output (0) for the Jacobi scheme's first step
+        u_prev = c_get_u()  # initial output (0) for the Jacobi scheme's first step
         for k in range(n):
             t = float(times[k])
-            c_set(vr_cin, list(y) + qd_rows[k])
-            c_step(currentCommunicationPoint=t, communicationStepSize=step)
-            u_now = c_get(vr_cu)
-            p_set(vr_pu, u_prev if jacobi else u_now)
+            c_set_in(list(y) + qd_rows[k])
+            c_step(t, step)
+            u_now = c_get_u()
+            p_set_u(u_prev if jacobi else u_now)
             u_prev = u_now
-            p_step(currentCommunicationPoint=t, communicationStepSize=step)
-            x = p_get(vr_px)
-            y = p_get(vr_py) if has_y else x
+            p_step(t, step)
+            x = p_get_x()
+            y = p_get_y() if has_y else x
             xs[k + 1] = x
-            cs[k + 1] = c_get(vr_cout)
+            cs[k + 1] = c_get_out()
     finally:
         ctrl.close()
         plant.close()
