@@ -125,7 +125,8 @@ unsafe fn call(c: *mut c_void, op: Op, time: &mut f64, settable: (u32, f64)) -> 
                 *time = 0.0;
                 fmi3Reset(c)
             }
-            Op::GetX => fmi3GetFloat64(c, [1u32, 2].as_ptr(), 2, out.as_mut_ptr(), 2),
+            // `time` (every model has it, always a scalar).
+            Op::GetX => fmi3GetFloat64(c, [3000u32].as_ptr(), 1, out.as_mut_ptr(), 1),
             Op::SetU => fmi3SetFloat64(c, &settable.0, 1, &settable.1, 1),
             Op::SaveRestore => {
                 let mut s = null_mut();
@@ -171,7 +172,8 @@ fn random_fmi3_sequences_follow_the_state_machine() {
         let var = iface
             .variables
             .iter()
-            .filter(|v| v.var_type == VarType::Real)
+            // A scalar (an array element is not an FMI 3.0 variable of its own).
+            .filter(|v| v.var_type == VarType::Real && !v.name.contains('['))
             .find(|v| v.causality == Causality::Input)
             .or_else(|| {
                 iface

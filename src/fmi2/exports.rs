@@ -145,7 +145,7 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
     // Frees the instance and the FMU states it still owns; deferred to the end of the call in
     // progress if there is one (a logger that frees its own instance).
     // SAFETY: a component from fmi2Instantiate (or null), checked by its magic word.
-    let _ = catch_unwind(AssertUnwindSafe(|| unsafe { handle::free(c) }));
+    let _ = catch_unwind(AssertUnwindSafe(|| unsafe { handle::free::<Instance>(c) }));
 }
 
 #[no_mangle]

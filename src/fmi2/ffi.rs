@@ -26,7 +26,7 @@ pub unsafe fn with_instance(
 ) -> Status {
     // SAFETY: the caller's contract; `exclusive` hands the instance to one call at a time.
     unsafe {
-        handle::exclusive(c, function, |inst| {
+        handle::exclusive(c, function, |inst: &mut Instance| {
             if inst.state == State::Fatal {
                 return Status::Fatal;
             }

@@ -4,7 +4,9 @@
 //! and a log line instead of racing on the instance's memory. `fmi2FreeInstance` on a busy
 //! instance (a logger that frees its own instance while an error is being reported) is deferred:
 //! the call in progress frees the instance when it returns, so nothing ever touches a freed
-//! instance.
+//! instance. Generic over the instance type, so the FMI 3.0 layer guards its instances the
+//! same way (each standard with its own magic word: an fmi2Component passed to an fmi3
+//! function is refused).
 
 use super::instance::Instance;
 use super::logger::Log;
@@ -20,7 +22,26 @@ const IDLE: u8 = 0;
 const BUSY: u8 = 1;
 const FREED: u8 = 2;
 
-pub struct Handle {
+/// What a handle needs from the instance it guards.
+pub trait Guarded {
+    /// Marks a live handle of this instance type.
+    const MAGIC: u64;
+    fn log(&self) -> &Log;
+    /// The owner id of the instance's FMU states (freed with the instance).
+    fn owner_id(&self) -> u64;
+}
+
+impl Guarded for Instance {
+    const MAGIC: u64 = HANDLE_MAGIC;
+    fn log(&self) -> &Log {
+        &self.log
+    }
+    fn owner_id(&self) -> u64 {
+        self.id
+    }
+}
+
+pub struct Handle<T: Guarded = Instance> {
     pub magic: u64,
     busy: AtomicU8,
     /// fmi2FreeInstance arrived while busy: the running call frees the instance on its way out.
@@ -29,16 +50,16 @@ pub struct Handle {
     /// instance without reading the instance (errors are logged whatever fmi2SetDebugLogging
     /// said since).
     busy_log: Log,
-    inst: UnsafeCell<Instance>,
+    inst: UnsafeCell<T>,
 }
 
-impl Handle {
-    pub fn new(inst: Instance) -> Self {
+impl<T: Guarded> Handle<T> {
+    pub fn new(inst: T) -> Self {
         Handle {
-            magic: HANDLE_MAGIC,
+            magic: T::MAGIC,
             busy: AtomicU8::new(IDLE),
             free_pending: AtomicBool::new(false),
-            busy_log: inst.log.clone(),
+            busy_log: inst.log().clone(),
             inst: UnsafeCell::new(inst),
         }
     }
@@ -49,8 +70,8 @@ impl Handle {
 /// # Safety
 /// `c` is null or a pointer returned by `fmi2Instantiate` (possibly freed since: the magic word
 /// catches that common misuse, best effort).
-unsafe fn handle<'a>(c: *mut std::ffi::c_void) -> Option<&'a Handle> {
-    let p = c as *const Handle;
+unsafe fn handle<'a, T: Guarded>(c: *mut std::ffi::c_void) -> Option<&'a Handle<T>> {
+    let p = c as *const Handle<T>;
     if p.is_null() {
         return None;
     }
@@ -58,7 +79,7 @@ unsafe fn handle<'a>(c: *mut std::ffi::c_void) -> Option<&'a Handle> {
     // pointer fmi2Instantiate returned.
     let magic = unsafe { std::ptr::addr_of!((*p).magic).read_unaligned() };
     // SAFETY: the magic word says this is a live Handle; only shared references are formed.
-    (magic == HANDLE_MAGIC).then(|| unsafe { &*p })
+    (magic == T::MAGIC).then(|| unsafe { &*p })
 }
 
 /// Runs `f` with exclusive access to the instance, or refuses the call (fmi2Error) if the
@@ -66,13 +87,13 @@ unsafe fn handle<'a>(c: *mut std::ffi::c_void) -> Option<&'a Handle> {
 ///
 /// # Safety
 /// As for `handle`.
-pub unsafe fn exclusive(
+pub unsafe fn exclusive<T: Guarded>(
     c: *mut std::ffi::c_void,
     function: &str,
-    f: impl FnOnce(&mut Instance) -> Status,
+    f: impl FnOnce(&mut T) -> Status,
 ) -> Status {
     // SAFETY: the caller's contract.
-    let Some(h) = (unsafe { handle(c) }) else {
+    let Some(h) = (unsafe { handle::<T>(c) }) else {
         return Status::Error;
     };
     if h.busy
@@ -92,7 +113,7 @@ pub unsafe fn exclusive(
     if h.free_pending.load(Ordering::Relaxed) {
         // fmi2FreeInstance was called during the call (by the logger): ours to free now.
         // SAFETY: still busy, so nobody else references the handle.
-        unsafe { destroy(c) };
+        unsafe { destroy::<T>(c) };
     } else {
         h.busy.store(IDLE, Ordering::Release);
     }
@@ -103,9 +124,9 @@ pub unsafe fn exclusive(
 ///
 /// # Safety
 /// As for `handle`.
-pub unsafe fn free(c: *mut std::ffi::c_void) {
+pub unsafe fn free<T: Guarded>(c: *mut std::ffi::c_void) {
     // SAFETY: the caller's contract.
-    let Some(h) = (unsafe { handle(c) }) else {
+    let Some(h) = (unsafe { handle::<T>(c) }) else {
         return;
     };
     match h
@@ -113,7 +134,7 @@ pub unsafe fn free(c: *mut std::ffi::c_void) {
         .compare_exchange(IDLE, FREED, Ordering::Acquire, Ordering::Relaxed)
     {
         // SAFETY: FREED: no call runs and none can start.
-        Ok(_) => unsafe { destroy(c) },
+        Ok(_) => unsafe { destroy::<T>(c) },
         // A call is running: it frees the instance when it returns. (From another thread, which
         // the standard forbids, that call may have finished checking already: then the
         // instance is never freed, but never used after a free either.)
@@ -127,11 +148,11 @@ pub unsafe fn free(c: *mut std::ffi::c_void) {
 ///
 /// # Safety
 /// `c` is a live handle that nobody else references any more.
-unsafe fn destroy(c: *mut std::ffi::c_void) {
-    let p = c as *mut Handle;
+unsafe fn destroy<T: Guarded>(c: *mut std::ffi::c_void) {
+    let p = c as *mut Handle<T>;
     // SAFETY: the caller's contract; the box came from Box::into_raw in fmi2Instantiate.
     unsafe {
-        states::free_all((*(*p).inst.get()).id);
+        states::free_all((*(*p).inst.get()).owner_id());
         (*p).magic = 0;
         drop(Box::from_raw(p));
     }

@@ -1,16 +1,35 @@
 //! Logging through the master's callback: category filtering (fmi2SetDebugLogging) and the
 //! variadic call with "%s" so a '%' in a message can never be read as a format directive.
+//! The FMI 3.0 layer logs through the same filter into its fixed-arity callback.
 
 use super::types::{CallbackFunctions, Status};
 use crate::fmi::log_category::LogCategory;
-use std::ffi::CString;
+use std::ffi::{c_char, c_void, CString};
 
 const N: usize = LogCategory::COUNT;
 
-/// A copy of the master's callbacks and instance name, plus the enabled categories.
+/// A fixed-arity message callback: (environment, status, category, message), the shape of
+/// FMI 3.0's fmi3LogMessageCallback.
+pub type MessageFn = unsafe extern "C" fn(*mut c_void, Status, *const c_char, *const c_char);
+
+/// Where messages go.
+#[derive(Clone, Copy)]
+pub enum Sink {
+    /// fmi2CallbackLogger (variadic).
+    Fmi2(CallbackFunctions),
+    /// A `MessageFn` with its environment; `rewrite` adapts the text first (the FMI 3.0 layer
+    /// renames the engine's FMI 2.0 function names).
+    Message {
+        environment: *mut c_void,
+        callback: Option<MessageFn>,
+        rewrite: fn(&str) -> String,
+    },
+}
+
+/// The master's sink and instance name, plus the enabled categories.
 #[derive(Clone)]
 pub struct Log {
-    callbacks: CallbackFunctions,
+    sink: Sink,
     instance_name: CString,
     enabled: [bool; N],
 }
@@ -21,6 +40,10 @@ unsafe impl Send for Log {}
 
 impl Log {
     pub fn new(callbacks: CallbackFunctions, instance_name: CString, logging_on: bool) -> Self {
+        Self::with_sink(Sink::Fmi2(callbacks), instance_name, logging_on)
+    }
+
+    pub fn with_sink(sink: Sink, instance_name: CString, logging_on: bool) -> Self {
         let mut enabled = [false; N];
         for c in [
             LogCategory::StatusWarning,
@@ -31,7 +54,7 @@ impl Log {
             enabled[c.index()] = true;
         }
         let mut log = Self {
-            callbacks,
+            sink,
             instance_name,
             enabled,
         };
@@ -83,13 +106,27 @@ impl Log {
         if !self.enabled[category.index()] {
             return;
         }
-        emit(
-            &self.callbacks,
-            &self.instance_name,
-            status,
-            category.name(),
-            message,
-        );
+        match self.sink {
+            Sink::Fmi2(callbacks) => emit(
+                &callbacks,
+                &self.instance_name,
+                status,
+                category.name(),
+                message,
+            ),
+            Sink::Message {
+                environment,
+                callback: Some(callback),
+                rewrite,
+            } => {
+                let message = CString::new(rewrite(message).replace('\0', " ")).unwrap_or_default();
+                let category = CString::new(category.name()).unwrap_or_default();
+                // SAFETY: the master promised a valid callback for the lifetime of the
+                // instance; both strings are NUL-terminated and outlive the call.
+                unsafe { callback(environment, status, category.as_ptr(), message.as_ptr()) };
+            }
+            Sink::Message { callback: None, .. } => {}
+        }
     }
 }
 

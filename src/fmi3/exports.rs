@@ -9,9 +9,11 @@
 
 use super::instance::{Instance, LogMessage};
 use super::state_machine::{Call, State};
-use super::value_references::{fmi2_vr, TIME_VR};
-use crate::fmi::vocabulary::{BaseType, VarType};
+use super::value_references::TIME_VR;
+use super::variables::Fmi3Variable;
+use crate::fmi::vocabulary::BaseType;
 use crate::fmi2::ffi::{fits, slice, slice_mut};
+use crate::fmi2::handle::{self, Handle};
 use crate::fmi2::serialization;
 use crate::fmi2::state_machine::State as EngineState;
 use crate::fmi2::states;
@@ -23,56 +25,39 @@ pub type Fmi3Instance = *mut c_void;
 pub type Fmi3FmuState = *mut c_void;
 type Vr = u32;
 
-const MAGIC: u64 = 0x544f_4d33_4649_4d33; // "FMI3MOT" tag of a live instance
-
-/// The box behind an fmi3Instance: a magic word (catches a stale or foreign pointer, best
-/// effort) and the instance.
-pub struct Handle {
-    magic: u64,
-    inst: Instance,
-}
-
-impl Handle {
-    pub fn new(inst: Instance) -> Handle {
-        Handle { magic: MAGIC, inst }
-    }
-}
-
 /// Runs `f` on the instance behind `c`, or answers fmi3Error for a null or unknown instance
-/// and fmi3Fatal after a fatal error. One call at a time per instance is the master's duty
-/// (FMI 3.0, as 2.0); this layer does not add the FMI 2.0 layer's busy guard.
+/// or one busy in another call (from another thread, or re-entered from the logger: the
+/// FMI 2.0 layer's busy guard, `fmi2::handle`), and fmi3Fatal after a fatal error.
 ///
 /// # Safety
-/// `c` is null or an instance from fmi3InstantiateCoSimulation not yet freed.
+/// `c` is null or an instance from fmi3Instantiate* (possibly freed since: the magic word
+/// catches that common misuse, best effort).
 unsafe fn with_instance(
     c: Fmi3Instance,
     function: &'static str,
     f: impl FnOnce(&mut Instance) -> Status,
 ) -> Status {
-    if c.is_null() {
-        return Status::Error;
-    }
-    // SAFETY: the caller's contract; the magic word refuses most stale pointers.
-    let h = unsafe { &mut *(c as *mut Handle) };
-    if h.magic != MAGIC {
-        return Status::Error;
-    }
-    let inst = &mut h.inst;
-    if inst.state() == State::Fatal {
-        return Status::Fatal;
-    }
-    if inst.engine.log.tracing() {
-        inst.engine.log.log(Status::Ok, function);
-    }
-    match catch_unwind(AssertUnwindSafe(|| f(inst))) {
-        Ok(s) => s,
-        Err(_) => {
-            inst.engine.state = EngineState::Fatal;
-            let msg =
-                format!("{function}: internal error (panic caught); the instance is unusable");
-            inst.engine.log.log(Status::Fatal, &msg);
-            Status::Fatal
-        }
+    // SAFETY: the caller's contract; `exclusive` hands the instance to one call at a time.
+    unsafe {
+        handle::exclusive(c, function, |inst: &mut Instance| {
+            if inst.state() == State::Fatal {
+                return Status::Fatal;
+            }
+            if inst.engine.log.tracing() {
+                inst.engine.log.log(Status::Ok, function);
+            }
+            match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
+                Ok(s) => s,
+                Err(_) => {
+                    inst.engine.state = EngineState::Fatal;
+                    let msg = format!(
+                        "{function}: internal error (panic caught); the instance is unusable"
+                    );
+                    inst.engine.log.log(Status::Fatal, &msg);
+                    Status::Fatal
+                }
+            }
+        })
     }
 }
 
@@ -203,11 +188,8 @@ pub unsafe fn instantiate(
             ));
             return std::ptr::null_mut();
         }
-        let forward = super::instance::Forward {
-            environment: a.environment,
-            log_message: a.log_message,
-        };
-        let inst = Instance::new(spec, name, a.logging_on, forward, a.model_exchange);
+        let log = (a.environment, a.log_message);
+        let inst = Instance::new(spec, name, a.logging_on, log, a.model_exchange);
         Box::into_raw(Box::new(Handle::new(inst))) as Fmi3Instance
     }));
     result.unwrap_or(std::ptr::null_mut())
@@ -278,21 +260,9 @@ macro_rules! fmi3_instantiate {
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeInstance(c: Fmi3Instance) {
-    if c.is_null() {
-        return;
-    }
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: an instance from fmi3InstantiateCoSimulation (checked by its magic word).
-        unsafe {
-            let h = c as *mut Handle;
-            if (*h).magic != MAGIC {
-                return;
-            }
-            (*h).magic = 0;
-            let h = Box::from_raw(h);
-            states::free_all(h.inst.engine.id);
-        }
-    }));
+    // SAFETY: null, or an instance from fmi3Instantiate* (checked by its magic word); freed
+    // now, or by the call in progress when it returns (a logger that frees its instance).
+    let _ = catch_unwind(AssertUnwindSafe(|| unsafe { handle::free::<Instance>(c) }));
 }
 
 #[no_mangle]
@@ -372,125 +342,227 @@ pub unsafe extern "C" fn fmi3DoStep(
 
 // ---------------------------------------------------------------- get and set
 
-/// The engine's value references for FMI 3.0 ones of `base` whose variables have `ok` type;
-/// None (after logging) if one is unknown for that FMI 3.0 type.
-fn engine_vrs(
+/// Marks `time` among the engine value references of an fmi3GetFloat64.
+const TIME_SLOT: u32 = u32::MAX;
+
+/// How one FMI 3.0 type reaches the engine: its variables and the engine call that moves the
+/// values of the value references in `inst.scratch_vrs`.
+trait Fmi3Type: Copy {
+    const NAME: &'static str;
+    /// Whether `time` (a Float64) is read through this type.
+    const HAS_TIME: bool = false;
+    fn holds(v: &Fmi3Variable) -> bool;
+    fn get(inst: &mut Instance, vrs: &[u32], out: &mut [Self]) -> Status;
+    fn set(inst: &mut Instance, function: &str, vrs: &[u32], vals: &[Self]) -> Status;
+}
+
+impl Fmi3Type for f64 {
+    const NAME: &'static str = "Float64";
+    const HAS_TIME: bool = true;
+    fn holds(v: &Fmi3Variable) -> bool {
+        v.base == BaseType::Real
+    }
+    fn get(inst: &mut Instance, vrs: &[u32], out: &mut [f64]) -> Status {
+        if !vrs.contains(&TIME_SLOT) {
+            return inst.engine.get_real(vrs, out);
+        }
+        for (o, &r) in out.iter_mut().zip(vrs) {
+            let s = if r == TIME_SLOT {
+                *o = inst.engine.time();
+                Status::Ok
+            } else {
+                inst.engine.get_real(&[r], std::slice::from_mut(o))
+            };
+            if s != Status::Ok {
+                return s;
+            }
+        }
+        Status::Ok
+    }
+    fn set(inst: &mut Instance, function: &str, vrs: &[u32], vals: &[f64]) -> Status {
+        if vrs.contains(&TIME_SLOT) {
+            return inst.fail(&format!(
+                "{function}: time (the independent variable) cannot be set"
+            ));
+        }
+        inst.engine.set_real(vrs, vals)
+    }
+}
+
+/// Int32 (Integer variables), Int64 (enumerations, as FMI 3.0 prescribes) and Boolean, through
+/// the engine's i32 calls and the instance's i32 scratch buffer.
+macro_rules! integer_like {
+    ($($T:ty: $name:literal, $holds:expr, $get:ident, $set:ident, $from:expr, $to:expr;)*) => {$(
+        impl Fmi3Type for $T {
+            const NAME: &'static str = $name;
+            fn holds(v: &Fmi3Variable) -> bool {
+                $holds(v)
+            }
+            fn get(inst: &mut Instance, vrs: &[u32], out: &mut [$T]) -> Status {
+                let mut buf = std::mem::take(&mut inst.scratch_ints);
+                buf.clear();
+                buf.resize(vrs.len(), 0);
+                let s = inst.engine.$get(vrs, &mut buf);
+                if s == Status::Ok {
+                    for (o, &b) in out.iter_mut().zip(&buf) {
+                        *o = $from(b);
+                    }
+                }
+                inst.scratch_ints = buf;
+                s
+            }
+            fn set(inst: &mut Instance, function: &str, vrs: &[u32], vals: &[$T]) -> Status {
+                let mut buf = std::mem::take(&mut inst.scratch_ints);
+                buf.clear();
+                let mut bad = None;
+                for &x in vals {
+                    match $to(x) {
+                        Some(b) => buf.push(b),
+                        None => {
+                            bad = Some(x);
+                            break;
+                        }
+                    }
+                }
+                let s = match bad {
+                    Some(x) => inst.fail(&format!(
+                        "{function}: value {x} is out of range; nothing was set"
+                    )),
+                    None => inst.engine.$set(vrs, &buf),
+                };
+                inst.scratch_ints = buf;
+                s
+            }
+        }
+    )*};
+}
+
+integer_like! {
+    i32: "Int32", |v: &Fmi3Variable| v.base == BaseType::Integer && !v.enumeration,
+        get_integer, set_integer, |b: i32| b, |x: i32| Some(x);
+    i64: "Int64", |v: &Fmi3Variable| v.enumeration,
+        get_integer, set_integer, |b: i32| b as i64, |x: i64| i32::try_from(x).ok();
+    bool: "Boolean", |v: &Fmi3Variable| v.base == BaseType::Boolean,
+        get_boolean, set_boolean, |b: i32| b != 0, |x: bool| Some(x as i32);
+}
+
+/// Fills `inst.scratch_vrs` with the engine value references behind `vrs` (each array
+/// expanded to its elements, `time` as TIME_SLOT), refusing an unknown value
+/// reference, one of another type, and an nValues that is not the number of values they hold.
+fn expand<T: Fmi3Type>(
     inst: &mut Instance,
     function: &str,
-    base: BaseType,
     vrs: &[Vr],
-    ok: fn(VarType) -> bool,
-) -> Option<Vec<u32>> {
-    let iface = inst.engine.iface;
-    let mut out = Vec::with_capacity(vrs.len());
+    n_values: usize,
+) -> Result<(), Status> {
+    let mut out = std::mem::take(&mut inst.scratch_vrs);
+    out.clear();
+    let mut problem = None;
     for &vr in vrs {
-        let known = fmi2_vr(base, vr).filter(|&v2| {
-            iface
-                .variables
-                .iter()
-                .any(|v| v.value_reference == v2 && v.var_type.base() == base && ok(v.var_type))
-        });
-        match known {
-            Some(v2) => out.push(v2),
-            None => {
-                inst.fail(&format!(
-                    "{function}: unknown value reference {vr} for this type"
+        if vr == TIME_VR && T::HAS_TIME {
+            out.push(TIME_SLOT);
+            continue;
+        }
+        match inst.vars.find(vr) {
+            Some(v) if T::holds(v) => out.extend(v.first..v.first + v.count() as u32),
+            Some(v) => {
+                problem = Some(format!(
+                    "{function}: value reference {vr} is {}, not a {} variable",
+                    v.name,
+                    T::NAME
                 ));
-                return None;
+                break;
+            }
+            None => {
+                problem = Some(format!(
+                    "{function}: unknown value reference {vr} (no {} variable has it; an array has the value reference of its first element)",
+                    T::NAME
+                ));
+                break;
             }
         }
     }
-    Some(out)
-}
-
-/// nValues must equal nvr: every variable is a scalar.
-fn check_counts(inst: &mut Instance, function: &str, nvr: usize, n_values: usize) -> bool {
-    if nvr == n_values {
-        return true;
+    if problem.is_none() && out.len() != n_values {
+        problem = Some(format!(
+            "{function}: nValues = {n_values}, but the {} value references hold {} values (an array counts its elements)",
+            vrs.len(),
+            out.len()
+        ));
     }
-    inst.fail(&format!(
-        "{function}: nValues = {n_values} but nValueReferences = {nvr} (every variable is a scalar)"
-    ));
-    false
+    inst.scratch_vrs = out;
+    match problem {
+        Some(msg) => Err(inst.fail(&msg)),
+        None => Ok(()),
+    }
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetFloat64(
+/// The body of every fmi3GetXXX of a type with variables.
+///
+/// # Safety
+/// `vr` and `values` are null or hold nvr and nValues elements (FMI's contract).
+unsafe fn get_values<T: Fmi3Type>(
     c: Fmi3Instance,
-    vr: *const Vr,
-    nvr: usize,
-    values: *mut f64,
-    n_values: usize,
+    function: &'static str,
+    (vr, nvr): (*const Vr, usize),
+    (values, n_values): (*mut T, usize),
 ) -> Status {
-    let function = "fmi3GetFloat64";
-    // SAFETY: FMI requires vr and values to hold nvr and nValues elements (null refused).
+    // SAFETY: forwarded under the caller's contract; null arrays are refused by `slice`.
     unsafe {
         guarded(c, Call::Get, function, |inst| {
-            if !check_counts(inst, function, nvr, n_values) {
-                return Status::Error;
-            }
-            let (Some(vrs), Some(out)) = (slice(vr, nvr), slice_mut(values, n_values)) else {
-                return inst.fail("fmi3GetFloat64: null array with nValueReferences > 0");
+            let Some(vrs) = slice(vr, nvr) else {
+                return inst.fail(&format!(
+                    "{function}: null valueReferences with nValueReferences > 0"
+                ));
             };
-            // Float64 value references are the engine's: no copy unless `time` is asked for.
-            if !vrs.contains(&TIME_VR) {
-                return inst.engine.get_real(vrs, out);
+            if let Err(s) = expand::<T>(inst, function, vrs, n_values) {
+                return s;
             }
-            for (o, &r) in out.iter_mut().zip(vrs) {
-                let s = if r == TIME_VR {
-                    *o = inst.engine.time();
-                    Status::Ok
-                } else {
-                    inst.engine.get_real(&[r], std::slice::from_mut(o))
-                };
-                if s != Status::Ok {
-                    return s;
-                }
-            }
-            Status::Ok
+            let Some(out) = slice_mut(values, n_values) else {
+                return inst.fail(&format!("{function}: null values with nValues > 0"));
+            };
+            let engine_vrs = std::mem::take(&mut inst.scratch_vrs);
+            let s = T::get(inst, &engine_vrs, out);
+            inst.scratch_vrs = engine_vrs;
+            s
         })
     }
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetFloat64(
+/// The body of every fmi3SetXXX of a type with variables.
+///
+/// # Safety
+/// `vr` and `values` are null or hold nvr and nValues elements (FMI's contract).
+unsafe fn set_values<T: Fmi3Type>(
     c: Fmi3Instance,
-    vr: *const Vr,
-    nvr: usize,
-    values: *const f64,
-    n_values: usize,
+    function: &'static str,
+    (vr, nvr): (*const Vr, usize),
+    (values, n_values): (*const T, usize),
 ) -> Status {
-    let function = "fmi3SetFloat64";
-    // SAFETY: FMI requires vr and values to hold nvr and nValues elements (null refused).
+    // SAFETY: forwarded under the caller's contract; null arrays are refused by `slice`.
     unsafe {
         guarded(c, Call::Set, function, |inst| {
-            if !check_counts(inst, function, nvr, n_values) {
-                return Status::Error;
-            }
-            let (Some(vrs), Some(v)) = (slice(vr, nvr), slice(values, n_values)) else {
-                return inst.fail("fmi3SetFloat64: null array with nValueReferences > 0");
+            let Some(vrs) = slice(vr, nvr) else {
+                return inst.fail(&format!(
+                    "{function}: null valueReferences with nValueReferences > 0"
+                ));
             };
-            if vrs.contains(&TIME_VR) {
-                return inst.fail("fmi3SetFloat64: time (the independent variable) cannot be set");
+            if let Err(s) = expand::<T>(inst, function, vrs, n_values) {
+                return s;
             }
-            inst.engine.set_real(vrs, v)
+            let Some(vals) = slice(values, n_values) else {
+                return inst.fail(&format!("{function}: null values with nValues > 0"));
+            };
+            let engine_vrs = std::mem::take(&mut inst.scratch_vrs);
+            let s = T::set(inst, function, &engine_vrs, vals);
+            inst.scratch_vrs = engine_vrs;
+            s
         })
     }
 }
 
-fn is_int32(t: VarType) -> bool {
-    t == VarType::Integer
-}
-fn is_enum(t: VarType) -> bool {
-    matches!(t, VarType::Enumeration(_))
-}
-fn is_bool(t: VarType) -> bool {
-    t == VarType::Boolean
-}
-
-/// Get/Set of Int32 (Integer), Int64 (Enumeration) and Boolean through the engine's i32 calls.
-macro_rules! integer_like {
-    ($($get:ident, $set:ident: $T:ty, $base:ident, $ok:ident, $eget:ident, $eset:ident;)*) => {$(
+/// The exported get/set pair of each type with variables.
+macro_rules! get_set {
+    ($($get:ident, $set:ident: $T:ty;)*) => {$(
         #[no_mangle]
         pub unsafe extern "C" fn $get(
             c: Fmi3Instance,
@@ -499,29 +571,8 @@ macro_rules! integer_like {
             values: *mut $T,
             n_values: usize,
         ) -> Status {
-            let function = stringify!($get);
-            // SAFETY: FMI requires vr and values to hold nvr and nValues elements.
-            unsafe {
-                guarded(c, Call::Get, function, |inst| {
-                    if !check_counts(inst, function, nvr, n_values) {
-                        return Status::Error;
-                    }
-                    let (Some(vrs), Some(out)) = (slice(vr, nvr), slice_mut(values, n_values)) else {
-                        return inst.fail(&format!("{function}: null array with nValueReferences > 0"));
-                    };
-                    let Some(v2) = engine_vrs(inst, function, BaseType::$base, vrs, $ok) else {
-                        return Status::Error;
-                    };
-                    let mut buf = vec![0i32; v2.len()];
-                    let s = inst.engine.$eget(&v2, &mut buf);
-                    if s == Status::Ok {
-                        for (o, b) in out.iter_mut().zip(buf) {
-                            *o = convert_out(b);
-                        }
-                    }
-                    s
-                })
-            }
+            // SAFETY: the master's arrays, checked for null by `get_values`.
+            unsafe { get_values(c, stringify!($get), (vr, nvr), (values, n_values)) }
         }
 
         #[no_mangle]
@@ -532,72 +583,17 @@ macro_rules! integer_like {
             values: *const $T,
             n_values: usize,
         ) -> Status {
-            let function = stringify!($set);
-            // SAFETY: FMI requires vr and values to hold nvr and nValues elements.
-            unsafe {
-                guarded(c, Call::Set, function, |inst| {
-                    if !check_counts(inst, function, nvr, n_values) {
-                        return Status::Error;
-                    }
-                    let (Some(vrs), Some(v)) = (slice(vr, nvr), slice(values, n_values)) else {
-                        return inst.fail(&format!("{function}: null array with nValueReferences > 0"));
-                    };
-                    let Some(v2) = engine_vrs(inst, function, BaseType::$base, vrs, $ok) else {
-                        return Status::Error;
-                    };
-                    let mut buf = Vec::with_capacity(v.len());
-                    for &x in v {
-                        match convert_in(x) {
-                            Some(b) => buf.push(b),
-                            None => return inst.fail(&format!("{function}: value {x} is out of range; nothing was set")),
-                        }
-                    }
-                    inst.engine.$eset(&v2, &buf)
-                })
-            }
+            // SAFETY: the master's arrays, checked for null by `set_values`.
+            unsafe { set_values(c, stringify!($set), (vr, nvr), (values, n_values)) }
         }
     )*};
 }
 
-trait Convert: Sized + Copy {
-    fn from_i32(v: i32) -> Self;
-    fn to_i32(self) -> Option<i32>;
-}
-impl Convert for i32 {
-    fn from_i32(v: i32) -> Self {
-        v
-    }
-    fn to_i32(self) -> Option<i32> {
-        Some(self)
-    }
-}
-impl Convert for i64 {
-    fn from_i32(v: i32) -> Self {
-        v as i64
-    }
-    fn to_i32(self) -> Option<i32> {
-        i32::try_from(self).ok()
-    }
-}
-impl Convert for bool {
-    fn from_i32(v: i32) -> Self {
-        v != 0
-    }
-    fn to_i32(self) -> Option<i32> {
-        Some(self as i32)
-    }
-}
-fn convert_out<T: Convert>(v: i32) -> T {
-    T::from_i32(v)
-}
-fn convert_in<T: Convert + std::fmt::Display>(v: T) -> Option<i32> {
-    v.to_i32()
-}
-
-integer_like! {
-    fmi3GetInt32, fmi3SetInt32: i32, Integer, is_int32, get_integer, set_integer;
-    fmi3GetInt64, fmi3SetInt64: i64, Integer, is_enum, get_integer, set_integer;
-    fmi3GetBoolean, fmi3SetBoolean: bool, Boolean, is_bool, get_boolean, set_boolean;
+get_set! {
+    fmi3GetFloat64, fmi3SetFloat64: f64;
+    fmi3GetInt32, fmi3SetInt32: i32;
+    fmi3GetInt64, fmi3SetInt64: i64;
+    fmi3GetBoolean, fmi3SetBoolean: bool;
 }
 
 /// Types no model uses: any value reference is unknown; an empty call is legal.

@@ -1,23 +1,19 @@
-//! One FMI 3.0 instance: the FMI 2.0 engine instance it drives, the master's FMI 3.0 logger, and
-//! the FMI 3.0 state derived from the engine's state. The engine logs through an FMI 2.0 logger
-//! that forwards to fmi3LogMessageCallback with the FMI 3.0 name of the function.
+//! One FMI 3.0 instance: the FMI 2.0 engine instance it drives (which logs into the master's
+//! fmi3LogMessageCallback with the FMI 3.0 names of the functions), its FMI 3.0 variable
+//! table, and scratch buffers sized at instantiation so get/set of arrays allocates nothing.
 
 use super::state_machine::{Call, State};
+use super::variables::Fmi3Variables;
+use crate::fmi2::handle::Guarded;
 use crate::fmi2::instance::Instance as Engine;
-use crate::fmi2::logger::Log;
+use crate::fmi2::logger::{Log, MessageFn, Sink};
 use crate::fmi2::model::ModelSpec;
 use crate::fmi2::state_machine::State as EngineState;
-use crate::fmi2::types::{CallbackFunctions, Logger, Status};
-use std::ffi::{c_char, c_void, CStr, CString};
+use crate::fmi2::types::Status;
+use std::ffi::{c_void, CString};
 
 /// fmi3LogMessageCallback(instanceEnvironment, status, category, message).
-pub type LogMessage = unsafe extern "C" fn(*mut c_void, Status, *const c_char, *const c_char);
-
-/// What the forwarding logger needs; boxed so its address is stable for the engine's callbacks.
-pub struct Forward {
-    pub environment: *mut c_void,
-    pub log_message: Option<LogMessage>,
-}
+pub type LogMessage = MessageFn;
 
 /// The engine's messages name FMI 2.0 functions; the master called their FMI 3.0 counterparts.
 const RENAMES: &[(&str, &str)] = &[
@@ -34,35 +30,31 @@ const RENAMES: &[(&str, &str)] = &[
     ("fmi2", "fmi3"),
 ];
 
-/// The FMI 2.0 logger the engine calls (always with "%s" and the message as the one vararg).
-unsafe extern "C" fn forward_message(
-    env: *mut c_void,
-    _instance_name: *const c_char,
-    status: Status,
-    category: *const c_char,
-    _format: *const c_char,
-    message: *const c_char,
-) {
-    // SAFETY: env is the Forward boxed in the instance that owns the engine (it outlives the
-    // engine); category and message are NUL-terminated strings from `logger::emit`.
-    unsafe {
-        let f = &*(env as *const Forward);
-        let Some(log_message) = f.log_message else {
-            return;
-        };
-        let mut text = CStr::from_ptr(message).to_string_lossy().into_owned();
-        for (from, to) in RENAMES {
-            text = text.replace(from, to);
-        }
-        let text = CString::new(text).unwrap_or_default();
-        log_message(f.environment, status, category, text.as_ptr());
+fn fmi3_names(text: &str) -> String {
+    let mut text = text.to_string();
+    for (from, to) in RENAMES {
+        text = text.replace(from, to);
     }
+    text
 }
 
 pub struct Instance {
     pub engine: Engine,
-    /// Kept alive (and at a fixed address) for the engine's logger.
-    _forward: Box<Forward>,
+    pub vars: Fmi3Variables,
+    /// The engine's value references of one get/set (arrays expanded).
+    pub scratch_vrs: Vec<u32>,
+    /// Int32/Int64/Boolean values on their way to or from the engine's i32 calls.
+    pub scratch_ints: Vec<i32>,
+}
+
+impl Guarded for Instance {
+    const MAGIC: u64 = 0x544f_4d33_4649_4d33; // "FMI3MOT"
+    fn log(&self) -> &Log {
+        &self.engine.log
+    }
+    fn owner_id(&self) -> u64 {
+        self.engine.id
+    }
 }
 
 impl Instance {
@@ -70,35 +62,24 @@ impl Instance {
         spec: &'static ModelSpec,
         name: CString,
         logging_on: bool,
-        forward: Forward,
+        (environment, log_message): (*mut c_void, Option<LogMessage>),
         model_exchange: bool,
     ) -> Instance {
-        let forward = Box::new(forward);
-        type Fixed = unsafe extern "C" fn(
-            *mut c_void,
-            *const c_char,
-            Status,
-            *const c_char,
-            *const c_char,
-            *const c_char,
-        );
-        let fixed: Fixed = forward_message;
-        // SAFETY: the engine calls its logger with exactly six arguments (format "%s" and one
-        // string); on the x86_64 System V and Windows ABIs a variadic call with these argument
-        // types passes them exactly as this fixed-arity function reads them.
-        let logger: Logger = unsafe { std::mem::transmute::<Fixed, Logger>(fixed) };
-        let callbacks = CallbackFunctions {
-            logger: Some(logger),
-            allocate_memory: None,
-            free_memory: None,
-            step_finished: None,
-            component_environment: &*forward as *const Forward as *mut c_void,
+        let sink = Sink::Message {
+            environment,
+            callback: log_message,
+            rewrite: fmi3_names,
         };
-        let mut engine = Engine::new(spec, Log::new(callbacks, name, logging_on));
+        let mut engine = Engine::new(spec, Log::with_sink(sink, name, logging_on));
         engine.model_exchange = model_exchange;
+        let vars = Fmi3Variables::new(engine.iface);
+        // One more slot for `time`; enough for any call that names each variable once.
+        let n = vars.scalars + 1;
         Instance {
             engine,
-            _forward: forward,
+            vars,
+            scratch_vrs: Vec::with_capacity(n),
+            scratch_ints: Vec::with_capacity(n),
         }
     }
 

@@ -8,3 +8,4 @@ pub mod instance;
 pub mod model_description;
 pub mod state_machine;
 pub mod value_references;
+pub mod variables;

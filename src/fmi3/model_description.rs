@@ -1,10 +1,11 @@
 //! Writes an `Interface` as FMI 3.0 modelDescription.xml: Co-Simulation for every model, and
 //! Model Exchange for a model that declares state derivatives. The instantiation token
 //! is the FMI 2.0 GUID (a hash of the FMI 2.0 XML of the same declarations), so both archives
-//! of a model name the same interface and the one binary checks both. Scalars only: arrays
-//! such as x[1..4] are written element by element (no `Dimension`).
+//! of a model name the same interface and the one binary checks both. The families x[1..4],
+//! K[1..3,1..4], ... of the declarations are FMI 3.0 arrays with `Dimension`s (`variables.rs`).
 
-use super::value_references::{fmi3_vr, TIME_VR};
+use super::value_references::TIME_VR;
+use super::variables::{Fmi3Variable, Fmi3Variables};
 use crate::fmi::interface::{Interface, Variable};
 use crate::fmi::log_category::LogCategory;
 use crate::fmi::vocabulary::{Causality, Initial, VarType};
@@ -42,29 +43,72 @@ pub const ME_CAPABILITIES: &[(&str, &str)] = &[
     ("providesEvaluateDiscreteStates", "false"),
 ];
 
-fn variable(iface: &Interface, v: &Variable) -> String {
+/// An array's description: its elements' common text, the template of one array declaration
+/// with its indices named j and i, or each element's text (and unit, when they differ).
+fn description(iface: &Interface, v: &Fmi3Variable, common_unit: bool) -> String {
+    let head = v.head(iface);
+    let elements: Vec<&Variable> = v.elements.iter().map(|&e| &iface.variables[e]).collect();
+    if v.dims.is_empty() || elements.iter().all(|e| e.description == head.description) {
+        return head.description.clone();
+    }
+    if elements.iter().all(|e| e.decl == head.decl) {
+        let names = if v.dims.len() == 1 { "[i]" } else { "[j,i]" };
+        let text = head
+            .decl
+            .description
+            .replace("{1}", if v.dims.len() == 1 { "i" } else { "j" });
+        return format!("{names}: {}", text.replace("{2}", "i"));
+    }
+    elements
+        .iter()
+        .enumerate()
+        .map(|(k, e)| {
+            let unit = match (common_unit, e.unit) {
+                (false, Some(u)) => format!(" ({u})"),
+                _ => String::new(),
+            };
+            format!("[{}] {}{unit}", k + 1, e.description)
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+fn variable(iface: &Interface, vars: &Fmi3Variables, v: &Fmi3Variable) -> Vec<String> {
+    let head = v.head(iface);
+    let elements: Vec<&Variable> = v.elements.iter().map(|&e| &iface.variables[e]).collect();
+    // One unit for the whole array, or none when the elements differ (x: rad and rad/s).
+    let unit = head
+        .unit
+        .filter(|_| elements.iter().all(|e| e.unit == head.unit));
     let mut a = vec![
         ("name", v.name.clone()),
-        ("valueReference", fmi3_vr(v).to_string()),
-        ("description", v.description.clone()),
+        ("valueReference", v.value_reference.to_string()),
+        ("description", description(iface, v, unit.is_some())),
         ("causality", v.causality.as_str().to_string()),
         ("variability", v.variability.as_str().to_string()),
     ];
     a.extend(v.initial.map(|i| ("initial", i.as_str().to_string())));
-    let start = |f: &dyn Fn(f64) -> String| v.start.map(|s| ("start", f(s)));
-    let element = match v.var_type {
+    // FMI 3.0 writes an array's start values as one space-separated list, row-major.
+    let start = |f: &dyn Fn(f64) -> String| {
+        let values: Option<Vec<String>> = elements.iter().map(|e| e.start.map(f)).collect();
+        values.map(|s| ("start", s.join(" ")))
+    };
+    let element = match head.var_type {
         VarType::Real => {
-            a.extend(v.unit.map(|u| ("unit", u.to_string())));
+            a.extend(unit.map(|u| ("unit", u.to_string())));
             a.extend(start(&|s| format!("{s}")));
-            a.extend(v.min.map(|b| ("min", format!("{}", b.value))));
-            a.extend(v.max.map(|b| ("max", format!("{}", b.value))));
-            let state = v.derivative_of.and_then(|s| iface.by_name(s));
-            a.extend(state.map(|s| ("derivative", fmi3_vr(s).to_string())));
+            a.extend(head.min.map(|b| ("min", format!("{}", b.value))));
+            a.extend(head.max.map(|b| ("max", format!("{}", b.value))));
+            let state = head.derivative_of.and_then(|s| vars.containing(iface, s));
+            a.extend(state.map(|s| ("derivative", s.value_reference.to_string())));
             "Float64"
         }
         VarType::Integer => {
             a.extend(start(&|s| format!("{}", s as i32)));
-            a.extend(v.min.map(|b| ("min", format!("{}", b.value.ceil() as i64))));
+            a.extend(
+                head.min
+                    .map(|b| ("min", format!("{}", b.value.ceil() as i64))),
+            );
             "Int32"
         }
         VarType::Boolean => {
@@ -77,7 +121,15 @@ fn variable(iface: &Interface, v: &Variable) -> String {
             "Enumeration"
         }
     };
-    format!("<{element}{}/>", attrs(&a))
+    if v.dims.is_empty() {
+        return vec![format!("<{element}{}/>", attrs(&a))];
+    }
+    let mut lines = vec![format!("<{element}{}>", attrs(&a))];
+    for d in &v.dims {
+        lines.push(format!("  <Dimension start=\"{d}\"/>"));
+    }
+    lines.push(format!("</{element}>"));
+    lines
 }
 
 /// The FMI 3.0 XML of `iface` with `token` (the model's GUID) as instantiation token.
@@ -162,55 +214,51 @@ pub fn generate(iface: &Interface, token: &str) -> String {
         ("variability", "continuous".to_string()),
     ];
     line(2, &format!("<Float64{}/>", attrs(&time)));
-    for v in &iface.variables {
-        line(2, &variable(iface, v));
+    let vars = Fmi3Variables::new(iface);
+    for v in vars.iter() {
+        for l in variable(iface, &vars, v) {
+            line(2, &l);
+        }
     }
     line(1, "</ModelVariables>");
 
     // Outputs change only in fmi3DoStep (or, in Model Exchange, are states): no direct
     // feedthrough from the inputs.
     line(1, "<ModelStructure>");
-    let is_state = |v: &Variable| {
-        me && iface
-            .variables
-            .iter()
-            .any(|d| d.derivative_of == Some(v.name.as_str()))
+    let is_state = |v: &Fmi3Variable| {
+        me && vars.iter().any(|d| {
+            d.head(iface)
+                .derivative_of
+                .is_some_and(|s| vars.containing(iface, s) == Some(v))
+        })
     };
-    for v in iface
-        .variables
-        .iter()
-        .filter(|v| v.causality == Causality::Output)
-    {
+    let is_derivative = |v: &Fmi3Variable| me && v.head(iface).derivative_of.is_some();
+    for v in vars.iter().filter(|v| v.causality == Causality::Output) {
         let deps = if is_state(v) {
-            fmi3_vr(v).to_string()
+            v.value_reference.to_string()
         } else {
             String::new()
         };
         let a = [
-            ("valueReference", fmi3_vr(v).to_string()),
+            ("valueReference", v.value_reference.to_string()),
             ("dependencies", deps),
         ];
         line(2, &format!("<Output{}/>", attrs(&a)));
     }
-    for v in iface
-        .variables
-        .iter()
-        .filter(|v| me && v.derivative_of.is_some())
-    {
+    for v in vars.iter().filter(|v| is_derivative(v)) {
         line(
             2,
             &format!(
                 "<ContinuousStateDerivative valueReference=\"{}\"/>",
-                fmi3_vr(v)
+                v.value_reference
             ),
         );
     }
-    let mut initial: Vec<u32> = iface
-        .variables
+    let mut initial: Vec<u32> = vars
         .iter()
         .filter(|v| v.initial == Some(Initial::Calculated))
-        .filter(|v| v.causality == Causality::Output || (me && v.derivative_of.is_some()))
-        .map(fmi3_vr)
+        .filter(|v| v.causality == Causality::Output || is_derivative(v))
+        .map(|v| v.value_reference)
         .collect();
     initial.sort_unstable();
     for vr in initial {

@@ -18,14 +18,3 @@ pub fn fmi3_vr(v: &Variable) -> u32 {
             BaseType::Boolean => BOOL_BASE,
         }
 }
-
-/// The FMI 2.0 value reference behind an FMI 3.0 one of the given base type, or None if the
-/// reference is outside that type's range (the layer then refuses it as unknown).
-pub fn fmi2_vr(base: BaseType, vr: u32) -> Option<u32> {
-    let (lo, hi) = match base {
-        BaseType::Real => (0, INT_BASE),
-        BaseType::Integer => (INT_BASE, BOOL_BASE),
-        BaseType::Boolean => (BOOL_BASE, TIME_VR),
-    };
-    (lo..hi).contains(&vr).then(|| vr - lo)
-}

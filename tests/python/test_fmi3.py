@@ -15,6 +15,8 @@ import pytest
 
 import ctypes
 
+import re
+
 import fmpy
 from fmpy.fmi3 import FMU3Model, FMU3Slave
 from fmpy.validation import validate_fmu
@@ -62,9 +64,45 @@ def test_model_description_is_fmi3_with_the_fmi2_guid_as_token(name):
     assert md3.guid == md2.guid
     with zipfile.ZipFile(fmi3_path(name)) as z:
         assert f"binaries/x86_64-linux/{name}.so" in z.namelist()
-    names2 = {v.name for v in md2.modelVariables}
-    names3 = {v.name for v in md3.modelVariables}
-    assert names3 == names2 | {"time"}
+    # FMI 3.0 arrays: each FMI 2.0 family name[i] / name[j,i] / der(name[i]) is one variable.
+    v3 = {v.name: v for v in md3.modelVariables}
+    families: dict[str, list] = {}
+    for v in md2.modelVariables:
+        m = re.fullmatch(r"(der\()?(\w+)\[([\d,]+)\](\))?", v.name)
+        stem = f"{m[1] or ''}{m[2]}{m[4] or ''}" if m else v.name
+        families.setdefault(stem, []).append(v)
+    assert set(v3) == set(families) | {"time"}
+    for stem, elements in families.items():
+        a = v3[stem]
+        assert int(np.prod(a.shape)) == len(elements), stem
+        # the array's value reference is its first element's; starts row-major
+        e0 = elements[0]
+        if e0.type == "Real":
+            assert a.valueReference == e0.valueReference, stem
+        if e0.start is not None and a.shape:
+            starts = [float(x) for x in str(a.start).split()]
+            assert starts == [float(e.start) for e in elements], stem
+    assert v3["x"].shape == (4,)
+    if name == "TsFuzzyMrac":
+        assert v3["K"].shape == (3, 4) and v3["Lg"].shape == (3,)
+
+
+def columns(r) -> dict[str, np.ndarray]:
+    """A result's columns with FMI 3.0 arrays split into FMI 2.0 element names (row-major)."""
+    out = {}
+    for col in r.dtype.names:
+        a = np.asarray(r[col])
+        if a.ndim == 1:
+            out[col] = a
+            continue
+        flat = a.reshape(len(a), -1)
+        shape = a.shape[1:]
+        for k in range(flat.shape[1]):
+            idx = np.unravel_index(k, shape)
+            m = re.fullmatch(r"der\((\w+)\)", col)
+            inner = f"{m[1] if m else col}[{','.join(str(i + 1) for i in idx)}]"
+            out[f"der({inner})" if m else inner] = flat[:, k]
+    return out
 
 
 def test_binary_exports_every_fmi3_function(name, tmp_path):
@@ -84,9 +122,11 @@ def test_default_experiment_is_bit_identical_to_fmi2(name):
     h = float(md.defaultExperiment.stepSize)
     r2 = fmpy.simulate_fmu(str(FMU_DIR / f"{name}.fmu"), output_interval=h)
     r3 = fmpy.simulate_fmu(str(fmi3_path(name)), output_interval=h)
-    assert r2.dtype.names == r3.dtype.names and len(r2) == len(r3) > 1000
-    for col in r2.dtype.names:
-        assert np.array_equal(r2[col], r3[col]), col
+    c2, c3 = columns(r2), columns(r3)
+    assert set(c2) == set(c3) and len(r2) == len(r3) > 1000
+    assert any(np.asarray(r3[col]).ndim == 2 for col in r3.dtype.names)
+    for col in c2:
+        assert np.array_equal(c2[col], c3[col]), col
 
 
 class Slave:
@@ -120,23 +160,44 @@ def test_step_outputs_state_and_refusals(tmp_path):
     f.reset()
     f.enterInitializationMode(startTime=0.0, stopTime=1.0)
     f.exitInitializationMode()
-    x1 = s.vr["x[1]"]
+    x = s.vr["x"]
     event, terminate, early, last = f.doStep(0.0, 1e-3)
     assert (event, terminate, early) == (False, False, False) and last == 1e-3
     assert f.getFloat64([s.vr["time"]]) == [1e-3]
     state = f.getFMUState()
     blob = f.serializeFMUState(state)
-    a = [f.doStep(1e-3 * k, 1e-3) and f.getFloat64([x1])[0] for k in range(1, 4)]
+    a = [f.doStep(1e-3 * k, 1e-3) and f.getFloat64([x], 4) for k in range(1, 4)]
     f.setFMUState(f.deserializeFMUState(blob))
-    b = [f.doStep(1e-3 * k, 1e-3) and f.getFloat64([x1])[0] for k in range(1, 4)]
-    assert a == b
+    b = [f.doStep(1e-3 * k, 1e-3) and f.getFloat64([x], 4) for k in range(1, 4)]
+    assert a == b and len(a[0]) == 4
     f.freeFMUState(state)
+    # an array moves all its elements: nValues must count them; an element's own value
+    # reference is not a variable
+    with pytest.raises(Exception):
+        f.getFloat64([x], 1)
+    assert any("nValues = 1, but the 1 value references hold 4 values" in m for m in s.lines)
+    f.reset()
+    f.enterInitializationMode(startTime=0.0, stopTime=1.0)
+    f.exitInitializationMode()
+    with pytest.raises(Exception):
+        f.getFloat64([x + 1])
+    assert any(f"unknown value reference {x + 1}" in m for m in s.lines)
+    f.reset()
+    f.enterInitializationMode(startTime=0.0, stopTime=1.0)
+    with pytest.raises(Exception):
+        f.setFloat64([s.vr["x0"]], [0.1, 0.2, float("nan"), 0.0])
+    assert any("x0[3]" in m and "not finite" in m for m in s.lines)
+    f.reset()
+    f.enterInitializationMode(startTime=0.0, stopTime=1.0)
+    f.setFloat64([s.vr["x0"]], [0.1, 0.0, 0.1, 0.0])
+    f.exitInitializationMode()
+    assert f.getFloat64([x, s.vr["time"]], 5) == [0.1, 0.0, 0.1, 0.0, 0.0]
     # enumerations through Int64, integers through Int32, wrong type refused
     assert f.getInt64([s.vr["velocitySensor"]]) == [1]
     assert f.getInt32([s.vr["noiseSeed"]]) == [1]
     with pytest.raises(Exception):
         f.getInt32([s.vr["velocitySensor"]])
-    assert any("unknown value reference" in m for m in s.lines)
+    assert any("is velocitySensor, not a Int32 variable" in m for m in s.lines)
     # after fmi3Error only the recoveries: fmi3Terminate is refused, fmi3Reset works
     with pytest.raises(Exception):
         f.terminate()
@@ -174,9 +235,9 @@ def test_plant_model_exchange_matches_dop853(torque):
     assert fmpy.read_model_description(str(path)).modelExchange is not None
     res = fmpy.simulate_fmu(str(path), fmi_type="ModelExchange", solver="CVode",
                             relative_tolerance=1e-10, stop_time=5.0, output_interval=0.01,
-                            start_values={"u": torque}, output=["x[1]"])
+                            start_values={"u": torque}, output=["x"])
     ref = reference(torque, res["time"])
-    err = np.max(np.abs(res["x[1]"] - ref[:, 0]))
+    err = np.max(np.abs(res["x"][:, 0] - ref[:, 0]))
     assert err <= 1e-7, f"max |x1_ME - x1_ref| = {err:.3e} rad"
 
 
@@ -233,11 +294,29 @@ def _container(tmp_path: Path, sources: Path, fmi: str) -> Path:
     for n in ("TsFuzzyMrac", "FlexibleJoint"):
         shutil.copy(sources / f"{n}.fmu", d)
     recipe = FMU_DIR.parent / "docs" / "fmucontainer" / "FlexibleJointLoop.json"
+    if fmi == "3" and sources.name == "fmi3":
+        recipe = _fmi3_recipe(recipe, d / "FlexibleJointLoop.json")
     p = subprocess.run([exe, "-fmi", fmi, "-container", str(recipe), "-fmu-directory", str(d)],
                        capture_output=True, text=True, timeout=120, cwd=d)
     out = d / "FlexibleJointLoop.fmu"
-    if p.returncode != 0 or not out.is_file():
-        pytest.skip(f"fmucontainer cannot build here: {(p.stdout + p.stderr)[-600:]}")
+    assert p.returncode == 0 and out.is_file(), (p.stdout + p.stderr)[-600:]
+    return out
+
+
+def _fmi3_recipe(recipe: Path, out: Path) -> Path:
+    """The FMI 2.0 recipe for FMI 3.0 FMUs: the element ports x[1..4] are one array port x.
+    Parameters are not exposed: fmucontainer 2.0 writes an exposed array parameter's start as a
+    `<Start>` element, which the FMI 3.0 schema refuses (the runs use the defaults anyway)."""
+    import json
+
+    data = json.loads(recipe.read_text())
+    data["auto_parameter"] = False
+    stem = lambda n: re.sub(r"\[\d+\]$", "", n)  # noqa: E731
+    for key in ("input", "output", "link"):
+        rows = [[stem(c) if i in (1, 2, 3) or key == "input" and i == 0 else c
+                 for i, c in enumerate(r)] for r in data[key]]
+        data[key] = [r for k, r in enumerate(rows) if r not in rows[:k]]
+    out.write_text(json.dumps(data, indent=2))
     return out
 
 
@@ -250,7 +329,9 @@ def test_fmucontainer_fmi3_master_reproduces_the_fmi2_loop(tmp_path):
     assert fmpy.read_model_description(str(c3)).fmiVersion == "3.0"
     r3 = fmpy.simulate_fmu(str(c3), stop_time=10.0, output_interval=1e-3)
     r2 = fmpy.simulate_fmu(str(c2), stop_time=10.0, output_interval=1e-3)
-    assert r2.dtype.names == r3.dtype.names and len(r2) == len(r3) == 10001
-    assert np.ptp(r2["x[1]"]) > 0.1
-    for col in r2.dtype.names:
-        assert np.array_equal(r2[col], r3[col]), col
+    a2, a3 = columns(r2), columns(r3)
+    assert set(a2) == set(a3) and len(r2) == len(r3) == 10001
+    assert np.asarray(r3["x"]).shape == (10001, 4)
+    assert np.ptp(a2["x[1]"]) > 0.1
+    for col in a2:
+        assert np.array_equal(a2[col], a3[col]), col
