@@ -4,6 +4,9 @@
 use super::interface::Interface;
 use super::vocabulary::{EnumType, VarType};
 
+/// The `author` attribute of every modelDescription.xml.
+pub const AUTHOR: &str = "tsfuzzy_fmu maintainers";
+
 pub fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")

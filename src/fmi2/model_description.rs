@@ -7,7 +7,7 @@
 use crate::fmi::interface::{Interface, Variable};
 use crate::fmi::log_category::LogCategory;
 use crate::fmi::vocabulary::{Causality, Initial, VarType};
-use crate::fmi::xml::{attrs, enum_types, unit_definitions};
+use crate::fmi::xml::{attrs, enum_types, unit_definitions, AUTHOR};
 use std::fmt::Write as _;
 
 /// The optional FMI 2.0 CS capabilities this layer implements, whatever the model.
@@ -70,9 +70,6 @@ fn type_element(v: &Variable, derivative: Option<(&'static str, String)>) -> Str
     };
     format!("<{name}{}/>", attrs(&a))
 }
-
-/// The `author` attribute of every model description.
-pub const AUTHOR: &str = "tsfuzzy_fmu maintainers";
 
 /// `SOURCE_DATE_EPOCH` (the reproducible-builds convention: seconds since 1970-01-01 UTC) as an
 /// xs:dateTime. Without it the XML has no generationDateAndTime: the GUID is a hash of the XML,

@@ -9,7 +9,7 @@ use super::variables::{Fmi3Variable, Fmi3Variables};
 use crate::fmi::interface::{Interface, Variable};
 use crate::fmi::log_category::LogCategory;
 use crate::fmi::vocabulary::{Causality, Initial, VarType};
-use crate::fmi::xml::{attrs, enum_types, unit_definitions};
+use crate::fmi::xml::{attrs, enum_types, unit_definitions, AUTHOR};
 use std::fmt::Write as _;
 
 /// The FMI 3.0 CS capabilities this layer implements, whatever the model.
@@ -143,7 +143,7 @@ pub fn generate(iface: &Interface, token: &str) -> String {
         ("modelName", iface.model_identifier.to_string()),
         ("instantiationToken", token.to_string()),
         ("description", iface.description.to_string()),
-        ("author", crate::fmi2::model_description::AUTHOR.to_string()),
+        ("author", AUTHOR.to_string()),
         ("version", env!("CARGO_PKG_VERSION").to_string()),
         ("license", env!("CARGO_PKG_LICENSE").to_string()),
         (

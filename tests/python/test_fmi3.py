@@ -105,6 +105,13 @@ def columns(r) -> dict[str, np.ndarray]:
     return out
 
 
+def test_archive_carries_the_generated_description(name):
+    """build.rs writes modelDescription/fmi3/<Id>.xml; the archive holds exactly that text."""
+    with zipfile.ZipFile(fmi3_path(name)) as z:
+        packed = z.read("modelDescription.xml").decode()
+    assert packed == (FMU_DIR.parent / "modelDescription" / "fmi3" / f"{name}.xml").read_text()
+
+
 def test_binary_exports_every_fmi3_function(name, tmp_path):
     if shutil.which("nm") is None:
         pytest.skip("nm is not available")
