@@ -64,6 +64,25 @@ pub struct EnumType {
     pub items: &'static [(&'static str, &'static str)],
 }
 
+impl EnumType {
+    /// The message refusing `value` for the parameter `parameter`, listing the items:
+    /// "fuzzyModel = 7 must be 1 (EFM) or 2 (LFM)".
+    pub fn refusal(&self, parameter: &str, value: i32) -> String {
+        let items: Vec<String> = self
+            .items
+            .iter()
+            .enumerate()
+            .map(|(k, (name, _))| format!("{} ({name})", k + 1))
+            .collect();
+        let list = match items.split_last() {
+            Some((last, [])) => last.clone(),
+            Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+            None => "one of no items".to_string(),
+        };
+        format!("{parameter} = {value} must be {list}")
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum VarType {
     Real,
@@ -123,5 +142,24 @@ impl UnitDef {
             s,
             rad,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::EnumType;
+
+    #[test]
+    fn refusal_lists_every_item() {
+        let t = EnumType {
+            name: "T",
+            items: &[("a", ""), ("b", ""), ("c", "")],
+        };
+        assert_eq!(t.refusal("p", 7), "p = 7 must be 1 (a), 2 (b) or 3 (c)");
+        let one = EnumType {
+            name: "O",
+            items: &[("only", "")],
+        };
+        assert_eq!(one.refusal("q", 0), "q = 0 must be 1 (only)");
     }
 }

@@ -2,7 +2,8 @@
 //! the controller FMU and the closed-loop FMU so both expose the controller identically.
 
 use super::declarations::{
-    ControllerOutputVars, ControllerParameterVars, EstimatorOutputVars, EstimatorVars, GAIN_ROWS,
+    ControllerOutputVars, ControllerParameterVars, EstimatorOutputVars, EstimatorVars, ESTIMATOR,
+    FUZZY_MODEL, GAIN_ROWS,
 };
 use crate::control::{
     Controller, ControllerConfig, ControllerOutput, ControllerState, Estimator, FuzzyModel,
@@ -28,11 +29,10 @@ pub fn read_config(
     let (p, e) = (&c.par, &c.estimator);
     let item = v.integer(p.fuzzy_model);
     let fuzzy_model = FuzzyModel::from_item(item)
-        .ok_or_else(|| format!("parameter fuzzyModel = {item} must be 1 (EFM) or 2 (LFM)"))?;
+        .ok_or_else(|| FUZZY_MODEL.refusal("parameter fuzzyModel", item))?;
     let item = v.integer(e.kind);
-    let estimator = Estimator::from_item(item).ok_or_else(|| {
-        format!("parameter estimator = {item} must be 1 (ESO) or 2 (differences)")
-    })?;
+    let estimator =
+        Estimator::from_item(item).ok_or_else(|| ESTIMATOR.refusal("parameter estimator", item))?;
     let config = ControllerConfig {
         fuzzy_model,
         adaptive: v.boolean(p.adaptive),

@@ -5,7 +5,7 @@
 //! controller is fed what the sensor model measures of the plant at each sample instant.
 
 use super::controller_io::{self, ControllerVars};
-use super::declarations::{ClosedLoopVars, TRAJECTORY_PARAMETERS};
+use super::declarations::{ClosedLoopVars, TRAJECTORY, TRAJECTORY_PARAMETERS};
 use super::flexible_joint::{check_substeps, read_plant_parameters};
 use super::sensor_io::{read_sensors, write_measured};
 use crate::control::{Controller, ControllerState, Trajectory};
@@ -82,11 +82,7 @@ fn read_trajectory(v: &Values, vars: &ClosedLoopVars) -> Result<(Trajectory, f64
             amp,
             duration: rise,
         },
-        other => {
-            return Err(format!(
-                "parameter trajectory = {other} must be 1 (regulation), 2 (sine) or 3 (smoothStep)"
-            ))
-        }
+        other => return Err(TRAJECTORY.refusal("parameter trajectory", other)),
     };
     let period = v.real(t.control_period);
     TRAJECTORY_PARAMETERS.control_period.check(period)?;

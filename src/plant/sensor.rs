@@ -6,7 +6,7 @@
 use std::f64::consts::PI;
 
 use crate::fmi::declaration::Decl;
-use crate::models::declarations::SENSOR_PARAMETERS as P;
+use crate::models::declarations::{SENSOR_PARAMETERS as P, VELOCITY_SENSOR};
 
 /// How the measured velocities are obtained.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -72,9 +72,8 @@ impl SensorConfig {
             (P.seed, seed as f64),
             (P.noise, velocity_noise),
         ])?;
-        let velocity = VelocitySensor::from_item(velocity).ok_or_else(|| {
-            format!("velocitySensor = {velocity} must be 1 (tachometer) or 2 (encoderDifference)")
-        })?;
+        let velocity = VelocitySensor::from_item(velocity)
+            .ok_or_else(|| VELOCITY_SENSOR.refusal("velocitySensor", velocity))?;
         Ok(Self {
             link_counts: link_counts as u32,
             motor_counts: motor_counts as u32,
