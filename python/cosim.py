@@ -33,6 +33,9 @@ Public API
 ``run_two_fmu(plant_fmu, controller_fmu, stop_time, step=1e-3, trajectory=..., plant_start={},
 controller_start={}, record_gains=True, scheme="gauss-seidel")``  the master loop; a dict of
 numpy arrays.
+``run_one_fmu(fmu, stop_time, step=1e-3, start={}, output=None, steps="constant")``  one FMU
+(the closed loop) stepped at t_k = k*step, with the constant step (as fmucontainer steps what it
+embeds) or with t_{k+1} - t_k (as fmpy.simulate_fmu does).
 ``rms(a)``, ``GAIN_NAMES``, ``CONTROLLER_INPUTS``, ``PLANT_STATE``  small helpers/constants.
 
 The FMUs may be FMI 2.0 (``fmpy.fmi2.FMU2Slave``) or FMI 3.0 (``fmpy.fmi3.FMU3Slave``) Co-Simulation
@@ -64,6 +67,7 @@ from slaves import open_slave
 __all__ = [
     "trajectory_derivs",
     "run_two_fmu",
+    "run_one_fmu",
     "rms",
     "normalize_trajectory",
     "GAIN_NAMES",
@@ -267,4 +271,54 @@ def run_two_fmu(
     for j, nm in enumerate(out_names):
         key = nm.replace("[", "").replace("]", "") if nm.startswith("xm") else nm
         result[key] = cs[:, j].copy()
+    return result
+
+
+def run_one_fmu(
+    fmu,
+    stop_time: float,
+    step: float = 1e-3,
+    start: Mapping[str, object] | None = None,
+    output: Sequence[str] | None = None,
+    steps: str = "constant",
+) -> dict:
+    """Step one FMU (FMI 2.0 or 3.0 CS, e.g. the closed loop FlexibleJointMrac) from t = 0 to
+    ``stop_time`` at the communication points t_k = k*step.
+
+    ``steps="constant"``: doStep(t_k, step), the same ``step`` every time, as fmucontainer steps
+    what it embeds. ``steps="grid"``: doStep(t_k, t_{k+1} - t_k), as ``fmpy.simulate_fmu`` does;
+    with step = 1e-3 the difference t_{k+1} - t_k is not 1e-3 in the last bits for most k, and
+    the closed loop's internal clock follows the step it is given, so the two rules give runs
+    that differ by round-off (amplified by the adaptive loop).
+
+    ``start``: start values by FMI 2.0 name. ``output``: Real/Float64 variables to record by
+    FMI 2.0 name (default: every output). Returns a dict of numpy arrays of length N + 1:
+    ``time`` and one column per output name; row 0 after initialization."""
+    if steps not in ("constant", "grid"):
+        raise ValueError(f"steps must be 'constant' or 'grid', not {steps!r}")
+    n = int(round(stop_time / step))
+    if n < 1 or abs(n * step - stop_time) > 1e-9 * max(1.0, stop_time):
+        raise ValueError(f"stop_time {stop_time} is not a positive multiple of step {step}")
+    f = open_slave(fmu, "fmu")
+    try:
+        if output is None:
+            output = [nm for nm, e in f.names.items()
+                      if e.variable.causality == "output" and e.variable.type in ("Real", "Float64")]
+        get = f.real_getter(output)
+        f.instantiate(0.0, float(stop_time))
+        f.set_values(start or {})
+        f.enter_initialization()
+        f.exit_initialization()
+        rows = np.empty((n + 1, len(output)))
+        rows[0] = get()
+        do_step, grid = f.do_step, steps == "grid"
+        for k in range(n):
+            t = k * step
+            do_step(t, (k + 1) * step - t if grid else step)
+            rows[k + 1] = get()
+    finally:
+        f.close()
+    result = {"time": np.arange(n + 1) * step}
+    for j, nm in enumerate(output):
+        result[nm] = rows[:, j].copy()
     return result

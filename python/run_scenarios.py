@@ -4,6 +4,10 @@
 2. The controller FMU TsFuzzyMrac coupled to the plant FMU FlexibleJoint by a Python master
    (fmpy.fmi2.FMU2Slave, controller first, then plant, 1 ms).
 
+Both run on the FMI 2.0 archives (fmu/) and again on the FMI 3.0 archives (fmu/fmi3/, the same
+model code; fmpy.fmi3.FMU3Slave in the master), and every output of the two standards is
+compared (max |difference|, 0 when they agree bit for bit).
+
 Writes results/*.png (analogues of the paper's Figs. 3-8, torque and gains) and
 results/metrics.md, and prints the metrics table. Run through `scripts/main`.
 """
@@ -29,12 +33,18 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from cosim import run_two_fmu  # noqa: E402
+import fmi3_names  # noqa: E402
 import sensor_study  # noqa: E402
 
 FMU = ROOT / "fmu"
+#: The archives of each standard (same library, same model code).
+ARCHIVES = {"2": FMU, "3": FMU / "fmi3"}
 RESULTS = ROOT / "results"
 STEP = 1e-3
 GAINS = [f"K[{j},{i}]" for j in (1, 2, 3) for i in (1, 2, 3, 4)] + [f"Lg[{j}]" for j in (1, 2, 3)]
+#: What the main job records of the closed loop (FMI 2.0 names; arrays of an FMI 3.0 archive
+#: are recorded whole and split back into these names).
+OUTPUTS = ["x[1]", "qd", "u", "e1", "V"] + GAINS
 REST_AT_ZERO = {"x0[1]": 0.0, "x0[3]": 0.0}
 #: The designs compared: the FMU's default and the original working formulation.
 DESIGNS = {"": {}, "original ": sensor_study.ORIGINAL}
@@ -53,6 +63,10 @@ class Scenario:
 
     def controller_start(self) -> dict:
         return {"fuzzyModel": 1 if self.model == "EFM" else 2, "adaptive": self.adaptive, **self.controller}
+
+    def closed_loop_start(self) -> dict:
+        """Start values of the closed-loop FMU FlexibleJointMrac (FMI 2.0 names)."""
+        return {**self.controller_start(), **self.plant, "trajectory": 1 if self.task == "regulation" else 2}
 
     def trajectory(self):
         return ("regulation",) if self.task == "regulation" else ("sine", 0.5, 1.0)
@@ -81,24 +95,51 @@ def scenarios() -> list[Scenario]:
     return out
 
 
-def closed_loop(s: Scenario) -> dict:
-    start = {**s.controller_start(), **s.plant}
-    start["trajectory"] = 1 if s.task == "regulation" else 2
+def closed_loop(s: Scenario, fmi: str = "2", output: list[str] | None = OUTPUTS,
+                stop: float | None = None) -> dict:
+    """The closed-loop FMU of one standard ("2" or "3") under fmpy.simulate_fmu: a dict of
+    columns by FMI 2.0 name. ``output=None`` records every output; ``stop`` overrides s.stop."""
+    path = str(ARCHIVES[fmi] / "FlexibleJointMrac.fmu")
+    md = fmpy.read_model_description(path)
+    start = s.closed_loop_start()
     try:
-        r = fmpy.simulate_fmu(str(FMU / "FlexibleJointMrac.fmu"), stop_time=s.stop, output_interval=STEP,
-                              start_values=start, output=["x[1]", "qd", "u", "e1", "V"] + GAINS)
-        return {name: np.asarray(r[name]) for name in r.dtype.names} | {"diverged": None}
-    except Exception as exc:  # fmi2Discard: the loop diverged numerically
+        r = fmpy.simulate_fmu(path, stop_time=stop or s.stop, output_interval=STEP,
+                              start_values=fmi3_names.start_values(md, start),
+                              output=None if output is None else fmi3_names.output_names(md, output))
+        return fmi3_names.scalar_columns(r, md) | {"diverged": None}
+    except Exception as exc:  # fmi2Discard / fmi3Discard: the loop diverged numerically
         return {"diverged": str(exc)}
 
 
-def two_fmu(s: Scenario) -> dict:
+def two_fmu(s: Scenario, fmi: str = "2", stop: float | None = None) -> dict:
+    """Controller + plant FMUs of one standard coupled by cosim.run_two_fmu."""
+    d = ARCHIVES[fmi]
     try:
-        r = run_two_fmu(str(FMU / "FlexibleJoint.fmu"), str(FMU / "TsFuzzyMrac.fmu"), s.stop, step=STEP,
+        r = run_two_fmu(str(d / "FlexibleJoint.fmu"), str(d / "TsFuzzyMrac.fmu"), stop or s.stop, step=STEP,
                         trajectory=s.trajectory(), plant_start=s.plant, controller_start=s.controller_start())
         return dict(r) | {"diverged": None}
     except Exception as exc:
         return {"diverged": str(exc)}
+
+
+def max_abs_difference(a: dict, b: dict) -> tuple[int, float]:
+    """(number of columns, max |a - b| over all of them) of two runs with the same columns and
+    rows; inf if the columns or lengths differ, or if only one of them diverged; (0, 0.0) if
+    both diverged."""
+    if a.get("diverged") or b.get("diverged"):
+        return (0, 0.0) if a.get("diverged") and b.get("diverged") else (0, math.inf)
+    cols = [k for k in a if k != "diverged"]
+    if set(cols) != {k for k in b if k != "diverged"} or any(len(a[k]) != len(b[k]) for k in cols):
+        return len(cols), math.inf
+    d = 0.0
+    for k in cols:
+        x, y = np.asarray(a[k], dtype=float), np.asarray(b[k], dtype=float)
+        if np.array_equal(x, y, equal_nan=True):
+            continue
+        same = (x == y) | (np.isnan(x) & np.isnan(y))
+        gap = np.abs(x[~same] - y[~same])
+        d = max(d, float(np.max(np.where(np.isnan(gap), math.inf, gap))))
+    return len(cols), d
 
 
 def rms(e: np.ndarray, t: np.ndarray, t1: float) -> float:
@@ -139,6 +180,24 @@ def table(rows: list[tuple[Scenario, dict, float]]) -> str:
         tag = f" ({m['diverged']})" if m.get("diverged") else ""
         lines.append(f"| {s.name}{tag} | {fmt(m['rms10'])} | {fmt(m['rms30'])} | {fmt(m['final'])} | "
                      f"{fmt(m['peak_u'])} | {fmt(m['rms_e1'])} | {fmt(m['drift'])} | {fmt(diff) if diff == diff else 'n/a'} |")
+    return "\n".join(lines)
+
+
+def fmi3_table(rows: list[tuple[Scenario, tuple, tuple | None]]) -> str:
+    """One line per scenario: the FMI 3.0 runs against the FMI 2.0 runs, every column."""
+    def cell(c):
+        return "not run" if c is None else f"max abs(Δ) = {fmt(c[1]) if c[1] else 0} over {c[0]} columns"
+
+    lines = ["### FMI 3.0 against FMI 2.0",
+             "",
+             "The same scenarios on the FMI 3.0 archives (`fmu/fmi3/`, same model code) under fmpy: the closed-loop "
+             "FMU (every output) and the two-FMU loop of `python/cosim.py` (fmpy.fmi3.FMU3Slave, every recorded "
+             "column), each against its FMI 2.0 run; 0 means bit for bit.",
+             "",
+             "| scenario | closed loop: FMI 3.0 vs FMI 2.0 | two-FMU loop: FMI 3.0 vs FMI 2.0 |",
+             "|---|---|---|"]
+    for s, cl, two in rows:
+        lines.append(f"| {s.name} | {cell(cl)} | {cell(two)} |")
     return "\n".join(lines)
 
 
@@ -233,25 +292,35 @@ def plot(results: dict[str, dict]) -> None:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--no-two-fmu", action="store_true", help="skip the two-FMU co-simulation")
+    ap.add_argument("--no-fmi3", action="store_true", help="skip the FMI 3.0 runs and their comparison")
     args = ap.parse_args()
-    rows, results = [], {}
+    fmi3 = not args.no_fmi3 and (ARCHIVES["3"] / "FlexibleJointMrac.fmu").is_file()
+    rows, results, fmi3_rows = [], {}, []
     all_s = scenarios()
     for i, s in enumerate(all_s, 1):
         t0 = time.perf_counter()
-        r = closed_loop(s)
+        # every output, so the FMI 3.0 run is compared on all of them
+        r = closed_loop(s, output=None if fmi3 else OUTPUTS)
         m = metrics(r)
         diff = math.nan
+        r2 = None
         if not args.no_two_fmu:
             r2 = two_fmu(s)
             if not r.get("diverged") and not r2.get("diverged"):
                 n = min(len(r["time"]), len(r2["time"]))
                 diff = float(np.max(np.abs(r["x[1]"][:n] - r2["x1"][:n])))
+        if fmi3:
+            cl = max_abs_difference(r, closed_loop(s, "3", output=None))
+            two = max_abs_difference(r2, two_fmu(s, "3")) if r2 is not None else None
+            fmi3_rows.append((s, cl, two))
         rows.append((s, m, diff))
         results[s.name] = r
         status = "diverged" if m.get("diverged") else f"RMS 0-30 s {m['rms30']:.4f} rad"
         print(f"[{i:2d}/{len(all_s)}] {s.name:48s} {status:28s} ({time.perf_counter() - t0:.1f} s)", flush=True)
     plot(results)
     md = table(rows)
+    if fmi3_rows:
+        md += "\n\n" + fmi3_table(fmi3_rows)
     RESULTS.mkdir(exist_ok=True)
     print("\nsensors section (closed-loop FMU, 30 s runs) ...", flush=True)
     t0 = time.perf_counter()
