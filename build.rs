@@ -1,7 +1,8 @@
 //! Writes modelDescription/<ModelIdentifier>.xml for every model from its declarations
 //! (src/models/declarations.rs) and compiles each GUID, a hash of its XML, into the library.
 //! It also writes modelDescription/fmi3/<ModelIdentifier>.xml, the FMI 3.0 description of the same
-//! declarations (instantiation token = that GUID), which `cargo fmu` packs into fmu/fmi3/.
+//! declarations (instantiation token = that GUID), which `cargo fmu` packs into fmu/fmi3/, and
+//! modelDescription/fmi3/scheduled/<Id>.xml for a sampled-data model (Scheduled Execution).
 //! It includes the standard-neutral declaration layer, the FMI 2.0 and FMI 3.0 XML writers and
 //! the model declarations: all dependency-free, and the library compiles the very same files.
 
@@ -43,7 +44,7 @@ fn main() {
     let manifest = std::env::var("CARGO_MANIFEST_DIR").expect("CARGO_MANIFEST_DIR");
     let out_dir = std::env::var("OUT_DIR").expect("OUT_DIR");
     let md_dir = Path::new(&manifest).join("modelDescription");
-    std::fs::create_dir_all(md_dir.join("fmi3")).expect("create modelDescription/fmi3/");
+    std::fs::create_dir_all(md_dir.join("fmi3/scheduled")).expect("create modelDescription/fmi3/");
     // Write only on change so the file's mtime (and cargo's rerun check) stays stable.
     let write = |path: &Path, xml: &str| {
         if std::fs::read_to_string(path).ok().as_deref() != Some(xml) {
@@ -72,6 +73,10 @@ fn main() {
                 .join(format!("{}.xml", m.model_identifier)),
             &xml3,
         );
+        if let Some(se) = fmi3::model_description::generate_scheduled(&iface, &guid) {
+            let path = format!("fmi3/scheduled/{}.xml", m.model_identifier);
+            write(&md_dir.join(path), &se);
+        }
         writeln!(guids, "    {guid:?},").expect("fmt");
     }
     guids.push_str("];\n");

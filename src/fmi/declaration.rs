@@ -57,6 +57,9 @@ pub struct Decl {
     pub shape: Shape,
     /// Model Exchange: the name of the continuous state this variable is the derivative of.
     pub derivative_of: Option<&'static str>,
+    /// This parameter is the interval of the model's periodic input clock: the model samples
+    /// its inputs and updates its outputs once per interval (FMI 3.0 Scheduled Execution).
+    pub sample_period: bool,
 }
 
 impl Decl {
@@ -85,6 +88,7 @@ impl Decl {
             reason: "",
             shape: Shape::Scalar,
             derivative_of: None,
+            sample_period: false,
         }
     }
 
@@ -193,6 +197,12 @@ impl Decl {
     /// Why the range holds, appended to the message that refuses a value.
     pub const fn because(mut self, reason: &'static str) -> Self {
         self.reason = reason;
+        self
+    }
+
+    /// The interval of the model's periodic input clock (a Real parameter, one per model).
+    pub const fn sample_period(mut self) -> Self {
+        self.sample_period = true;
         self
     }
 

@@ -72,6 +72,9 @@ impl Interface {
             variables,
         };
         iface.check()?;
+        if iface.variables.iter().filter(|v| v.sample_period).count() > 1 {
+            return Err("more than one sample-period parameter".into());
+        }
         Ok(iface)
     }
 
@@ -103,6 +106,12 @@ impl Interface {
             .collect()
     }
 
+    /// The parameter that is the interval of the model's periodic input clock, if the model is
+    /// a sampled-data model that offers FMI 3.0 Scheduled Execution.
+    pub fn sample_period(&self) -> Option<&Variable> {
+        self.variables.iter().find(|v| v.sample_period)
+    }
+
     /// Whether the model has a Model Exchange interface (continuous states).
     pub fn has_model_exchange(&self) -> bool {
         self.variables.iter().any(|v| v.derivative_of.is_some())
@@ -127,6 +136,14 @@ impl Interface {
                 {
                     return Err(format!("{} and {} share a value reference", a.name, b.name));
                 }
+            }
+            if a.sample_period
+                && (a.var_type != VarType::Real || a.causality != Causality::Parameter)
+            {
+                return Err(format!(
+                    "{}: a sample period must be a Real parameter",
+                    a.name
+                ));
             }
             if let Some(state) = a.derivative_of {
                 let ok = self.by_name(state).is_some_and(|s| {

@@ -649,6 +649,10 @@ impl Instance {
         self.time
     }
 
+    pub fn start_time(&self) -> f64 {
+        self.start_time
+    }
+
     pub fn last_successful_time(&self) -> f64 {
         self.last_successful_time
     }

@@ -7,7 +7,7 @@
 
 #![allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
 
-use super::instance::{Instance, LogMessage};
+use super::instance::{Instance, Kind, LogMessage};
 use super::state_machine::{Call, State};
 use super::value_references::TIME_VR;
 use super::variables::Fmi3Variable;
@@ -62,7 +62,7 @@ unsafe fn with_instance(
 }
 
 /// `with_instance` after the FMI 3.0 guard of `call`.
-unsafe fn guarded(
+pub(super) unsafe fn guarded(
     c: Fmi3Instance,
     call: Call,
     function: &'static str,
@@ -116,8 +116,7 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
 
 /// The arguments of fmi3InstantiateCoSimulation that it reads.
 pub struct InstantiateArgs {
-    /// fmi3InstantiateModelExchange (else Co-Simulation).
-    pub model_exchange: bool,
+    pub kind: Kind,
     pub name: *const c_char,
     pub token: *const c_char,
     pub event_mode_used: bool,
@@ -136,10 +135,10 @@ pub unsafe fn instantiate(
     table: &'static [crate::fmi2::model::ModelSpec],
     a: InstantiateArgs,
 ) -> Fmi3Instance {
-    let function = if a.model_exchange {
-        "fmi3InstantiateModelExchange"
-    } else {
-        "fmi3InstantiateCoSimulation"
+    let function = match a.kind {
+        Kind::CoSimulation => "fmi3InstantiateCoSimulation",
+        Kind::ModelExchange => "fmi3InstantiateModelExchange",
+        Kind::ScheduledExecution => "fmi3InstantiateScheduledExecution",
     };
     let result = catch_unwind(AssertUnwindSafe(|| {
         let report = |msg: &str| {
@@ -181,7 +180,7 @@ pub unsafe fn instantiate(
             report(&format!("fmi3InstantiateCoSimulation: instantiationToken {token} matches no model of this binary (modelDescription.xml and binary disagree)"));
             return std::ptr::null_mut();
         };
-        if a.model_exchange && !(spec.interface)().has_model_exchange() {
+        if a.kind == Kind::ModelExchange && !(spec.interface)().has_model_exchange() {
             report(&format!(
                 "fmi3InstantiateCoSimulation: {} has no Model Exchange interface (Co-Simulation only)",
                 spec.model_identifier
@@ -189,7 +188,14 @@ pub unsafe fn instantiate(
             return std::ptr::null_mut();
         }
         let log = (a.environment, a.log_message);
-        let inst = Instance::new(spec, name, a.logging_on, log, a.model_exchange);
+        if a.kind == Kind::ScheduledExecution && (spec.interface)().sample_period().is_none() {
+            report(&format!(
+                "fmi3InstantiateCoSimulation: {} is not a sampled-data model (no Scheduled Execution interface)",
+                spec.model_identifier
+            ));
+            return std::ptr::null_mut();
+        }
+        let inst = Instance::new(spec, name, a.logging_on, log, a.kind);
         Box::into_raw(Box::new(Handle::new(inst))) as Fmi3Instance
     }));
     result.unwrap_or(std::ptr::null_mut())
@@ -216,7 +222,7 @@ macro_rules! fmi3_instantiate {
             _intermediate_update: *mut ::std::ffi::c_void,
         ) -> *mut ::std::ffi::c_void {
             let args = $crate::fmi3::exports::InstantiateArgs {
-                model_exchange: false,
+                kind: $crate::fmi3::instance::Kind::CoSimulation,
                 name: instance_name,
                 token: instantiation_token,
                 event_mode_used,
@@ -242,7 +248,38 @@ macro_rules! fmi3_instantiate {
             log_message: Option<$crate::fmi3::instance::LogMessage>,
         ) -> *mut ::std::ffi::c_void {
             let args = $crate::fmi3::exports::InstantiateArgs {
-                model_exchange: true,
+                kind: $crate::fmi3::instance::Kind::ModelExchange,
+                name: instance_name,
+                token: instantiation_token,
+                event_mode_used: false,
+                early_return_allowed: false,
+                logging_on,
+                environment: instance_environment,
+                log_message,
+            };
+            let table: &'static [$crate::fmi2::model::ModelSpec] = $table;
+            // SAFETY: the master's arguments, forwarded under the same contract.
+            unsafe { $crate::fmi3::exports::instantiate(table, args) }
+        }
+
+        /// Scheduled Execution of a sampled-data model; the preemption callbacks are not needed
+        /// (one model partition, no output clocks).
+        #[no_mangle]
+        #[allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
+        pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
+            instance_name: *const ::std::ffi::c_char,
+            instantiation_token: *const ::std::ffi::c_char,
+            _resource_path: *const ::std::ffi::c_char,
+            _visible: bool,
+            logging_on: bool,
+            instance_environment: *mut ::std::ffi::c_void,
+            log_message: Option<$crate::fmi3::instance::LogMessage>,
+            _clock_update: *mut ::std::ffi::c_void,
+            _lock_preemption: *mut ::std::ffi::c_void,
+            _unlock_preemption: *mut ::std::ffi::c_void,
+        ) -> *mut ::std::ffi::c_void {
+            let args = $crate::fmi3::exports::InstantiateArgs {
+                kind: $crate::fmi3::instance::Kind::ScheduledExecution,
                 name: instance_name,
                 token: instantiation_token,
                 event_mode_used: false,
@@ -279,15 +316,17 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
     let function = "fmi3EnterInitializationMode";
     // SAFETY: the master's instance; the other arguments are plain values.
     unsafe {
-        guarded(
-            c,
-            Call::EnterInitializationMode,
-            function,
-            |inst| match inst.engine.setup_experiment(tol, start_time, stop) {
+        guarded(c, Call::EnterInitializationMode, function, |inst| {
+            // A clock's last tick may fall on the stop time: its activation steps the
+            // engine one period past it, so Scheduled Execution does not bound the engine.
+            let stop = stop.filter(|_| inst.kind != Kind::ScheduledExecution);
+            inst.interval_reported = false;
+            inst.activation_time = None;
+            match inst.engine.setup_experiment(tol, start_time, stop) {
                 Status::Ok => inst.engine.enter_initialization_mode(),
                 s => s,
-            },
-        )
+            }
+        })
     }
 }
 
@@ -368,7 +407,7 @@ impl Fmi3Type for f64 {
         }
         for (o, &r) in out.iter_mut().zip(vrs) {
             let s = if r == TIME_SLOT {
-                *o = inst.engine.time();
+                *o = inst.time();
                 Status::Ok
             } else {
                 inst.engine.get_real(&[r], std::slice::from_mut(o))
@@ -847,54 +886,12 @@ unsupported! {
     fmi3GetDirectionalDerivative(_a: P, _b: usize, _k: P, _d: usize, _e: P, _f: usize, _g: P, _h: usize) => "providesDirectionalDerivatives";
     fmi3GetAdjointDerivative(_a: P, _b: usize, _k: P, _d: usize, _e: P, _f: usize, _g: P, _h: usize) => "providesAdjointDerivatives";
     fmi3GetOutputDerivatives(_vr: P, _nvr: usize, _orders: P, _v: P, _n: usize) => "maxOutputDerivativeOrder > 0";
-    fmi3GetIntervalDecimal(_vr: P, _n: usize, _a: P, _b: P) => "clocks";
     fmi3GetIntervalFraction(_vr: P, _n: usize, _a: P, _b: P, _q: P) => "clocks";
-    fmi3GetShiftDecimal(_vr: P, _n: usize, _a: P) => "clocks";
     fmi3GetShiftFraction(_vr: P, _n: usize, _a: P, _b: P) => "clocks";
     fmi3SetIntervalDecimal(_vr: P, _n: usize, _a: P) => "clocks";
     fmi3SetIntervalFraction(_vr: P, _n: usize, _a: P, _b: P) => "clocks";
     fmi3SetShiftDecimal(_vr: P, _n: usize, _a: P) => "clocks";
     fmi3SetShiftFraction(_vr: P, _n: usize, _a: P, _b: P) => "clocks";
-    fmi3ActivateModelPartition(_clock: Vr, _t: f64) => "Scheduled Execution";
-}
-
-/// Scheduled Execution is not offered: NULL, with a log line.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
-    _name: *const c_char,
-    _token: *const c_char,
-    _resources: *const c_char,
-    _visible: bool,
-    _logging_on: bool,
-    environment: P,
-    log_message: Option<LogMessage>,
-    _clock_update: P,
-    _lock: P,
-    _unlock: P,
-) -> Fmi3Instance {
-    refuse_instantiation(
-        environment,
-        log_message,
-        "fmi3InstantiateScheduledExecution: this FMU offers no Scheduled Execution interface",
-    );
-    std::ptr::null_mut()
-}
-
-fn refuse_instantiation(environment: P, log_message: Option<LogMessage>, msg: &str) {
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        if let Some(log) = log_message {
-            let m = std::ffi::CString::new(msg).unwrap_or_default();
-            // SAFETY: the master's callback with its own environment; strings NUL-terminated.
-            unsafe {
-                log(
-                    environment,
-                    Status::Error,
-                    c"logStatusError".as_ptr(),
-                    m.as_ptr(),
-                )
-            };
-        }
-    }));
 }
 
 // ---------------------------------------------------------------- Model Exchange (the plant)

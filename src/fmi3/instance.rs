@@ -38,8 +38,24 @@ fn fmi3_names(text: &str) -> String {
     text
 }
 
+/// The interface type the instance was created for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    CoSimulation,
+    ModelExchange,
+    /// The engine steps one sample period per fmi3ActivateModelPartition of the sample clock.
+    ScheduledExecution,
+}
+
 pub struct Instance {
     pub engine: Engine,
+    pub kind: Kind,
+    /// Scheduled Execution: the value reference (engine's) of the sample-period parameter.
+    pub period_vr: Option<u32>,
+    /// fmi3GetIntervalDecimal has reported the interval since initialization.
+    pub interval_reported: bool,
+    /// The activationTime of the last fmi3ActivateModelPartition, as the master gave it.
+    pub activation_time: Option<f64>,
     pub vars: Fmi3Variables,
     /// The engine's value references of one get/set (arrays expanded).
     pub scratch_vrs: Vec<u32>,
@@ -63,7 +79,7 @@ impl Instance {
         name: CString,
         logging_on: bool,
         (environment, log_message): (*mut c_void, Option<LogMessage>),
-        model_exchange: bool,
+        kind: Kind,
     ) -> Instance {
         let sink = Sink::Message {
             environment,
@@ -71,12 +87,17 @@ impl Instance {
             rewrite: fmi3_names,
         };
         let mut engine = Engine::new(spec, Log::with_sink(sink, name, logging_on));
-        engine.model_exchange = model_exchange;
+        engine.model_exchange = kind == Kind::ModelExchange;
+        let period_vr = engine.iface.sample_period().map(|v| v.value_reference);
         let vars = Fmi3Variables::new(engine.iface);
         // One more slot for `time`; enough for any call that names each variable once.
         let n = vars.scalars + 1;
         Instance {
             engine,
+            kind,
+            period_vr,
+            interval_reported: false,
+            activation_time: None,
             vars,
             scratch_vrs: Vec::with_capacity(n),
             scratch_ints: Vec::with_capacity(n),
@@ -88,6 +109,9 @@ impl Instance {
         match self.engine.state {
             EngineState::Instantiated => State::Instantiated,
             EngineState::InitializationMode => State::InitializationMode,
+            EngineState::StepComplete if self.kind == Kind::ScheduledExecution => {
+                State::ClockActivationMode
+            }
             EngineState::StepComplete => State::StepMode,
             EngineState::StepFailed | EngineState::StepCanceled => State::StepDiscarded,
             EngineState::Terminated => State::Terminated,
@@ -95,6 +119,30 @@ impl Instance {
             EngineState::EventMode => State::EventMode,
             EngineState::ContinuousTimeMode => State::ContinuousTimeMode,
             _ => State::Error,
+        }
+    }
+
+    /// The sample period (Scheduled Execution), read from the engine's parameter values.
+    pub fn sample_period(&mut self) -> Option<f64> {
+        let vr = self.period_vr?;
+        let mut p = [f64::NAN];
+        (self.engine.get_real(&[vr], &mut p) == Status::Ok).then_some(p[0])
+    }
+
+    /// `time`: in Scheduled Execution the last activation time (the engine has stepped one
+    /// period past it: the master's activationTime, unless an FMU state restored since moved
+    /// the engine elsewhere), else the engine's time.
+    pub fn time(&mut self) -> f64 {
+        let t = self.engine.time();
+        if self.kind != Kind::ScheduledExecution || t <= self.engine.start_time() {
+            return t;
+        }
+        let Some(p) = self.sample_period() else {
+            return t;
+        };
+        match self.activation_time {
+            Some(a) if (t - p - a).abs() <= 1e-6 * p => a,
+            _ => t - p,
         }
     }
 

@@ -6,6 +6,7 @@
 pub mod exports;
 pub mod instance;
 pub mod model_description;
+pub mod scheduled_execution;
 pub mod state_machine;
 pub mod value_references;
 pub mod variables;

@@ -4,7 +4,7 @@
 //! of a model name the same interface and the one binary checks both. The families x[1..4],
 //! K[1..3,1..4], ... of the declarations are FMI 3.0 arrays with `Dimension`s (`variables.rs`).
 
-use super::value_references::TIME_VR;
+use super::value_references::{CLOCK_NAME, CLOCK_VR, TIME_VR};
 use super::variables::{Fmi3Variable, Fmi3Variables};
 use crate::fmi::interface::{Interface, Variable};
 use crate::fmi::log_category::LogCategory;
@@ -73,7 +73,14 @@ fn description(iface: &Interface, v: &Fmi3Variable, common_unit: bool) -> String
         .join("; ")
 }
 
-fn variable(iface: &Interface, vars: &Fmi3Variables, v: &Fmi3Variable) -> Vec<String> {
+/// `clock`: in the Scheduled Execution archive, the clock that inputs and outputs tick with
+/// (they are then discrete clocked variables).
+fn variable(
+    iface: &Interface,
+    vars: &Fmi3Variables,
+    v: &Fmi3Variable,
+    clock: Option<u32>,
+) -> Vec<String> {
     let head = v.head(iface);
     let elements: Vec<&Variable> = v.elements.iter().map(|&e| &iface.variables[e]).collect();
     // One unit for the whole array, or none when the elements differ (x: rad and rad/s).
@@ -87,6 +94,11 @@ fn variable(iface: &Interface, vars: &Fmi3Variables, v: &Fmi3Variable) -> Vec<St
         ("causality", v.causality.as_str().to_string()),
         ("variability", v.variability.as_str().to_string()),
     ];
+    let clock = clock.filter(|_| matches!(v.causality, Causality::Input | Causality::Output));
+    if let Some(c) = clock {
+        a[4].1 = "discrete".to_string();
+        a.push(("clocks", c.to_string()));
+    }
     a.extend(v.initial.map(|i| ("initial", i.as_str().to_string())));
     // FMI 3.0 writes an array's start values as one space-separated list, row-major.
     let start = |f: &dyn Fn(f64) -> String| {
@@ -132,8 +144,41 @@ fn variable(iface: &Interface, vars: &Fmi3Variables, v: &Fmi3Variable) -> Vec<St
     lines
 }
 
+/// The FMI 3.0 Scheduled Execution capabilities (the archive fmu/fmi3/scheduled/).
+pub const SE_CAPABILITIES: &[(&str, &str)] = &[
+    ("needsExecutionTool", "false"),
+    ("canBeInstantiatedOnlyOncePerProcess", "false"),
+    ("canGetAndSetFMUState", "true"),
+    ("canSerializeFMUState", "true"),
+    ("providesDirectionalDerivatives", "false"),
+    ("providesAdjointDerivatives", "false"),
+    ("providesPerElementDependencies", "false"),
+];
+
+/// Which interfaces an FMI 3.0 archive describes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Archive {
+    /// Co-Simulation, plus Model Exchange for a model with continuous states.
+    Standard,
+    /// Scheduled Execution of a sampled-data model: its periodic input clock, whose interval
+    /// is the sample-period parameter, and inputs and outputs clocked by it.
+    Scheduled,
+}
+
 /// The FMI 3.0 XML of `iface` with `token` (the model's GUID) as instantiation token.
 pub fn generate(iface: &Interface, token: &str) -> String {
+    generate_archive(iface, token, Archive::Standard)
+}
+
+/// The Scheduled Execution XML, for a model that declares a sample period.
+pub fn generate_scheduled(iface: &Interface, token: &str) -> Option<String> {
+    iface
+        .sample_period()
+        .map(|_| generate_archive(iface, token, Archive::Scheduled))
+}
+
+fn generate_archive(iface: &Interface, token: &str, archive: Archive) -> String {
+    let scheduled = archive == Archive::Scheduled;
     let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     let mut line = |depth: usize, s: &str| {
         let _ = writeln!(x, "{}{s}", "  ".repeat(depth));
@@ -153,15 +198,22 @@ pub fn generate(iface: &Interface, token: &str) -> String {
         ("variableNamingConvention", "structured".to_string()),
     ];
     line(0, &format!("<fmiModelDescription{}>", attrs(&root)));
-    let me = iface.has_model_exchange();
+    let me = iface.has_model_exchange() && !scheduled;
+    if scheduled {
+        let mut a = vec![("modelIdentifier", iface.model_identifier.to_string())];
+        a.extend(SE_CAPABILITIES.iter().map(|&(k, v)| (k, v.to_string())));
+        line(1, &format!("<ScheduledExecution{}/>", attrs(&a)));
+    }
     if me {
         let mut a = vec![("modelIdentifier", iface.model_identifier.to_string())];
         a.extend(ME_CAPABILITIES.iter().map(|&(k, v)| (k, v.to_string())));
         line(1, &format!("<ModelExchange{}/>", attrs(&a)));
     }
-    let mut cs = vec![("modelIdentifier", iface.model_identifier.to_string())];
-    cs.extend(CAPABILITIES.iter().map(|&(k, v)| (k, v.to_string())));
-    line(1, &format!("<CoSimulation{}/>", attrs(&cs)));
+    if !scheduled {
+        let mut cs = vec![("modelIdentifier", iface.model_identifier.to_string())];
+        cs.extend(CAPABILITIES.iter().map(|&(k, v)| (k, v.to_string())));
+        line(1, &format!("<CoSimulation{}/>", attrs(&cs)));
+    }
 
     unit_definitions(iface, &mut line);
 
@@ -214,9 +266,30 @@ pub fn generate(iface: &Interface, token: &str) -> String {
         ("variability", "continuous".to_string()),
     ];
     line(2, &format!("<Float64{}/>", attrs(&time)));
+    let period = iface.sample_period().filter(|_| scheduled);
+    if let Some(p) = period {
+        let clock = [
+            ("name", CLOCK_NAME.to_string()),
+            ("valueReference", CLOCK_VR.to_string()),
+            (
+                "description",
+                format!(
+                    "periodic sample clock; its interval is the parameter {}",
+                    p.name
+                ),
+            ),
+            ("causality", "input".to_string()),
+            ("variability", "discrete".to_string()),
+            ("intervalVariability", "fixed".to_string()),
+            ("intervalDecimal", format!("{}", p.real_start())),
+            ("shiftDecimal", "0".to_string()),
+        ];
+        line(2, &format!("<Clock{}/>", attrs(&clock)));
+    }
+    let clock = period.map(|_| CLOCK_VR);
     let vars = Fmi3Variables::new(iface);
     for v in vars.iter() {
-        for l in variable(iface, &vars, v) {
+        for l in variable(iface, &vars, v, clock) {
             line(2, &l);
         }
     }
@@ -254,8 +327,10 @@ pub fn generate(iface: &Interface, token: &str) -> String {
             ),
         );
     }
+    // Clocked outputs (Scheduled Execution) are computed at ticks, not initial unknowns.
     let mut initial: Vec<u32> = vars
         .iter()
+        .filter(|_| clock.is_none())
         .filter(|v| v.initial == Some(Initial::Calculated))
         .filter(|v| v.causality == Causality::Output || is_derivative(v))
         .map(|v| v.value_reference)

@@ -1,7 +1,8 @@
 //! The FMI 3.0 state machine as an allowed-states mask per function (after the Reference-FMUs'
 //! fmi3Functions.c). Co-Simulation never enters event mode (eventModeUsed is refused);
 //! `StepDiscarded` is step mode after a discarded fmi3DoStep, where only reading, fmi3Terminate
-//! and the recoveries are legal. Model Exchange (the plant) uses event and continuous-time mode.
+//! and the recoveries are legal. Model Exchange (the plant) uses event and continuous-time mode,
+//! Scheduled Execution (the controller) clock-activation mode.
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum State {
@@ -14,6 +15,8 @@ pub enum State {
     Fatal = 1 << 6,
     EventMode = 1 << 7,
     ContinuousTimeMode = 1 << 8,
+    /// Scheduled Execution after initialization: model partitions are activated.
+    ClockActivationMode = 1 << 9,
 }
 
 impl State {
@@ -28,6 +31,7 @@ impl State {
             State::Fatal => "Fatal",
             State::EventMode => "EventMode",
             State::ContinuousTimeMode => "ContinuousTimeMode",
+            State::ClockActivationMode => "ClockActivationMode",
         }
     }
 }
@@ -40,8 +44,11 @@ const TERMINATED: u32 = State::Terminated as u32;
 const ERROR: u32 = State::Error as u32;
 const EVENT: u32 = State::EventMode as u32;
 const CONTINUOUS: u32 = State::ContinuousTimeMode as u32;
+const CLOCK: u32 = State::ClockActivationMode as u32;
 const ME_RUNNING: u32 = EVENT | CONTINUOUS;
-const ALIVE: u32 = INSTANTIATED | INIT | STEP | DISCARDED | TERMINATED | ERROR | ME_RUNNING;
+/// After initialization, in any interface type.
+const RUNNING: u32 = STEP | ME_RUNNING | CLOCK;
+const ALIVE: u32 = INSTANTIATED | INIT | DISCARDED | TERMINATED | ERROR | RUNNING;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Call {
@@ -65,6 +72,9 @@ pub enum Call {
     EnterEventMode,
     UpdateDiscreteStates,
     EnterContinuousTimeMode,
+    ActivateModelPartition,
+    /// fmi3GetIntervalDecimal, fmi3GetShiftDecimal.
+    GetClockTiming,
     /// Every optional function this FMU does not provide: refused in any state, with a log line.
     Unsupported,
 }
@@ -79,15 +89,17 @@ impl Call {
             | Call::GetNumbers => ALIVE,
             Call::EnterInitializationMode => INSTANTIATED,
             Call::ExitInitializationMode => INIT,
-            Call::Terminate => STEP | DISCARDED | ME_RUNNING,
-            Call::Get => INIT | STEP | DISCARDED | TERMINATED | ERROR | ME_RUNNING,
-            Call::Set => INSTANTIATED | INIT | STEP | ME_RUNNING,
+            Call::Terminate => RUNNING | DISCARDED,
+            Call::Get => INIT | RUNNING | DISCARDED | TERMINATED | ERROR,
+            Call::Set => INSTANTIATED | INIT | RUNNING,
             Call::DoStep => STEP,
             Call::SetTime | Call::EnterEventMode => ME_RUNNING,
             Call::SetContinuousStates | Call::CompletedIntegratorStep => CONTINUOUS,
             Call::GetContinuousStates => INIT | ME_RUNNING | TERMINATED | ERROR,
             Call::GetNominals => INSTANTIATED | ME_RUNNING | TERMINATED | ERROR,
             Call::UpdateDiscreteStates | Call::EnterContinuousTimeMode => EVENT,
+            Call::ActivateModelPartition => CLOCK,
+            Call::GetClockTiming => INIT | CLOCK,
         }
     }
 
@@ -114,5 +126,9 @@ mod tests {
         assert!(Call::SetContinuousStates.is_allowed_in(State::ContinuousTimeMode));
         assert!(!Call::SetContinuousStates.is_allowed_in(State::EventMode));
         assert!(!Call::UpdateDiscreteStates.is_allowed_in(State::StepMode));
+        assert!(Call::ActivateModelPartition.is_allowed_in(State::ClockActivationMode));
+        assert!(!Call::ActivateModelPartition.is_allowed_in(State::StepMode));
+        assert!(!Call::DoStep.is_allowed_in(State::ClockActivationMode));
+        assert!(Call::Terminate.is_allowed_in(State::ClockActivationMode));
     }
 }

@@ -1,6 +1,6 @@
 //! FMI 3.0 value references are unique across all types (FMI 2.0's are per type): a Float64
 //! keeps its FMI 2.0 value reference, an Int32 or Enumeration takes INT_BASE + it, a Boolean
-//! BOOL_BASE + it, and the independent variable `time` is TIME_VR.
+//! BOOL_BASE + it, the independent variable `time` is TIME_VR and the sample clock CLOCK_VR.
 
 use crate::fmi::interface::Variable;
 use crate::fmi::vocabulary::BaseType;
@@ -8,6 +8,9 @@ use crate::fmi::vocabulary::BaseType;
 pub const INT_BASE: u32 = 1000;
 pub const BOOL_BASE: u32 = 2000;
 pub const TIME_VR: u32 = 3000;
+/// The periodic input clock of a sampled-data model (Scheduled Execution archive only).
+pub const CLOCK_VR: u32 = 4000;
+pub const CLOCK_NAME: &str = "sampleClock";
 
 /// The FMI 3.0 value reference of a variable.
 pub fn fmi3_vr(v: &Variable) -> u32 {

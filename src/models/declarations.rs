@@ -336,6 +336,7 @@ declare_block! {
     /// The controller FMU's sample period.
     pub struct SamplePeriodVars, SamplePeriodDecls = SAMPLE_PERIOD {
         period: RealVar = [Decl::parameter("controlPeriod", 0, 1e-3).unit("s").above(0.0).at_most(2e-3)
+            .sample_period()
             .doc("sample period the controller is designed for; a communication step longer than it is refused, shorter steps hold the torque between samples")],
     }
 }

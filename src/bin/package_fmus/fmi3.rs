@@ -20,10 +20,30 @@ fn folder(p: Platform) -> &'static str {
     }
 }
 
-pub fn pack(out_dir: &Path, binaries: &[Binary], iface: &Interface) -> Result<PathBuf, String> {
+/// fmu/fmi3/<Id>.fmu (Co-Simulation, and Model Exchange for the plant), and for a sampled-data
+/// model also fmu/fmi3/scheduled/<Id>.fmu (Scheduled Execution with its periodic clock).
+pub fn pack(
+    out_dir: &Path,
+    binaries: &[Binary],
+    iface: &Interface,
+) -> Result<Vec<PathBuf>, String> {
+    let guid = registry::guid_of(iface.model_identifier);
+    let dir = out_dir.join("fmi3");
+    let mut out = vec![write(
+        &dir,
+        binaries,
+        iface,
+        &model_description::generate(iface, guid),
+    )?];
+    if let Some(xml) = model_description::generate_scheduled(iface, guid) {
+        out.push(write(&dir.join("scheduled"), binaries, iface, &xml)?);
+    }
+    Ok(out)
+}
+
+fn write(dir: &Path, binaries: &[Binary], iface: &Interface, xml: &str) -> Result<PathBuf, String> {
     let id = iface.model_identifier;
     let guid = registry::guid_of(id);
-    let xml = model_description::generate(iface, guid);
     let html = documentation::index_html(iface, guid);
     let mut entries: Vec<(String, &[u8])> = vec![("modelDescription.xml".into(), xml.as_bytes())];
     for b in binaries {
@@ -35,8 +55,7 @@ pub fn pack(out_dir: &Path, binaries: &[Binary], iface: &Interface) -> Result<Pa
         entries.push((name, &b.data));
     }
     entries.push(("documentation/index.html".into(), html.as_bytes()));
-    let dir = out_dir.join("fmi3");
-    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
     let path = dir.join(format!("{id}.fmu"));
     let file = std::fs::File::create(&path).map_err(|e| e.to_string())?;
     let mut zip = zip::ZipWriter::new(file);

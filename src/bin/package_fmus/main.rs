@@ -184,8 +184,9 @@ fn main() {
         for spec in registry::MODELS {
             let path = pack(root, &out_dir, &binaries, (spec.interface)())?;
             println!("wrote {}", path.display());
-            let path = fmi3::pack(&out_dir, &binaries, (spec.interface)())?;
-            println!("wrote {}", path.display());
+            for path in fmi3::pack(&out_dir, &binaries, (spec.interface)())? {
+                println!("wrote {}", path.display());
+            }
         }
         extras::run(root, &out_dir)
     })();

@@ -1,0 +1,126 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="TsFuzzyMrac" instantiationToken="{993e69cc-45f0-63cb-fca6-d212aecfcc5f}" description="Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data at controlPeriod: one sample per period, longer steps refused, shorter steps hold the torque" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
+  <ScheduledExecution modelIdentifier="TsFuzzyMrac" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false"/>
+  <UnitDefinitions>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
+    </Unit>
+    <Unit name="rad/s3">
+      <BaseUnit s="-3" rad="1"/>
+    </Unit>
+    <Unit name="rad/s4">
+      <BaseUnit s="-4" rad="1"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="N.m/rad">
+      <BaseUnit kg="1" m="2" s="-2" rad="-1"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <EnumerationType name="FuzzyModel">
+      <Item name="EFM" value="1" description="exact sector model, 2 rules (sin x1 = (mu1 + mu2 alpha) x1 on |x1| &lt;= Omega)"/>
+      <Item name="LFM" value="2" description="linearization model, 3 rules at x1 = -pi, 0, pi"/>
+    </EnumerationType>
+    <EnumerationType name="Estimator">
+      <Item name="ESO" value="1" description="extended-state observer fed by the measured link angle (robust to sensor noise)"/>
+      <Item name="differences" value="2" description="backward differences of the measured link velocity (exact sensors only)"/>
+    </EnumerationType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logStatusWarning" description="warnings"/>
+    <Category name="logStatusDiscard" description="discarded steps (e.g. the closed loop diverged)"/>
+    <Category name="logStatusError" description="errors: illegal call sequences, bad arguments, refused parameters"/>
+    <Category name="logStatusFatal" description="fatal errors (an internal panic was caught)"/>
+    <Category name="logCalls" description="a trace line for every fmi2 function call"/>
+    <Category name="logAll" description="all of the above"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="10" stepSize="0.001"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="3000" description="simulation time" causality="independent" variability="continuous"/>
+    <Clock name="sampleClock" valueReference="4000" description="periodic sample clock; its interval is the parameter controlPeriod" causality="input" variability="discrete" intervalVariability="fixed" intervalDecimal="0.001" shiftDecimal="0"/>
+    <Float64 name="x" valueReference="0" description="[1] measured link angle (rad); [2] measured link velocity (rad/s); [3] measured motor angle (rad); [4] measured motor velocity (rad/s)" causality="input" variability="discrete" clocks="4000" start="0 0 0 0">
+      <Dimension start="4"/>
+    </Float64>
+    <Float64 name="qd" valueReference="4" description="desired link angle" causality="input" variability="discrete" clocks="4000" unit="rad" start="0"/>
+    <Float64 name="qd_d1" valueReference="5" description="first derivative of qd (0 if unknown)" causality="input" variability="discrete" clocks="4000" unit="rad/s" start="0"/>
+    <Float64 name="qd_d2" valueReference="6" description="second derivative of qd (0 if unknown)" causality="input" variability="discrete" clocks="4000" unit="rad/s2" start="0"/>
+    <Float64 name="qd_d3" valueReference="7" description="third derivative of qd (0 if unknown)" causality="input" variability="discrete" clocks="4000" unit="rad/s3" start="0"/>
+    <Float64 name="qd_d4" valueReference="8" description="fourth derivative of qd (0 if unknown)" causality="input" variability="discrete" clocks="4000" unit="rad/s4" start="0"/>
+    <Float64 name="u" valueReference="9" description="motor torque to apply over the step that follows the sample" causality="output" variability="discrete" clocks="4000" initial="calculated" unit="N.m"/>
+    <Float64 name="xm" valueReference="10" description="[1] reference-model link angle (rad); [2] reference-model link velocity (rad/s); [3] reference-model link acceleration (rad/s2); [4] reference-model link jerk (rad/s3)" causality="output" variability="discrete" clocks="4000" initial="calculated">
+      <Dimension start="4"/>
+    </Float64>
+    <Float64 name="e1" valueReference="14" description="tracking error x1 - xm1 at the last sample" causality="output" variability="discrete" clocks="4000" initial="calculated" unit="rad"/>
+    <Float64 name="V" valueReference="15" description="tracking part e'Pe of the Lyapunov function at the last sample" causality="output" variability="discrete" clocks="4000" initial="calculated"/>
+    <Float64 name="K" valueReference="16" description="[j,i]: feedback gain of rule j on link-side coordinate zi (u = -sum m_j K_j z + ...)" causality="output" variability="discrete" clocks="4000" initial="calculated">
+      <Dimension start="3"/>
+      <Dimension start="4"/>
+    </Float64>
+    <Float64 name="Lg" valueReference="28" description="[i]: feed-forward gain of rule i on r" causality="output" variability="discrete" clocks="4000" initial="calculated">
+      <Dimension start="3"/>
+    </Float64>
+    <Enumeration name="fuzzyModel" valueReference="1000" description="TS rule base: 1 = EFM (exact sector, 2 rules), 2 = LFM (linearization, 3 rules)" causality="parameter" variability="fixed" initial="exact" declaredType="FuzzyModel" start="1"/>
+    <Boolean name="adaptive" valueReference="2000" description="adapt the PDC gains online; false = fixed nominal-gain PDC baseline" causality="parameter" variability="tunable" initial="exact" start="true"/>
+    <Float64 name="omega0" valueReference="31" description="reference-model speed: characteristic polynomial s^4 + 5w s^3 + 10w^2 s^2 + 10w^3 s + 4w^4 (w = 1 is the paper's Eq. 39)" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="40" min="0" max="80"/>
+    <Float64 name="gammaBar" valueReference="32" description="normalised adaptation gain; the law uses gamma = gammaBar omega0^5 / bhat" causality="parameter" variability="tunable" initial="exact" start="300" min="0"/>
+    <Float64 name="sigma" valueReference="33" description="sigma-modification rate pulling the gains toward their initial values" causality="parameter" variability="tunable" initial="exact" unit="1/s" start="0.1" min="0"/>
+    <Boolean name="normalized" valueReference="2001" description="divide the adaptive law by 1 + z'Gphi z + gr r^2 (normalised gradient)" causality="parameter" variability="tunable" initial="exact" start="true"/>
+    <Float64 name="Q1" valueReference="34" description="[1] Q1 diagonal entry 1 of the Lyapunov equation A1'P1 + P1A1 = -Q1 (omega0 = 1 model); [2] Q1 diagonal entry 2; [3] Q1 diagonal entry 3; [4] Q1 diagonal entry 4" causality="parameter" variability="fixed" initial="exact" start="1 1 1 1" min="0">
+      <Dimension start="4"/>
+    </Float64>
+    <Float64 name="Ihat" valueReference="38" description="nominal link inertia for the initial gains" causality="parameter" variability="fixed" initial="exact" unit="kg.m2" start="0.03" min="0"/>
+    <Float64 name="Jhat" valueReference="39" description="nominal rotor inertia for the initial gains" causality="parameter" variability="fixed" initial="exact" unit="kg.m2" start="0.004" min="0"/>
+    <Float64 name="Lhat" valueReference="40" description="nominal centre-of-mass distance for the initial gains" causality="parameter" variability="fixed" initial="exact" unit="m" start="1" min="0"/>
+    <Float64 name="ghat" valueReference="41" description="nominal gravity for the initial gains" causality="parameter" variability="fixed" initial="exact" unit="m/s2" start="9.8" min="0"/>
+    <Float64 name="Mhat" valueReference="42" description="nominal link mass for the initial gains" causality="parameter" variability="fixed" initial="exact" unit="kg" start="0.2687" min="0"/>
+    <Float64 name="khat" valueReference="43" description="nominal joint stiffness for the initial gains (the paper's k(0) = 28)" causality="parameter" variability="fixed" initial="exact" unit="N.m/rad" start="28" min="0"/>
+    <Float64 name="Omega" valueReference="44" description="EFM sector half-width: alpha = sin(Omega)/Omega, must lie in (0, pi)" causality="parameter" variability="fixed" initial="exact" unit="rad" start="2.85" min="0" max="3.141592653589793"/>
+    <Float64 name="uMax" valueReference="45" description="torque limit: u is clamped to [-uMax, uMax]" causality="parameter" variability="tunable" initial="exact" unit="N.m" start="10" min="0"/>
+    <Boolean name="referenceFromPlant" valueReference="2002" description="start the reference model at the measured [x1, x2, 0, 0] instead of at [qd, qd_d1, qd_d2, qd_d3], so e(0) = 0 and the reference model itself carries the arm to qd" causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <Enumeration name="estimator" valueReference="1001" description="source of the link acceleration and jerk: 1 = extended-state observer on the measured link angle, 2 = backward differences of the measured link velocity" causality="parameter" variability="fixed" initial="exact" declaredType="Estimator" start="1"/>
+    <Float64 name="esoBandwidth" valueReference="46" description="ESO bandwidth: its error poles sit near this value (faster tracks the disturbance better and passes more encoder noise)" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="150" min="0" max="600"/>
+    <Float64 name="esoStiffness" valueReference="47" description="upper bound of the true joint stiffness; the ESO input gain is esoStiffness/(Ihat Jhat) and must not underestimate the true one" causality="parameter" variability="fixed" initial="exact" unit="N.m/rad" start="40" min="0"/>
+    <Boolean name="disturbanceCompensation" valueReference="2003" description="subtract the ESO's lumped-disturbance estimate fHat/b0 from the torque" causality="parameter" variability="tunable" initial="exact" start="false"/>
+    <Float64 name="zHat" valueReference="48" description="[1] link angle used by the law (the measured one) (rad); [2] estimated link velocity (rad/s); [3] estimated link acceleration (rad/s2); [4] estimated link jerk (rad/s3)" causality="output" variability="discrete" clocks="4000" initial="calculated">
+      <Dimension start="4"/>
+    </Float64>
+    <Float64 name="fHat" valueReference="52" description="ESO estimate of the lumped disturbance in the link jerk's derivative (0 with differences)" causality="output" variability="discrete" clocks="4000" initial="calculated" unit="rad/s4"/>
+    <Float64 name="controlPeriod" valueReference="53" description="sample period the controller is designed for; a communication step longer than it is refused, shorter steps hold the torque between samples" causality="parameter" variability="fixed" initial="exact" unit="s" start="0.001" min="0" max="0.002"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="9" dependencies=""/>
+    <Output valueReference="10" dependencies=""/>
+    <Output valueReference="14" dependencies=""/>
+    <Output valueReference="15" dependencies=""/>
+    <Output valueReference="16" dependencies=""/>
+    <Output valueReference="28" dependencies=""/>
+    <Output valueReference="48" dependencies=""/>
+    <Output valueReference="52" dependencies=""/>
+  </ModelStructure>
+</fmiModelDescription>
