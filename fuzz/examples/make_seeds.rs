@@ -1,7 +1,9 @@
 //! Writes the seed corpora: valid serialized states of every model in every phase of its life
 //! (raw and resealed inputs of `deserialize_state`, plus its template mode), and a few ordinary
 //! call sequences for `call_sequences` (a full life cycle with steps, FMU states shared by two
-//! instances, serialize/deserialize, reset). Run by scripts/fuzz before fuzzing, so the seeds
+//! instances, serialize/deserialize, reset; a Model Exchange run of the plant), and FMI 3.0
+//! life cycles for `fmi3_call_sequences` (Co-Simulation of every model, Model Exchange of the
+//! plant, FMU states, a re-entrant logger). Run by scripts/fuzz before fuzzing, so the seeds
 //! always match the library's current state format:
 //!
 //! `cargo run --manifest-path fuzz/Cargo.toml --example make_seeds -- fuzz/seeds`
@@ -122,5 +124,63 @@ fn main() {
         write(&cs, &format!("{}-shared-slot", m.identifier), &seq);
         n += 2;
     }
+    n += fmi2_model_exchange_seeds(&cs) + fmi3_seeds(&root.join("fmi3_call_sequences"));
     println!("wrote {n} seeds under {}", root.display());
+}
+
+/// call_sequences: an FMI 2.0 Model Exchange instance of the plant (model 0, variant 200)
+/// through initialization, continuous-time mode with states set, derivatives, completed
+/// integrator steps, an event iteration, and an FMU state round trip.
+fn fmi2_model_exchange_seeds(dir: &PathBuf) -> usize {
+    let mut seq = vec![
+        0, 0, 0, 200, 0, 4, 0, 0, 0, 0, 0, 0, 5, 0, 0, 6, 0, 0, 43, 0, 0,
+    ];
+    for k in 0..5u8 {
+        seq.extend_from_slice(&[36, 0, 0, 1, 37, 0, 0, 0, k, 1, 2, 3, 0]);
+        seq.extend_from_slice(&[39, 0, 0, 0, 0, 38, 0, 0, 0, 0, 45, 0, 0, 0, 0, 0]);
+    }
+    seq.extend_from_slice(&[
+        42, 0, 0, 44, 0, 0, 0, 43, 0, 0, 40, 0, 0, 0, 0, 41, 0, 0, 0, 0,
+    ]);
+    seq.extend_from_slice(&[17, 0, 0, 0, 18, 0, 0, 0, 7, 0, 0, 8, 0, 0]);
+    write(dir, "FlexibleJoint-model-exchange", &seq);
+    1
+}
+
+/// fmi3_call_sequences: `[op, instance, slot, arguments...]` (see the target).
+fn fmi3_seeds(dir: &PathBuf) -> usize {
+    let mut n = 0;
+    for model in 0..3u8 {
+        // Co-Simulation: instantiate, initialize, steps, get, FMU state get/serialize/
+        // deserialize/set/free, terminate, reset, an unsupported function.
+        let mut seq = vec![0, 0, model, 0, 0, 5, 0, 0, 0, 6, 0, 0];
+        for _ in 0..10 {
+            seq.extend_from_slice(&[26, 0, 0, 0, 0, 0, 0]);
+        }
+        seq.extend_from_slice(&[9, 0, 0, 2, 0, 1, 0, 0, 0]);
+        seq.extend_from_slice(&[18, 0, 0, 0, 22, 0, 0, 0, 0, 0, 1, 0, 23, 0, 1, 0, 0, 0]);
+        seq.extend_from_slice(&[26, 0, 0, 0, 0, 0, 0, 19, 0, 1, 0, 0, 20, 0, 0, 0]);
+        seq.extend_from_slice(&[7, 0, 0, 8, 0, 0, 28, 0, 0, 3, 0, 0]);
+        write(dir, &format!("model{model}-cs-lifecycle"), &seq);
+        // Two instances sharing a slot, one of them with a re-entrant logger; an illegal call.
+        let other = (model + 1) % 3;
+        let seq = [
+            0, 0, model, 0, 1, 0, 1, other, 0, 0, 41, 1, 0, 3, 18, 0, 0, 0, 18, 1, 0, 0, 19, 1, 0,
+            0, 0, 6, 1, 0, 9, 1, 0, 1, 0, 0, 0, 0, 41, 0, 0, 1, 6, 0, 0, 5, 0, 0, 0,
+        ];
+        write(dir, &format!("model{model}-shared-reentrant"), &seq);
+        n += 2;
+    }
+    // Model Exchange of the plant (model 0, variant 180).
+    let mut seq = vec![0, 0, 0, 180, 0, 5, 0, 0, 0, 6, 0, 0, 35, 0, 0, 0, 38, 0, 0];
+    for k in 0..5u8 {
+        seq.extend_from_slice(&[29, 0, 0, 1, 30, 0, 0, 0, k, 1, 2, 3, 0]);
+        seq.extend_from_slice(&[32, 0, 0, 0, 0, 31, 0, 0, 0, 0, 40, 0, 0, 0, 0]);
+    }
+    seq.extend_from_slice(&[
+        37, 0, 0, 39, 0, 0, 0, 38, 0, 0, 33, 0, 0, 0, 0, 34, 0, 0, 0, 0,
+    ]);
+    seq.extend_from_slice(&[18, 0, 0, 0, 19, 0, 0, 0, 0, 7, 0, 0, 8, 0, 0]);
+    write(dir, "plant-model-exchange", &seq);
+    n + 1
 }

@@ -1,5 +1,6 @@
-//! Byte-driven call sequences over all 34 FMI 2.0 functions, on up to three instances of any
-//! models at once, sharing four FMU-state slots and two serialized-state buffers.
+//! Byte-driven call sequences over all 34 FMI 2.0 Co-Simulation functions and the 10 Model
+//! Exchange ones, on up to three instances of any models at once (Co-Simulation, or Model
+//! Exchange for the plant), sharing four FMU-state slots and two serialized-state buffers.
 //!
 //! Each input byte group is one call: `[op, slot, ...arguments]`. Arguments come from the input
 //! too: value references (valid ones of the instance's model, or unknown), counts, null arrays,
@@ -11,7 +12,9 @@
 //!
 //! Oracles: no crash, ASan report, leak or timeout (≤ 1 s per input); no fmi2Fatal or
 //! out-of-range status (a caught panic answers fmi2Fatal, and libfuzzer-sys aborts on any panic,
-//! caught or not); every string the library hands out is readable.
+//! caught or not); every string the library hands out is readable; a Model Exchange call with a
+//! certainly invalid argument (wrong nx or ni, null array with n > 0, NaN/inf state or time) is
+//! never answered fmi2OK, and the state vector just set is the one read back.
 
 #![no_main]
 
@@ -52,6 +55,11 @@ struct Inst {
     env: Box<Env>,
     /// The communication point the harness believes the instance is at.
     time: f64,
+    /// A Model Exchange instance (the plant).
+    me: bool,
+    /// The state vector last set with fmi2SetContinuousStates (cleared by anything that may
+    /// change the states otherwise).
+    x_set: Option<Vec<f64>>,
 }
 
 const SLOTS: usize = 4;
@@ -169,7 +177,7 @@ fuzz_target!(|data: &[u8]| {
 });
 
 unsafe fn one_call(w: &mut World, input: &mut Bytes) {
-    let op = input.below(36);
+    let op = input.below(46);
     let i = input.below(INSTANCES);
     if op == 0 {
         return instantiate_op(w, i, input);
@@ -192,6 +200,10 @@ unsafe fn one_call(w: &mut World, input: &mut Bytes) {
     let c = inst.c;
     let m = &models()[inst.model];
     let slot = input.below(SLOTS);
+    // Only fmi2SetContinuousStates and the ME getters keep the record of the state vector.
+    if !(36..=45).contains(&op) {
+        inst.x_set = None;
+    }
     let junk = w.junk.as_mut_ptr() as FmuState;
     let pick_state = |input: &mut Bytes, states: &[FmuState; SLOTS]| -> FmuState {
         match input.u8() {
@@ -529,12 +541,144 @@ unsafe fn one_call(w: &mut World, input: &mut Bytes) {
                 strings(v);
             }
         }
-        _ => {
+        35 => {
             // Arm (or disarm) the logger to free this instance on its next error message.
             inst.env.free_on_error = input.u8() & 1 == 1;
         }
+        _ => model_exchange(inst, op, input),
     }
     w.settle(i);
+}
+
+/// The ten Model Exchange functions, on any instance (a Co-Simulation one must refuse them
+/// all), with wrong nx/ni, null arrays, NaN/inf/huge states and times. Oracles beyond the
+/// status range: a certainly invalid argument is never answered fmi2OK, and a state vector
+/// set is the one read back.
+unsafe fn model_exchange(inst: &mut Inst, op: usize, input: &mut Bytes) {
+    let c = inst.c;
+    let nx = if inst.me { 4 } else { 0 };
+    // nx usually right for the plant, sometimes wrong (0, 1, 3, 5, 1000).
+    let count = |input: &mut Bytes| {
+        let k = input.u8();
+        if k < 220 {
+            nx.max(4)
+        } else {
+            [0, 1, 3, 5, 1000][k as usize % 5]
+        }
+    };
+    let refuse = |name: &str, invalid: bool, st: Status| {
+        if invalid {
+            assert_ne!(st, OK, "{name} accepted an invalid argument");
+        }
+    };
+    match op {
+        36 => {
+            let k = input.u8();
+            let t = if k < 160 {
+                inst.time + [0.0, 1e-3, 1e-2, 0.1][k as usize % 4]
+            } else {
+                input.f64()
+            };
+            let st = check("fmi2SetTime", fmi2SetTime(c, t));
+            refuse("fmi2SetTime", !t.is_finite(), st);
+            if st == OK {
+                inst.time = t;
+            }
+        }
+        37 => {
+            let n = count(input);
+            let x: Vec<f64> = (0..n.max(4))
+                .map(|_| {
+                    let b = input.u8();
+                    if b < 200 {
+                        [0.5, -0.25, 0.0, 0.1, 1.0][b as usize % 5]
+                    } else {
+                        input.f64()
+                    }
+                })
+                .collect();
+            let p = arr(input, x.as_ptr());
+            let st = check("fmi2SetContinuousStates", fmi2SetContinuousStates(c, p, n));
+            let invalid = n != 4 || (p.is_null() && n > 0) || x[..n].iter().any(|v| !v.is_finite());
+            refuse("fmi2SetContinuousStates", invalid, st);
+            if st == OK && !inst.env.freed {
+                inst.x_set = Some(x[..n].to_vec());
+            }
+        }
+        38..=40 => {
+            let n = count(input);
+            let mut out = vec![f64::NAN; n.max(4)];
+            let p = arr_mut(input, out.as_mut_ptr());
+            let (st, name) = match op {
+                38 => (fmi2GetContinuousStates(c, p, n), "fmi2GetContinuousStates"),
+                39 => (fmi2GetDerivatives(c, p, n), "fmi2GetDerivatives"),
+                _ => (
+                    fmi2GetNominalsOfContinuousStates(c, p, n),
+                    "fmi2GetNominalsOfContinuousStates",
+                ),
+            };
+            check(name, st);
+            refuse(name, n != 4 || (p.is_null() && n > 0), st);
+            if st == OK {
+                assert!(out[..n].iter().all(|v| v.is_finite()), "{name}: {out:?}");
+            }
+            if op == 38 && st == OK {
+                if let Some(x) = &inst.x_set {
+                    assert_eq!(
+                        &out[..n],
+                        &x[..],
+                        "fmi2GetContinuousStates: not the states just set"
+                    );
+                }
+            }
+        }
+        41 => {
+            let n = if input.u8() < 200 {
+                0
+            } else {
+                1 + input.below(8)
+            };
+            let mut z = vec![0.0; n];
+            let p = arr_mut(input, z.as_mut_ptr());
+            let st = check("fmi2GetEventIndicators", fmi2GetEventIndicators(c, p, n));
+            refuse("fmi2GetEventIndicators", n > 0, st);
+        }
+        42 => {
+            check("fmi2EnterEventMode", fmi2EnterEventMode(c));
+        }
+        43 => {
+            check(
+                "fmi2EnterContinuousTimeMode",
+                fmi2EnterContinuousTimeMode(c),
+            );
+        }
+        44 => {
+            let mut info = EventInfo::default();
+            let p = arr_mut(input, &mut info as *mut EventInfo);
+            let st = check("fmi2NewDiscreteStates", fmi2NewDiscreteStates(c, p));
+            refuse("fmi2NewDiscreteStates", p.is_null(), st);
+        }
+        _ => {
+            let (mut a, mut b) = (1, 1);
+            let pa = arr_mut(input, &mut a as *mut c_int);
+            let pb = arr_mut(input, &mut b as *mut c_int);
+            let st = check(
+                "fmi2CompletedIntegratorStep",
+                fmi2CompletedIntegratorStep(c, input.u8() as c_int & 1, pa, pb),
+            );
+            refuse(
+                "fmi2CompletedIntegratorStep",
+                pa.is_null() || pb.is_null(),
+                st,
+            );
+            if st == OK {
+                assert!(
+                    a == 0 && b == 0,
+                    "fmi2CompletedIntegratorStep asks for an event or to stop"
+                );
+            }
+        }
+    }
 }
 
 unsafe fn instantiate_op(w: &mut World, i: usize, input: &mut Bytes) {
@@ -554,7 +698,16 @@ unsafe fn instantiate_op(w: &mut World, i: usize, input: &mut Bytes) {
         step_finished: None,
         component_environment: &mut *env as *mut Env as *mut c_void,
     };
+    // Model Exchange is valid for a model with state derivatives (the plant).
+    let has_states = m.vars.iter().any(|v| v.causality == "local");
+    let me = has_states && (200..240).contains(&variant);
     let (name, kind, guid, fns) = match variant {
+        200..=239 if me => (
+            c"fuzz".as_ptr(),
+            MODEL_EXCHANGE,
+            m.guid.as_ptr(),
+            &cb as *const CallbackFunctions,
+        ),
         0..=239 => (
             c"fuzz".as_ptr(),
             CO_SIMULATION,
@@ -572,11 +725,7 @@ unsafe fn instantiate_op(w: &mut World, i: usize, input: &mut Bytes) {
         // unknown fmuType stands in for it.
         247..=249 => (
             c"fuzz".as_ptr(),
-            if m.vars.iter().any(|v| v.causality == "local") {
-                2
-            } else {
-                MODEL_EXCHANGE
-            },
+            if has_states { 2 } else { MODEL_EXCHANGE },
             m.guid.as_ptr(),
             &cb as *const _,
         ),
@@ -614,5 +763,7 @@ unsafe fn instantiate_op(w: &mut World, i: usize, input: &mut Bytes) {
         model,
         env,
         time: 0.0,
+        me,
+        x_set: None,
     });
 }

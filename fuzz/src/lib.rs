@@ -14,6 +14,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 // Link the library: its `#[no_mangle] extern "C"` functions satisfy the declarations below.
 use tsfuzzy_fmu as _;
 
+pub mod fmi3;
+
 pub type Component = *mut c_void;
 pub type FmuState = *mut c_void;
 pub type Vr = c_uint;
@@ -135,6 +137,34 @@ extern "C" {
     pub fn fmi2GetIntegerStatus(c: Component, kind: c_int, v: *mut c_int) -> Status;
     pub fn fmi2GetBooleanStatus(c: Component, kind: c_int, v: *mut c_int) -> Status;
     pub fn fmi2GetStringStatus(c: Component, kind: c_int, v: *mut *const c_char) -> Status;
+    // Model Exchange (fmi2Functions.h)
+    pub fn fmi2SetTime(c: Component, t: f64) -> Status;
+    pub fn fmi2SetContinuousStates(c: Component, x: *const f64, nx: usize) -> Status;
+    pub fn fmi2GetContinuousStates(c: Component, x: *mut f64, nx: usize) -> Status;
+    pub fn fmi2GetDerivatives(c: Component, dx: *mut f64, nx: usize) -> Status;
+    pub fn fmi2GetNominalsOfContinuousStates(c: Component, x: *mut f64, nx: usize) -> Status;
+    pub fn fmi2GetEventIndicators(c: Component, z: *mut f64, ni: usize) -> Status;
+    pub fn fmi2EnterEventMode(c: Component) -> Status;
+    pub fn fmi2EnterContinuousTimeMode(c: Component) -> Status;
+    pub fn fmi2NewDiscreteStates(c: Component, info: *mut EventInfo) -> Status;
+    pub fn fmi2CompletedIntegratorStep(
+        c: Component,
+        no_set_prior: c_int,
+        enter_event_mode: *mut c_int,
+        terminate: *mut c_int,
+    ) -> Status;
+}
+
+/// fmi2EventInfo of fmi2FunctionTypes.h.
+#[repr(C)]
+#[derive(Default)]
+pub struct EventInfo {
+    pub new_discrete_states_needed: c_int,
+    pub terminate_simulation: c_int,
+    pub nominals_changed: c_int,
+    pub values_changed: c_int,
+    pub next_event_time_defined: c_int,
+    pub next_event_time: f64,
 }
 
 // ------------------------------------------------------------------ models from the XML
@@ -153,6 +183,10 @@ pub struct Var {
     pub base: Base,
     pub causality: String,
     pub variability: String,
+    /// An Enumeration (an FMI 2.0 Integer, an FMI 3.0 Int64).
+    pub enumeration: bool,
+    /// The declared start value (0 when there is none).
+    pub start: f64,
 }
 
 #[derive(Clone, Debug)]
@@ -208,10 +242,14 @@ fn parse(identifier: &'static str, xml: &str) -> ModelInfo {
     for chunk in xml.split("<ScalarVariable").skip(1) {
         let tag = &chunk[..chunk.find('>').expect("tag end")];
         let body = &chunk[tag.len()..];
-        let element = body[body.find('<').expect("type element") + 1..]
-            .split([' ', '/', '>'])
-            .next()
-            .unwrap_or("");
+        let type_tag = &body[body.find('<').expect("type element") + 1..];
+        let type_tag = &type_tag[..type_tag.find('>').unwrap_or(type_tag.len())];
+        let element = type_tag.split([' ', '/', '>']).next().unwrap_or("");
+        let start = attr(type_tag, "start").map_or(0.0, |s| match s {
+            "true" => 1.0,
+            "false" => 0.0,
+            s => s.parse().unwrap_or(0.0),
+        });
         let base = match element {
             "Real" => Base::Real,
             "Boolean" => Base::Boolean,
@@ -227,6 +265,8 @@ fn parse(identifier: &'static str, xml: &str) -> ModelInfo {
             base,
             causality: attr(tag, "causality").unwrap_or("local").to_owned(),
             variability: attr(tag, "variability").unwrap_or("continuous").to_owned(),
+            enumeration: element == "Enumeration",
+            start,
         });
     }
     ModelInfo {
