@@ -190,6 +190,16 @@ def test_containers_are_fmi3_with_arrays_where_the_fmus_have_them(built):
         assert {v.name: v.shape for v in md.modelVariables}["x"] == (4,)
 
 
+def test_fmpy_grid_steps_are_not_the_constant_step():
+    """Why a container around the closed loop differs from fmpy.simulate_fmu: simulate_fmu steps
+    from t_k = k h to t_{k+1} with the step t_{k+1} - t_k, not h (h = 1 ms here)."""
+    t = np.arange(round(T_END / STEP) + 1) * STEP
+    h = np.diff(t)
+    n, worst = int(np.count_nonzero(h != STEP)), float(np.max(np.abs(h - STEP)))
+    print(f"[fmpy steps] {n} of {h.size} steps t_(k+1) - t_k differ from {STEP} s, by up to {worst:.2g} s")
+    assert n > h.size // 2 and 0.0 < worst < 1e-15
+
+
 @pytest.mark.parametrize("s", SCENARIOS, ids=IDS)
 def test_closed_loop_container_fmi3_reproduces_fmi2(s, built, record_property):
     start = s.closed_loop_start()
@@ -225,5 +235,8 @@ def test_loop_container_fmi3_reproduces_fmi2(s, built):
            **{f"x[{i}]": ref[f"x{i}"] for i in range(1, 5)}}
     same(ref, c3, f"controller + plant container FMI 3.0 vs cosim.run_two_fmu FMI 2.0, {s.name}",
          skip_rows={"e1": [0]})
+    # the container computes the controller's initial outputs before it sets the looped inputs
+    e1_0 = abs(float(ref["e1"][0] - c3["e1"][0]))
+    assert c3["e1"][0] == 0.0 or e1_0 == 0.0
     print(f"[fmucontainer -fmi 3, controller + plant] {s.name}: {n} columns = FMI 2.0 container "
-          f"and cosim FMI 2.0 (e1 from row 1), max |diff| 0.0")
+          f"and cosim FMI 2.0 (e1 from row 1), max |diff| 0.0; initial e1: |diff| = {e1_0:.3g}")

@@ -15,8 +15,6 @@ controller's inputs set inside initialization mode):
 
 from __future__ import annotations
 
-import shutil
-import subprocess
 import sys
 from pathlib import Path
 
@@ -27,13 +25,13 @@ fmpy = pytest.importorskip("fmpy")
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "python"))
+import containers  # noqa: E402
 import cosim  # noqa: E402
 
-RECIPE = ROOT / "docs" / "fmucontainer" / "FlexibleJointLoop.json"
+RECIPE = containers.RECIPES / "FlexibleJointLoop.json"
 STEP = 1e-3
 T_END = 10.0
 SINE = ("sine", 0.5, 1.0)
-QD = ("qd", "qd_d1", "qd_d2", "qd_d3", "qd_d4")
 RMS_MAX = 0.02
 MATCH_CLOSED_LOOP = 1e-9
 
@@ -45,30 +43,16 @@ def fmus(require_fmu) -> dict:
 
 @pytest.fixture(scope="module")
 def container(fmus, tmp_path_factory) -> str:
-    exe = shutil.which("fmucontainer") or str(Path(sys.executable).with_name("fmucontainer"))
-    if not Path(exe).exists():
+    if containers.executable() is None:
         pytest.skip("fmucontainer (fmu-manipulation-toolbox) is not installed")
     d = tmp_path_factory.mktemp("fmucontainer")
-    for n in ("FlexibleJoint", "TsFuzzyMrac"):
-        shutil.copy(fmus[n], d)
-    proc = subprocess.run([exe, "-container", str(RECIPE), "-fmu-directory", str(d)],
-                          capture_output=True, text=True, timeout=120, cwd=d)
-    out = d / "FlexibleJointLoop.fmu"
-    assert proc.returncode == 0 and out.is_file(), (proc.stdout + proc.stderr)[-2000:]
-    return str(out)
+    return str(containers.build(RECIPE, [fmus["FlexibleJoint"], fmus["TsFuzzyMrac"]], "2", d))
 
 
-def run_container(path, start=None, trajectory=None):
-    inp = None
-    if trajectory is not None:
-        t = np.arange(round(T_END / STEP) + 1) * STEP
-        d = cosim.trajectory_derivs(trajectory, t)
-        inp = np.zeros(t.size, dtype=[("time", float)] + [(n, float) for n in QD])
-        inp["time"] = t
-        for i, n in enumerate(QD):
-            inp[n] = d[i]
-    return fmpy.simulate_fmu(path, stop_time=T_END, step_size=STEP, output_interval=STEP,
-                             input=inp, start_values=start or {}, output=["x[1]", "u"])
+def run_container(path, fmus, plant=None, controller=None, trajectory=None):
+    """The container under fmpy; parameters by the embedded FMUs' own names."""
+    return containers.simulate(path, T_END, {fmus["FlexibleJoint"]: plant or {},
+                                             fmus["TsFuzzyMrac"]: controller or {}}, trajectory, STEP)
 
 
 def two_fmu(fmus, trajectory=("regulation",), plant_start=None, controller_start=None):
@@ -80,7 +64,7 @@ def two_fmu(fmus, trajectory=("regulation",), plant_start=None, controller_start
 @pytest.mark.parametrize("reference_from_plant", [False, True])
 def test_container_regulation_is_the_two_fmu_loop_bit_for_bit(fmus, container,
                                                                reference_from_plant):
-    r = run_container(container, {"tsfuzzymrac.referenceFromPlant": reference_from_plant})
+    r = run_container(container, fmus, controller={"referenceFromPlant": reference_from_plant})
     ref = two_fmu(fmus, controller_start={"referenceFromPlant": reference_from_plant})
     d = float(np.abs(r["x[1]"] - ref["x1"]).max())
     print(f"[fmucontainer] referenceFromPlant={reference_from_plant}: max |dx1| = {d:.3g}")
@@ -90,8 +74,7 @@ def test_container_regulation_is_the_two_fmu_loop_bit_for_bit(fmus, container,
 
 
 def test_container_tracking_matches_the_closed_loop(fmus, container, record_property):
-    r = run_container(container, {"flexiblejoint.x0[1]": 0.0, "flexiblejoint.x0[3]": 0.0},
-                      trajectory=SINE)
+    r = run_container(container, fmus, plant={"x0[1]": 0.0, "x0[3]": 0.0}, trajectory=SINE)
     ref = two_fmu(fmus, SINE, plant_start={"x0[1]": 0.0, "x0[3]": 0.0})
     cl = fmpy.simulate_fmu(fmus["FlexibleJointMrac"], stop_time=T_END, output_interval=STEP,
                            start_values={"x0[1]": 0.0, "x0[3]": 0.0}, output=["x[1]"])
