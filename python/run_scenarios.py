@@ -188,7 +188,7 @@ def fmi3_table(rows: list[tuple[Scenario, tuple, tuple | None]]) -> str:
     def cell(c):
         return "not run" if c is None else f"max abs(Δ) = {fmt(c[1]) if c[1] else 0} over {c[0]} columns"
 
-    lines = ["### FMI 3.0 against FMI 2.0",
+    lines = ["## FMI 3.0 against FMI 2.0",
              "",
              "The same scenarios on the FMI 3.0 archives (`fmu/fmi3/`, same model code) under fmpy: the closed-loop "
              "FMU (every output) and the two-FMU loop of `python/cosim.py` (fmpy.fmi3.FMU3Slave, every recorded "

@@ -203,7 +203,12 @@ class Slave3(_Base):
         if plan.identity:
             return get
         pos = plan.positions
-        return lambda: (lambda vals: [vals[i] for i in pos])(get())
+
+        def getter():
+            vals = get()
+            return [vals[i] for i in pos]
+
+        return getter
 
     def real_setter(self, names: Sequence[str]) -> Callable[[Sequence[float]], None]:
         plan = self._plan(names)
