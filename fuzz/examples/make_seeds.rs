@@ -182,5 +182,15 @@ fn fmi3_seeds(dir: &PathBuf) -> usize {
     ]);
     seq.extend_from_slice(&[18, 0, 0, 0, 19, 0, 0, 0, 0, 7, 0, 0, 8, 0, 0]);
     write(dir, "plant-model-exchange", &seq);
-    n + 1
+    // Scheduled Execution of the controller (model 1, variant 244): interval, activations.
+    let mut seq = vec![
+        0, 0, 1, 244, 0, 5, 0, 0, 0, 44, 0, 0, 1, 0, 0, 0, 0, 0, 6, 0, 0,
+    ];
+    for _ in 0..10 {
+        seq.extend_from_slice(&[43, 0, 0, 0, 0]);
+    }
+    seq.extend_from_slice(&[44, 0, 0, 1, 0, 0, 1, 0, 9, 0, 0, 2, 0, 1, 0, 18, 0, 0, 0]);
+    seq.extend_from_slice(&[43, 0, 0, 0, 0, 19, 0, 0, 0, 0, 43, 0, 0, 0, 0, 7, 0, 0]);
+    write(dir, "controller-scheduled-execution", &seq);
+    n + 2
 }

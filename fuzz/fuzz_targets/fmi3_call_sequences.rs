@@ -1,6 +1,6 @@
 //! Byte-driven FMI 3.0 call sequences over every exported `fmi3*` function: Co-Simulation
-//! instances of all three models and Model Exchange instances of the plant (up to three at
-//! once), four FMU-state slots shared by them, two serialized buffers that can be mutated and
+//! instances of all three models, Model Exchange instances of the plant and Scheduled Execution
+//! instances of the controller (the other models refuse those interfaces; up to three at once), four FMU-state slots shared by them, two serialized buffers that can be mutated and
 //! resealed, and a logger that can call back into its own instance (re-entrancy).
 //!
 //! Each call is checked against a shadow written here from the FMI 3.0 state machine (the
@@ -15,7 +15,8 @@
 //!   any status but Fatal is allowed, and the shadow follows what the FMU answered);
 //! - every fmi3Error of a live instance with error logging on comes with a log message;
 //! - values read back: finite Float64s on an untainted instance, the value just set, the state
-//!   vector just set, the number of states, lastSuccessfulTime = t + h;
+//!   vector just set, the number of states, lastSuccessfulTime = t + h, the clock's interval
+//!   (1 ms) and shift (0); an activation is valid at the next tick only;
 //! - a call re-entered from the logger is refused with fmi3Error (the busy guard); a re-entered
 //!   fmi3FreeInstance is deferred to the end of the call in progress (LeakSanitizer checks it).
 //!   FMI3_FUZZ_REENTRY=0 disables the re-entrant logger.
@@ -40,6 +41,8 @@ enum S {
     Error,
     Event,
     Continuous,
+    /// Scheduled Execution's clock-activation mode.
+    Clock,
 }
 
 /// Families of calls with the same allowed states.
@@ -64,22 +67,30 @@ enum K {
     Nominals,
     Update,
     EnterCont,
+    /// fmi3ActivateModelPartition.
+    Activate,
+    /// fmi3GetIntervalDecimal, fmi3GetShiftDecimal.
+    ClockTiming,
     /// The optional functions the FMU does not provide: refused in every state.
     Unsupported,
 }
 
-/// FMI 3.0 (sections 3.2 and 4.2, eventModeUsed = false): may `k` be called in `s`?
-fn legal(k: K, s: S, me: bool) -> bool {
+/// FMI 3.0 (sections 3.2, 4.2 and 5.2, eventModeUsed = false): may `k` be called in `s` on
+/// an instance of this interface?
+fn legal(k: K, s: S, kind: Kind) -> bool {
     use S::*;
+    let me = kind == Kind::Me;
     let running_me = me && matches!(s, Event | Continuous);
     match k {
         K::SetDebugLogging | K::Reset | K::FmuState | K::GetNumbers => true,
         K::Unsupported => false,
         K::EnterInit => s == Instantiated,
         K::ExitInit => s == Init,
-        K::Terminate => matches!(s, Step | Discarded | Event | Continuous),
+        K::Terminate => matches!(s, Step | Discarded | Event | Continuous | Clock),
         K::Get => !matches!(s, Instantiated),
-        K::Set => matches!(s, Instantiated | Init | Step | Event | Continuous),
+        K::Set => matches!(s, Instantiated | Init | Step | Event | Continuous | Clock),
+        K::Activate => kind == Kind::Se && s == Clock,
+        K::ClockTiming => kind == Kind::Se && matches!(s, Init | Clock),
         K::DoStep => !me && s == Step,
         K::SetTime | K::EnterEvent => running_me,
         K::SetStates | K::Completed => me && s == Continuous,
@@ -89,12 +100,25 @@ fn legal(k: K, s: S, me: bool) -> bool {
     }
 }
 
+/// The interface an instance was created for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kind {
+    Cs,
+    Me,
+    /// Scheduled Execution (the controller).
+    Se,
+}
+
 /// The state after an fmi3OK of `k` (None: unchanged).
-fn after_ok(k: K, me: bool) -> Option<S> {
+fn after_ok(k: K, kind: Kind) -> Option<S> {
     match k {
         K::Reset => Some(S::Instantiated),
         K::EnterInit => Some(S::Init),
-        K::ExitInit => Some(if me { S::Event } else { S::Step }),
+        K::ExitInit => Some(match kind {
+            Kind::Cs => S::Step,
+            Kind::Me => S::Event,
+            Kind::Se => S::Clock,
+        }),
         K::DoStep => Some(S::Step),
         K::Terminate => Some(S::Terminated),
         K::EnterEvent => Some(S::Event),
@@ -190,6 +214,7 @@ struct Inst {
     c: Instance,
     model: usize,
     me: bool,
+    kind: Kind,
     uid: u64,
     env: Box<Env>,
     /// None: unknown (after a restored mutated state, or an unexpected status).
@@ -220,6 +245,10 @@ struct Rec {
 }
 
 const SLOTS: usize = 4;
+/// The sample clock of the Scheduled Execution controller (src/fmi3/value_references.rs).
+const CLOCK_VR: Vr = 4000;
+/// Its interval: the default controlPeriod (only start values count as valid sets).
+const SAMPLE_PERIOD: f64 = 1e-3;
 const INSTANCES: usize = 3;
 
 struct World {
@@ -321,7 +350,7 @@ fn judge(w: &mut World, i: usize, k: K, args: Args, got: Status, what: &str) {
     let inst = w.insts[i].as_mut().expect("instance");
     let want = match inst.st {
         None => None,
-        Some(s) if !legal(k, s, inst.me) => Some(ERROR),
+        Some(s) if !legal(k, s, inst.kind) => Some(ERROR),
         Some(_) => match args {
             Args::Invalid => Some(ERROR),
             Args::Valid if !inst.tainted => Some(OK),
@@ -331,17 +360,17 @@ fn judge(w: &mut World, i: usize, k: K, args: Args, got: Status, what: &str) {
     if let Some(want) = want {
         if got != want {
             let st = inst.st;
-            let me = inst.me;
+            let kind = inst.kind;
             panic!(
                 "{what} in state {st:?} ({}, args {args:?}) answered {got}, expected {want}:\n  {}",
-                if me { "ME" } else { "CS" },
+                format!("{kind:?}"),
                 ctx(w)
             );
         }
     }
     match got {
         OK => {
-            if let Some(s) = after_ok(k, inst.me) {
+            if let Some(s) = after_ok(k, inst.kind) {
                 inst.st = Some(s);
             }
             if k == K::Reset {
@@ -811,6 +840,8 @@ unsafe fn one_call(w: &mut World, input: &mut Bytes) {
             }
             judge(w, i, K::Completed, args, got, "fmi3CompletedIntegratorStep");
         }
+        43 => activate(w, i, input),
+        44 => clock_timing(w, i, input),
         41 => {
             // Re-entrancy: arm (or disarm) the logger to call back into this instance.
             inst.env.reentry = input.below(7) as u8;
@@ -1146,8 +1177,8 @@ unsafe fn unsupported(w: &mut World, i: usize, input: &mut Bytes) {
             "fmi3GetOutputDerivatives",
         ),
         9 => (
-            fmi3GetIntervalDecimal(c, vrs.as_ptr(), k, d.as_mut_ptr(), q.as_mut_ptr()),
-            "fmi3GetIntervalDecimal",
+            fmi3SetShiftDecimal(c, vrs.as_ptr(), k, d.as_ptr()),
+            "fmi3SetShiftDecimal",
         ),
         10 => (
             fmi3GetIntervalFraction(
@@ -1161,8 +1192,8 @@ unsafe fn unsupported(w: &mut World, i: usize, input: &mut Bytes) {
             "fmi3GetIntervalFraction",
         ),
         11 => (
-            fmi3GetShiftDecimal(c, vrs.as_ptr(), k, d.as_mut_ptr()),
-            "fmi3GetShiftDecimal",
+            fmi3SetIntervalDecimal(c, vrs.as_ptr(), k, d.as_ptr()),
+            "fmi3SetIntervalDecimal",
         ),
         12 => (
             fmi3GetShiftFraction(c, vrs.as_ptr(), k, u.as_mut_ptr(), u.as_mut_ptr()),
@@ -1186,10 +1217,7 @@ unsafe fn unsupported(w: &mut World, i: usize, input: &mut Bytes) {
             fmi3SetShiftFraction(c, vrs.as_ptr(), k, u.as_ptr(), u.as_ptr()),
             "fmi3SetShiftFraction",
         ),
-        _ => (
-            fmi3ActivateModelPartition(c, vr, input.f64()),
-            "fmi3ActivateModelPartition",
-        ),
+        _ => (fmi3EnterStepMode(c), "fmi3EnterStepMode"),
     };
     assert!(
         d == [0.0; 4] && u == [0; 4] && q == [0; 4] && s == [0; 4] && r == [0; 4] && n == 0,
@@ -1605,6 +1633,8 @@ unsafe fn instantiate_op(w: &mut World, i: usize, input: &mut Bytes) {
     };
     let name = c"fuzz3".as_ptr();
     // (instance, Model Exchange, should succeed, has a logger)
+    let is_sampled = m.identifier == "TsFuzzyMrac";
+    let mut kind = Kind::Cs;
     let (c, me, valid, logged) = match variant {
         0..=179 => (cs(name, token, false, false, Some(log3)), false, true, true),
         180..=219 => (mex(name, token, Some(log3)), true, is_plant, true),
@@ -1624,8 +1654,10 @@ unsafe fn instantiate_op(w: &mut World, i: usize, input: &mut Bytes) {
             true,
         ),
         240..=243 => (mex(name, null(), Some(log3)), true, false, true),
-        244..=247 => (
-            fmi3InstantiateScheduledExecution(
+        // Scheduled Execution: the sampled-data controller only.
+        244..=251 => {
+            kind = Kind::Se;
+            let c = fmi3InstantiateScheduledExecution(
                 name,
                 token,
                 null(),
@@ -1636,12 +1668,10 @@ unsafe fn instantiate_op(w: &mut World, i: usize, input: &mut Bytes) {
                 null_mut(),
                 null_mut(),
                 null_mut(),
-            ),
-            false,
-            false,
-            true,
-        ),
-        248..=251 => (cs(name, token, false, false, None), false, true, false),
+            );
+            (c, false, is_sampled, true)
+        }
+        252 => (cs(name, token, false, false, None), false, true, false),
         _ => (mex(name, token, None), true, is_plant, false),
     };
     if !valid {
@@ -1663,18 +1693,21 @@ unsafe fn instantiate_op(w: &mut World, i: usize, input: &mut Bytes) {
         "instantiation variant {variant} of {} refused valid arguments",
         m.identifier
     );
+    if me {
+        kind = Kind::Me;
+    }
     env.c = c;
     let uid = w.next_uid;
     w.next_uid += 1;
     w.trace.push(format!(
-        "instance {i} := {} {} (variant {variant})",
-        m.identifier,
-        if me { "ME" } else { "CS" }
+        "instance {i} := {} {:?} (variant {variant})",
+        m.identifier, kind
     ));
     w.insts[i] = Some(Inst {
         c,
         model,
         me,
+        kind,
         uid,
         env,
         st: Some(S::Instantiated),
@@ -1685,4 +1718,81 @@ unsafe fn instantiate_op(w: &mut World, i: usize, input: &mut Bytes) {
         known: HashMap::new(),
         x_set: None,
     });
+}
+
+/// fmi3ActivateModelPartition of the sample clock: valid at the next tick (the shadow's time,
+/// which each activation moves one sample period on).
+unsafe fn activate(w: &mut World, i: usize, input: &mut Bytes) {
+    let inst = w.insts[i].as_mut().unwrap();
+    let mut args = Args::Valid;
+    let clock = if input.u8() < 230 {
+        CLOCK_VR
+    } else {
+        args = Args::Invalid;
+        [0, 3000, CLOCK_VR + 1, Vr::MAX][input.below(4)]
+    };
+    let t = match input.u8() {
+        0..=219 => inst.time,
+        220..=239 => {
+            args = Args::Invalid;
+            [f64::NAN, f64::INFINITY, inst.time + 1.0, inst.time - 1e-3][input.below(4)]
+        }
+        _ => {
+            args = combine(args, Args::Unsure);
+            input.f64()
+        }
+    };
+    let got = fmi3ActivateModelPartition(inst.c, clock, t);
+    if got == OK {
+        inst.time = t + SAMPLE_PERIOD;
+    }
+    judge(w, i, K::Activate, args, got, "fmi3ActivateModelPartition");
+}
+
+/// fmi3GetIntervalDecimal / fmi3GetShiftDecimal of the sample clock: the period (1 ms, the
+/// default controlPeriod) and shift 0.
+unsafe fn clock_timing(w: &mut World, i: usize, input: &mut Bytes) {
+    let inst = w.insts[i].as_mut().unwrap();
+    let n = input.below(3);
+    let mut args = Args::Valid;
+    let vrs: Vec<Vr> = (0..n)
+        .map(|_| {
+            if input.u8() < 230 {
+                CLOCK_VR
+            } else {
+                args = Args::Invalid;
+                [0, 3000, CLOCK_VR + 1][input.below(3)]
+            }
+        })
+        .collect();
+    if inst.kind != Kind::Se && args == Args::Valid {
+        // A Co-Simulation or Model Exchange instance has no clock to ask about.
+        args = Args::Unsure;
+    }
+    let mut v = [f64::NAN; 3];
+    let mut q = [-1i32; 3];
+    let vp = arr(input, vrs.as_ptr(), n, &mut args);
+    let shift = input.u8() & 1 == 1;
+    let (got, what) = if shift {
+        let o = arr_mut(input, v.as_mut_ptr(), n, &mut args);
+        (fmi3GetShiftDecimal(inst.c, vp, n, o), "fmi3GetShiftDecimal")
+    } else {
+        let o = arr_mut(input, v.as_mut_ptr(), n, &mut args);
+        let qp = arr_mut(input, q.as_mut_ptr(), n, &mut args);
+        (
+            fmi3GetIntervalDecimal(inst.c, vp, n, o, qp),
+            "fmi3GetIntervalDecimal",
+        )
+    };
+    if got == OK && args == Args::Valid && !inst.tainted {
+        let want = if shift { 0.0 } else { SAMPLE_PERIOD };
+        assert!(v[..n].iter().all(|&x| x == want), "{what} gave {v:?}");
+        if !shift {
+            assert!(
+                q[..n].iter().all(|&x| (0..=2).contains(&x)),
+                "qualifiers {q:?}"
+            );
+        }
+    }
+    judge(w, i, K::ClockTiming, args, got, what);
 }
