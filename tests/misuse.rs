@@ -28,9 +28,15 @@
 //! limits of internal plant steps (maxInternalStep) or controller samples (controlPeriod) is
 //! refused with fmi2Error (tiny positive parameter values such as f64::MIN_POSITIVE included).
 //!
+//! Model Exchange (tests/misuse/model_exchange.rs): random ME sequences on the plant against a
+//! shadow of the FMI 2.0 ME state machine, invalid arguments included, the derivatives checked
+//! against Eq. (27) (MISUSE_ME_SEQUENCES, default 100,000 in release, 5,000 in debug builds).
+//!
 //! A watchdog aborts the process (printing seed and sequence) if one sequence takes > 20 s.
 
 mod common;
+#[path = "misuse/model_exchange.rs"]
+mod model_exchange;
 
 use common::*;
 use std::ffi::{c_char, c_int, CStr, CString};
@@ -1913,4 +1919,22 @@ fn random_call_sequences_follow_the_state_machine() {
         "misuse: {count} sequences, {calls} calls in {:.2} s; log lines by status {statuses:?}",
         t0.elapsed().as_secs_f64()
     );
+}
+
+#[test]
+fn random_model_exchange_sequences_follow_the_state_machine() {
+    let seed = env_u64("MISUSE_SEED").unwrap_or_else(|| {
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .unwrap()
+            .as_nanos() as u64
+    });
+    let default = if cfg!(debug_assertions) {
+        5_000
+    } else {
+        100_000
+    };
+    let count = env_u64("MISUSE_ME_SEQUENCES").unwrap_or(default) as usize;
+    eprintln!("misuse (Model Exchange): MISUSE_SEED={seed} MISUSE_ME_SEQUENCES={count}");
+    model_exchange::random_model_exchange_sequences(seed, count);
 }
