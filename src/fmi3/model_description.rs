@@ -12,8 +12,8 @@ use crate::fmi::vocabulary::{Causality, Initial, VarType};
 use crate::fmi::xml::{attrs, enum_types, unit_definitions, AUTHOR};
 use std::fmt::Write as _;
 
-/// The FMI 3.0 CS capabilities this layer implements, whatever the model.
-pub const CAPABILITIES: &[(&str, &str)] = &[
+/// The capabilities every FMI 3.0 interface element of this layer states alike.
+const COMMON_CAPABILITIES: &[(&str, &str)] = &[
     ("needsExecutionTool", "false"),
     ("canBeInstantiatedOnlyOncePerProcess", "false"),
     ("canGetAndSetFMUState", "true"),
@@ -21,6 +21,10 @@ pub const CAPABILITIES: &[(&str, &str)] = &[
     ("providesDirectionalDerivatives", "false"),
     ("providesAdjointDerivatives", "false"),
     ("providesPerElementDependencies", "false"),
+];
+
+/// Co-Simulation, beyond the common ones (whatever the model).
+pub const CS_CAPABILITIES: &[(&str, &str)] = &[
     ("canHandleVariableCommunicationStepSize", "true"),
     ("maxOutputDerivativeOrder", "0"),
     ("providesIntermediateUpdate", "false"),
@@ -30,18 +34,22 @@ pub const CAPABILITIES: &[(&str, &str)] = &[
     ("providesEvaluateDiscreteStates", "false"),
 ];
 
-/// The FMI 3.0 ME capabilities, written only for a model with continuous states.
+/// Model Exchange (a model with continuous states), beyond the common ones.
 pub const ME_CAPABILITIES: &[(&str, &str)] = &[
-    ("needsExecutionTool", "false"),
-    ("canBeInstantiatedOnlyOncePerProcess", "false"),
-    ("canGetAndSetFMUState", "true"),
-    ("canSerializeFMUState", "true"),
-    ("providesDirectionalDerivatives", "false"),
-    ("providesAdjointDerivatives", "false"),
-    ("providesPerElementDependencies", "false"),
     ("needsCompletedIntegratorStep", "false"),
     ("providesEvaluateDiscreteStates", "false"),
 ];
+
+/// Scheduled Execution (fmu/fmi3/scheduled/) states only the common ones.
+pub const SE_CAPABILITIES: &[(&str, &str)] = &[];
+
+/// `<Element modelIdentifier=".." capabilities../>` of one interface type.
+fn interface_element(element: &str, id: &str, extra: &[(&str, &str)]) -> String {
+    let mut a = vec![("modelIdentifier", id.to_string())];
+    let all = COMMON_CAPABILITIES.iter().chain(extra);
+    a.extend(all.map(|&(k, v)| (k, v.to_string())));
+    format!("<{element}{}/>", attrs(&a))
+}
 
 /// An array's description: its elements' common text, the template of one array declaration
 /// with its indices named j and i, or each element's text (and unit, when they differ).
@@ -144,17 +152,6 @@ fn variable(
     lines
 }
 
-/// The FMI 3.0 Scheduled Execution capabilities (the archive fmu/fmi3/scheduled/).
-pub const SE_CAPABILITIES: &[(&str, &str)] = &[
-    ("needsExecutionTool", "false"),
-    ("canBeInstantiatedOnlyOncePerProcess", "false"),
-    ("canGetAndSetFMUState", "true"),
-    ("canSerializeFMUState", "true"),
-    ("providesDirectionalDerivatives", "false"),
-    ("providesAdjointDerivatives", "false"),
-    ("providesPerElementDependencies", "false"),
-];
-
 /// Which interfaces an FMI 3.0 archive describes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Archive {
@@ -199,20 +196,18 @@ fn generate_archive(iface: &Interface, token: &str, archive: Archive) -> String 
     ];
     line(0, &format!("<fmiModelDescription{}>", attrs(&root)));
     let me = iface.has_model_exchange() && !scheduled;
+    let id = iface.model_identifier;
     if scheduled {
-        let mut a = vec![("modelIdentifier", iface.model_identifier.to_string())];
-        a.extend(SE_CAPABILITIES.iter().map(|&(k, v)| (k, v.to_string())));
-        line(1, &format!("<ScheduledExecution{}/>", attrs(&a)));
+        line(
+            1,
+            &interface_element("ScheduledExecution", id, SE_CAPABILITIES),
+        );
     }
     if me {
-        let mut a = vec![("modelIdentifier", iface.model_identifier.to_string())];
-        a.extend(ME_CAPABILITIES.iter().map(|&(k, v)| (k, v.to_string())));
-        line(1, &format!("<ModelExchange{}/>", attrs(&a)));
+        line(1, &interface_element("ModelExchange", id, ME_CAPABILITIES));
     }
     if !scheduled {
-        let mut cs = vec![("modelIdentifier", iface.model_identifier.to_string())];
-        cs.extend(CAPABILITIES.iter().map(|&(k, v)| (k, v.to_string())));
-        line(1, &format!("<CoSimulation{}/>", attrs(&cs)));
+        line(1, &interface_element("CoSimulation", id, CS_CAPABILITIES));
     }
 
     unit_definitions(iface, &mut line);
