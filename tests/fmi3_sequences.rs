@@ -1,7 +1,12 @@
 //! Random FMI 3.0 call sequences (Co-Simulation for every model, Model Exchange for the plant)
 //! against a shadow of the FMI 3.0 state machine written here from the standard's tables: a
-//! legal call with valid arguments answers fmi3OK and moves the shadow, an illegal one answers
-//! fmi3Error and leaves the instance in the error state, and no call ever answers fmi3Fatal.
+//! legal call with valid arguments answers fmi3OK and moves the shadow; an illegal one, or one
+//! with a certainly invalid argument (one call in ten: unknown value reference, nValues other
+//! than the element count, null array or output pointer, NaN time, a non-positive step, wrong
+//! nx, a junk FMU state) answers fmi3Error with a log message and leaves the instance in the
+//! error state; no call ever answers fmi3Fatal. Values: `time` read back is the shadow's time
+//! (start, t + h after each step, fmi3SetTime's argument), the input just set is the one read
+//! back (else its start value), and the state vector just set is the one read back.
 //! Seeded (FMI3_SEED, FMI3_SEQUENCES); the failing sequence is printed.
 
 use std::ffi::{c_char, c_void, CString};
@@ -40,9 +45,11 @@ enum Op {
     SetStates,
     Derivatives,
     Completed,
+    GetU,
+    GetStates,
 }
 
-const OPS: [Op; 15] = [
+const OPS: [Op; 17] = [
     Op::EnterInit,
     Op::ExitInit,
     Op::DoStep,
@@ -58,6 +65,8 @@ const OPS: [Op; 15] = [
     Op::SetStates,
     Op::Derivatives,
     Op::Completed,
+    Op::GetU,
+    Op::GetStates,
 ];
 
 /// FMI 3.0 (sections 4.2 and 3.2): the state after a legal call, or None if it is illegal.
@@ -71,7 +80,7 @@ fn next(s: S, op: Op, me: bool) -> Option<S> {
         ExitInit => (s == Init).then_some(if me { Event } else { Step }),
         DoStep => legal_same(!me && s == Step),
         Terminate => matches!(s, Step | Event | Continuous).then_some(Terminated),
-        GetX => legal_same(matches!(
+        GetX | GetU => legal_same(matches!(
             s,
             Init | Step | Event | Continuous | Terminated | Error
         )),
@@ -82,7 +91,7 @@ fn next(s: S, op: Op, me: bool) -> Option<S> {
         EnterContinuous => (me && s == Event).then_some(Continuous),
         SetTime => legal_same(me && matches!(s, Event | Continuous)),
         SetStates | Completed => legal_same(me && s == Continuous),
-        Derivatives => {
+        Derivatives | GetStates => {
             legal_same(me && matches!(s, Init | Event | Continuous | Terminated | Error))
         }
     }
@@ -102,53 +111,145 @@ impl Rng {
     }
 }
 
-unsafe extern "C" fn quiet(_: *mut c_void, _: Status, _: *const c_char, _: *const c_char) {}
+/// Counts the fmi3Error messages (the environment is a `Cell<usize>`).
+unsafe extern "C" fn count_errors(
+    env: *mut c_void,
+    status: Status,
+    _: *const c_char,
+    _: *const c_char,
+) {
+    if status == Status::Error {
+        // SAFETY: the environment is the test's counter, alive for the instance's life.
+        let n = unsafe { &*(env as *const std::cell::Cell<usize>) };
+        n.set(n.get() + 1);
+    }
+}
 
-unsafe fn call(c: *mut c_void, op: Op, time: &mut f64, settable: (u32, f64)) -> Status {
+/// What the shadow knows of the values: `time`, the input's value, the state vector set.
+struct Values {
+    time: f64,
+    u: f64,
+    x: Option<[f64; 4]>,
+}
+
+/// One call; `bad` makes an argument certainly invalid. Returns the status and what was read.
+unsafe fn call(
+    c: *mut c_void,
+    op: Op,
+    bad: bool,
+    v: &mut Values,
+    settable: (u32, f64),
+) -> (Status, f64, [f64; 4]) {
     let (mut a, mut b, mut d, mut e, mut f) = (false, false, false, false, false);
     let mut t = 0.0;
     let x = [0.5, 0.1, 0.45, -0.2];
-    let mut out = [0.0; 4];
-    unsafe {
+    let mut out = [f64::NAN; 4];
+    let junk = [0x5a5a_5a5a_u64; 8];
+    let none = [0.0; 4];
+    let s = unsafe {
         match op {
             Op::EnterInit => fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0),
             Op::ExitInit => fmi3ExitInitializationMode(c),
             Op::DoStep => {
-                let s = fmi3DoStep(c, *time, 1e-3, true, &mut a, &mut b, &mut d, &mut t);
+                let (t0, h) = if bad { (v.time, -1e-3) } else { (v.time, 1e-3) };
+                let s = fmi3DoStep(c, t0, h, true, &mut a, &mut b, &mut d, &mut t);
                 if s == Status::Ok {
-                    *time = t;
+                    v.time = t;
                 }
                 s
             }
             Op::Terminate => fmi3Terminate(c),
-            Op::Reset => {
-                *time = 0.0;
-                fmi3Reset(c)
+            Op::Reset => fmi3Reset(c),
+            // `time` (every model has it, always a scalar); bad: an unknown value reference.
+            Op::GetX => {
+                let vr = if bad { 999_999u32 } else { 3000 };
+                let s = fmi3GetFloat64(c, &vr, 1, out.as_mut_ptr(), 1);
+                return (s, out[0], none);
             }
-            // `time` (every model has it, always a scalar).
-            Op::GetX => fmi3GetFloat64(c, [3000u32].as_ptr(), 1, out.as_mut_ptr(), 1),
-            Op::SetU => fmi3SetFloat64(c, &settable.0, 1, &settable.1, 1),
+            Op::GetU => {
+                // bad: nValues 2 for one scalar.
+                let n = if bad { 2 } else { 1 };
+                let s = fmi3GetFloat64(c, &settable.0, 1, out.as_mut_ptr(), n);
+                return (s, out[0], none);
+            }
+            Op::SetU => {
+                let value = settable.1 + 0.01;
+                let p = if bad {
+                    std::ptr::null()
+                } else {
+                    &value as *const f64
+                };
+                let s = fmi3SetFloat64(c, &settable.0, 1, p, 1);
+                if s == Status::Ok {
+                    v.u = value;
+                }
+                s
+            }
             Op::SaveRestore => {
                 let mut s = null_mut();
                 let r = fmi3GetFMUState(c, &mut s);
                 if r != Status::Ok {
-                    return r;
+                    return (r, 0.0, none);
                 }
-                let r = fmi3SetFMUState(c, s);
+                let arg = if bad { junk.as_ptr() as *mut c_void } else { s };
+                let r = fmi3SetFMUState(c, arg);
                 let f = fmi3FreeFMUState(c, &mut s);
                 r.max(f)
             }
             Op::EnterEvent => fmi3EnterEventMode(c),
             Op::UpdateDiscrete => {
-                fmi3UpdateDiscreteStates(c, &mut a, &mut b, &mut d, &mut e, &mut f, &mut t)
+                let p = if bad { null_mut() } else { &mut e as *mut bool };
+                fmi3UpdateDiscreteStates(c, &mut a, &mut b, &mut d, p, &mut f, &mut t)
             }
             Op::EnterContinuous => fmi3EnterContinuousTimeMode(c),
-            Op::SetTime => fmi3SetTime(c, 0.125),
-            Op::SetStates => fmi3SetContinuousStates(c, x.as_ptr(), 4),
-            Op::Derivatives => fmi3GetContinuousStateDerivatives(c, out.as_mut_ptr(), 4),
-            Op::Completed => fmi3CompletedIntegratorStep(c, true, &mut a, &mut b),
+            Op::SetTime => {
+                let t = if bad { f64::NAN } else { v.time + 0.125 };
+                let s = fmi3SetTime(c, t);
+                if s == Status::Ok {
+                    v.time = t;
+                }
+                s
+            }
+            Op::SetStates => {
+                let bad_x = [0.5, f64::INFINITY, 0.45, -0.2];
+                let s = if bad {
+                    fmi3SetContinuousStates(c, bad_x.as_ptr(), 4)
+                } else {
+                    fmi3SetContinuousStates(c, x.as_ptr(), 4)
+                };
+                if s == Status::Ok {
+                    v.x = Some(x);
+                }
+                s
+            }
+            Op::Derivatives => {
+                fmi3GetContinuousStateDerivatives(c, out.as_mut_ptr(), if bad { 3 } else { 4 })
+            }
+            Op::GetStates => {
+                let p = if bad { null_mut() } else { out.as_mut_ptr() };
+                let s = fmi3GetContinuousStates(c, p, 4);
+                return (s, 0.0, out);
+            }
+            Op::Completed => {
+                let p = if bad { null_mut() } else { &mut a as *mut bool };
+                fmi3CompletedIntegratorStep(c, true, p, &mut b)
+            }
         }
-    }
+    };
+    (s, 0.0, none)
+}
+
+/// The ops that take an argument `call` can make invalid.
+fn has_bad_variant(op: Op) -> bool {
+    !matches!(
+        op,
+        Op::EnterInit
+            | Op::ExitInit
+            | Op::Terminate
+            | Op::Reset
+            | Op::EnterEvent
+            | Op::EnterContinuous
+    )
 }
 
 #[test]
@@ -163,6 +264,8 @@ fn random_fmi3_sequences_follow_the_state_machine() {
         .unwrap_or(3000);
     let mut rng = Rng(seed);
     let name = CString::new("seq").unwrap();
+    let errors = Box::new(std::cell::Cell::new(0usize));
+    let env = &*errors as *const std::cell::Cell<usize> as *mut c_void;
     for k in 0..count {
         let spec = &MODELS[rng.below(MODELS.len())];
         let me = spec.model_identifier == "FlexibleJoint" && rng.below(2) == 0;
@@ -191,8 +294,8 @@ fn random_fmi3_sequences_follow_the_state_machine() {
                     std::ptr::null(),
                     false,
                     false,
-                    null_mut(),
-                    Some(quiet),
+                    env,
+                    Some(count_errors),
                 )
             } else {
                 fmi3InstantiateCoSimulation(
@@ -205,8 +308,8 @@ fn random_fmi3_sequences_follow_the_state_machine() {
                     false,
                     std::ptr::null(),
                     0,
-                    null_mut(),
-                    Some(quiet),
+                    env,
+                    Some(count_errors),
                     null_mut(),
                 )
             }
@@ -217,13 +320,22 @@ fn random_fmi3_sequences_follow_the_state_machine() {
             spec.model_identifier
         );
         let mut shadow = S::Instantiated;
-        let mut time = 0.0;
+        let mut values = Values {
+            time: 0.0,
+            u: settable.1,
+            x: None,
+        };
         let mut trace = Vec::new();
         for _ in 0..(5 + rng.below(25)) {
             let op = OPS[rng.below(OPS.len())];
-            let got = unsafe { call(c, op, &mut time, settable) };
-            trace.push(format!("{op:?} -> {got:?}"));
-            let want = next(shadow, op, me);
+            let bad = has_bad_variant(op) && rng.below(10) == 0;
+            let before = errors.get();
+            let (got, read, states) = unsafe { call(c, op, bad, &mut values, settable) };
+            trace.push(format!(
+                "{op:?}{} -> {got:?}",
+                if bad { " (invalid argument)" } else { "" }
+            ));
+            let want = if bad { None } else { next(shadow, op, me) };
             let ctx = || {
                 format!(
                     "sequence {k} (FMI3_SEED={seed}) of {} ({}): {trace:?}",
@@ -236,9 +348,34 @@ fn random_fmi3_sequences_follow_the_state_machine() {
                 Some(s) => {
                     assert_eq!(got, Status::Ok, "legal call refused: {}", ctx());
                     shadow = s;
+                    match op {
+                        Op::GetX => assert_eq!(read, values.time, "time: {}", ctx()),
+                        Op::GetU => assert_eq!(read, values.u, "input: {}", ctx()),
+                        Op::GetStates if values.x.is_some() => {
+                            assert_eq!(Some(states), values.x, "states: {}", ctx())
+                        }
+                        Op::Reset => {
+                            values = Values {
+                                time: 0.0,
+                                u: settable.1,
+                                x: None,
+                            }
+                        }
+                        _ => {}
+                    }
                 }
                 None => {
-                    assert_eq!(got, Status::Error, "illegal call accepted: {}", ctx());
+                    assert_eq!(
+                        got,
+                        Status::Error,
+                        "illegal call or invalid argument accepted: {}",
+                        ctx()
+                    );
+                    assert!(
+                        errors.get() > before,
+                        "fmi3Error without a message: {}",
+                        ctx()
+                    );
                     shadow = S::Error;
                 }
             }
