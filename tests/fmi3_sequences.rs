@@ -14,6 +14,7 @@ use std::ptr::null_mut;
 use tsfuzzy_fmu::fmi::vocabulary::{Causality, VarType, Variability};
 use tsfuzzy_fmu::fmi2::types::Status;
 use tsfuzzy_fmu::fmi3::exports::*;
+use tsfuzzy_fmu::fmi3::scheduled_execution::{fmi3GetIntervalDecimal, fmi3GetShiftDecimal};
 use tsfuzzy_fmu::models::registry::MODELS;
 use tsfuzzy_fmu::{fmi3InstantiateCoSimulation, fmi3InstantiateModelExchange};
 
@@ -382,4 +383,60 @@ fn random_fmi3_sequences_follow_the_state_machine() {
         }
         unsafe { fmi3FreeInstance(c) };
     }
+}
+
+/// A Co-Simulation instance has no clock (only the Scheduled Execution controller declares
+/// `sampleClock`, value reference 4000): fmi3GetShiftDecimal and fmi3GetIntervalDecimal of that
+/// value reference must be refused as unknown, with a message. Found by fuzz/fmi3_call_sequences;
+/// fails today (fmi3GetShiftDecimal answers fmi3OK with shift 0 on every Co-Simulation
+/// instance), so ignored until src/fmi3/scheduled_execution.rs checks the interface.
+#[test]
+#[ignore = "defect in src/fmi3: clock queries accepted on Co-Simulation instances"]
+fn clock_queries_on_a_co_simulation_instance_are_refused() {
+    let name = CString::new("noclock").unwrap();
+    let mut wrong = Vec::new();
+    for spec in MODELS.iter() {
+        let token = CString::new(spec.guid).unwrap();
+        let errors = Box::new(std::cell::Cell::new(0usize));
+        let env = &*errors as *const std::cell::Cell<usize> as *mut c_void;
+        // SAFETY: valid strings, callback and buffers; the instance is freed once.
+        unsafe {
+            let c = fmi3InstantiateCoSimulation(
+                name.as_ptr(),
+                token.as_ptr(),
+                std::ptr::null(),
+                false,
+                false,
+                false,
+                false,
+                std::ptr::null(),
+                0,
+                env,
+                Some(count_errors),
+                null_mut(),
+            );
+            assert!(!c.is_null());
+            let init = |c| fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0);
+            let (vr, mut shift, mut interval, mut q) = (4000u32, [7.0], [7.0], [7i32]);
+            assert_eq!(init(c), Status::Ok);
+            let s = fmi3GetShiftDecimal(c, &vr, 1, shift.as_mut_ptr());
+            if s != Status::Error {
+                wrong.push(format!(
+                    "{}: fmi3GetShiftDecimal answered {s:?}, shift {shift:?}",
+                    spec.model_identifier
+                ));
+            }
+            assert_eq!(fmi3Reset(c), Status::Ok);
+            assert_eq!(init(c), Status::Ok);
+            let s = fmi3GetIntervalDecimal(c, &vr, 1, interval.as_mut_ptr(), q.as_mut_ptr());
+            if s != Status::Error {
+                wrong.push(format!(
+                    "{}: fmi3GetIntervalDecimal answered {s:?}, interval {interval:?}",
+                    spec.model_identifier
+                ));
+            }
+            fmi3FreeInstance(c);
+        }
+    }
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
 }

@@ -90,7 +90,7 @@ fn legal(k: K, s: S, kind: Kind) -> bool {
         K::Get => !matches!(s, Instantiated),
         K::Set => matches!(s, Instantiated | Init | Step | Event | Continuous | Clock),
         K::Activate => kind == Kind::Se && s == Clock,
-        K::ClockTiming => kind == Kind::Se && matches!(s, Init | Clock),
+        K::ClockTiming => matches!(s, Init | Clock),
         K::DoStep => !me && s == Step,
         K::SetTime | K::EnterEvent => running_me,
         K::SetStates | K::Completed => me && s == Continuous,
@@ -1766,7 +1766,10 @@ unsafe fn clock_timing(w: &mut World, i: usize, input: &mut Bytes) {
         })
         .collect();
     if inst.kind != Kind::Se && args == Args::Valid {
-        // A Co-Simulation or Model Exchange instance has no clock to ask about.
+        // A Co-Simulation or Model Exchange instance has no clock: an empty query may go
+        // either way, and the clock's value reference is unknown there, but the layer answers
+        // fmi3OK (a known defect, reproduced by tests/fmi3_sequences.rs::
+        // clock_queries_on_a_co_simulation_instance_are_refused), so no claim either way.
         args = Args::Unsure;
     }
     let mut v = [f64::NAN; 3];
