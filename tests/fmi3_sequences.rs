@@ -387,11 +387,10 @@ fn random_fmi3_sequences_follow_the_state_machine() {
 
 /// A Co-Simulation instance has no clock (only the Scheduled Execution controller declares
 /// `sampleClock`, value reference 4000): fmi3GetShiftDecimal and fmi3GetIntervalDecimal of that
-/// value reference must be refused as unknown, with a message. Found by fuzz/fmi3_call_sequences;
-/// fails today (fmi3GetShiftDecimal answers fmi3OK with shift 0 on every Co-Simulation
-/// instance), so ignored until src/fmi3/scheduled_execution.rs checks the interface.
+/// value reference must be refused as unknown, with a message. Found by fuzz/fmi3_call_sequences
+/// (fmi3GetShiftDecimal answered fmi3OK with shift 0 on every Co-Simulation instance); fixed in
+/// src/fmi3/scheduled_execution.rs, which now checks the interface type.
 #[test]
-#[ignore = "defect in src/fmi3: clock queries accepted on Co-Simulation instances"]
 fn clock_queries_on_a_co_simulation_instance_are_refused() {
     let name = CString::new("noclock").unwrap();
     let mut wrong = Vec::new();

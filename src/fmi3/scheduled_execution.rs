@@ -7,7 +7,7 @@
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
 use super::exports::{guarded, Fmi3Instance};
-use super::instance::Instance;
+use super::instance::{Instance, Kind};
 use super::state_machine::Call;
 use super::value_references::{CLOCK_NAME, CLOCK_VR};
 use crate::fmi2::ffi::{slice, slice_mut};
@@ -22,7 +22,13 @@ const INTERVAL_CHANGED: i32 = 2;
 /// a period absorbs the rounding of k * period against repeated additions.
 const TICK_TOLERANCE: f64 = 1e-6;
 
+/// Only a Scheduled Execution instance has the clock; any other value reference is unknown.
 fn refuse_other_clocks(inst: &mut Instance, function: &str, vrs: &[u32]) -> Result<(), Status> {
+    if inst.kind != Kind::ScheduledExecution && !vrs.is_empty() {
+        return Err(inst.fail(&format!(
+            "{function}: this instance has no clock ({CLOCK_NAME} belongs to the Scheduled Execution interface)"
+        )));
+    }
     match vrs.iter().find(|&&r| r != CLOCK_VR) {
         Some(r) => Err(inst.fail(&format!(
             "{function}: value reference {r} is not a clock of this FMU (its one clock is {CLOCK_NAME} = {CLOCK_VR})"
