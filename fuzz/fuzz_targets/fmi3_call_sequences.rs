@@ -1766,11 +1766,10 @@ unsafe fn clock_timing(w: &mut World, i: usize, input: &mut Bytes) {
         })
         .collect();
     if inst.kind != Kind::Se && args == Args::Valid {
-        // A Co-Simulation or Model Exchange instance has no clock: an empty query may go
-        // either way, and the clock's value reference is unknown there, but the layer answers
-        // fmi3OK (a known defect, reproduced by tests/fmi3_sequences.rs::
-        // clock_queries_on_a_co_simulation_instance_are_refused), so no claim either way.
-        args = Args::Unsure;
+        // A Co-Simulation or Model Exchange instance has no clock: its value reference is
+        // unknown there (the defect this target found, fixed in a57c6ae); an empty query may
+        // go either way.
+        args = if n > 0 { Args::Invalid } else { Args::Unsure };
     }
     let mut v = [f64::NAN; 3];
     let mut q = [-1i32; 3];
