@@ -552,6 +552,38 @@ fn expand<T: Fmi3Type>(
     }
 }
 
+/// The engine value references behind the master's (vr, nvr), checked against nValues, in the
+/// instance's scratch buffer taken out of it (`run_with` puts it back).
+///
+/// # Safety
+/// `vr` is null or holds nvr elements (FMI's contract).
+unsafe fn engine_vrs<T: Fmi3Type>(
+    inst: &mut Instance,
+    function: &str,
+    (vr, nvr): (*const Vr, usize),
+    n_values: usize,
+) -> Result<Vec<u32>, Status> {
+    // SAFETY: the caller's contract; null with nvr > 0 is refused by `slice`.
+    let Some(vrs) = (unsafe { slice(vr, nvr) }) else {
+        return Err(inst.fail(&format!(
+            "{function}: null valueReferences with nValueReferences > 0"
+        )));
+    };
+    expand::<T>(inst, function, vrs, n_values)?;
+    Ok(std::mem::take(&mut inst.scratch_vrs))
+}
+
+/// Runs `f` with the engine value references and gives the scratch buffer back.
+fn run_with(
+    inst: &mut Instance,
+    vrs: Vec<u32>,
+    f: impl FnOnce(&mut Instance, &[u32]) -> Status,
+) -> Status {
+    let s = f(inst, &vrs);
+    inst.scratch_vrs = vrs;
+    s
+}
+
 /// The body of every fmi3GetXXX of a type with variables.
 ///
 /// # Safety
@@ -559,27 +591,19 @@ fn expand<T: Fmi3Type>(
 unsafe fn get_values<T: Fmi3Type>(
     c: Fmi3Instance,
     function: &'static str,
-    (vr, nvr): (*const Vr, usize),
+    vr: (*const Vr, usize),
     (values, n_values): (*mut T, usize),
 ) -> Status {
-    // SAFETY: forwarded under the caller's contract; null arrays are refused by `slice`.
+    // SAFETY: forwarded under the caller's contract; null arrays are refused by `slice_mut`.
     unsafe {
         guarded(c, Call::Get, function, |inst| {
-            let Some(vrs) = slice(vr, nvr) else {
-                return inst.fail(&format!(
-                    "{function}: null valueReferences with nValueReferences > 0"
-                ));
-            };
-            if let Err(s) = expand::<T>(inst, function, vrs, n_values) {
-                return s;
+            match engine_vrs::<T>(inst, function, vr, n_values) {
+                Ok(vrs) => run_with(inst, vrs, |inst, vrs| match slice_mut(values, n_values) {
+                    Some(out) => T::get(inst, vrs, out),
+                    None => inst.fail(&format!("{function}: null values with nValues > 0")),
+                }),
+                Err(s) => s,
             }
-            let Some(out) = slice_mut(values, n_values) else {
-                return inst.fail(&format!("{function}: null values with nValues > 0"));
-            };
-            let engine_vrs = std::mem::take(&mut inst.scratch_vrs);
-            let s = T::get(inst, &engine_vrs, out);
-            inst.scratch_vrs = engine_vrs;
-            s
         })
     }
 }
@@ -591,27 +615,19 @@ unsafe fn get_values<T: Fmi3Type>(
 unsafe fn set_values<T: Fmi3Type>(
     c: Fmi3Instance,
     function: &'static str,
-    (vr, nvr): (*const Vr, usize),
+    vr: (*const Vr, usize),
     (values, n_values): (*const T, usize),
 ) -> Status {
     // SAFETY: forwarded under the caller's contract; null arrays are refused by `slice`.
     unsafe {
         guarded(c, Call::Set, function, |inst| {
-            let Some(vrs) = slice(vr, nvr) else {
-                return inst.fail(&format!(
-                    "{function}: null valueReferences with nValueReferences > 0"
-                ));
-            };
-            if let Err(s) = expand::<T>(inst, function, vrs, n_values) {
-                return s;
+            match engine_vrs::<T>(inst, function, vr, n_values) {
+                Ok(vrs) => run_with(inst, vrs, |inst, vrs| match slice(values, n_values) {
+                    Some(vals) => T::set(inst, function, vrs, vals),
+                    None => inst.fail(&format!("{function}: null values with nValues > 0")),
+                }),
+                Err(s) => s,
             }
-            let Some(vals) = slice(values, n_values) else {
-                return inst.fail(&format!("{function}: null values with nValues > 0"));
-            };
-            let engine_vrs = std::mem::take(&mut inst.scratch_vrs);
-            let s = T::set(inst, function, &engine_vrs, vals);
-            inst.scratch_vrs = engine_vrs;
-            s
         })
     }
 }

@@ -7,6 +7,8 @@
 
 #![allow(dead_code, non_snake_case, clippy::missing_safety_doc)]
 
+pub mod model_exchange;
+
 use libloading::Library;
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::path::{Path, PathBuf};

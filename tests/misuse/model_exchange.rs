@@ -12,57 +12,10 @@
 //! Seeded like the CS part (MISUSE_SEED); count MISUSE_ME_SEQUENCES (default 100,000 in release,
 //! 5,000 in debug builds).
 
+use super::common::model_exchange::*;
 use super::common::*;
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
-
-#[repr(C)]
-#[derive(Default)]
-struct EventInfo {
-    new_discrete_states_needed: Boolean,
-    terminate_simulation: Boolean,
-    nominals_changed: Boolean,
-    values_changed: Boolean,
-    next_event_time_defined: Boolean,
-    next_event_time: Real,
-}
-
-type Vector = unsafe extern "C" fn(Component, *mut Real, usize) -> Status;
-
-struct Me {
-    set_time: unsafe extern "C" fn(Component, Real) -> Status,
-    set_states: unsafe extern "C" fn(Component, *const Real, usize) -> Status,
-    get_states: Vector,
-    get_derivatives: Vector,
-    get_nominals: Vector,
-    get_event_indicators: Vector,
-    enter_event_mode: unsafe extern "C" fn(Component) -> Status,
-    enter_continuous: unsafe extern "C" fn(Component) -> Status,
-    new_discrete_states: unsafe extern "C" fn(Component, *mut EventInfo) -> Status,
-    completed_step: unsafe extern "C" fn(Component, Boolean, *mut Boolean, *mut Boolean) -> Status,
-}
-
-fn me() -> Me {
-    let lib = &api().lib;
-    macro_rules! sym {
-        ($name:literal) => {
-            // SAFETY: our own library's export, with the C signature of fmi2Functions.h.
-            unsafe { *lib.get(concat!($name, "\0").as_bytes()).expect($name) }
-        };
-    }
-    Me {
-        set_time: sym!("fmi2SetTime"),
-        set_states: sym!("fmi2SetContinuousStates"),
-        get_states: sym!("fmi2GetContinuousStates"),
-        get_derivatives: sym!("fmi2GetDerivatives"),
-        get_nominals: sym!("fmi2GetNominalsOfContinuousStates"),
-        get_event_indicators: sym!("fmi2GetEventIndicators"),
-        enter_event_mode: sym!("fmi2EnterEventMode"),
-        enter_continuous: sym!("fmi2EnterContinuousTimeMode"),
-        new_discrete_states: sym!("fmi2NewDiscreteStates"),
-        completed_step: sym!("fmi2CompletedIntegratorStep"),
-    }
-}
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum S {
