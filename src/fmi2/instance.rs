@@ -53,7 +53,7 @@ pub struct Instance {
 }
 
 /// Relative tolerance for matching the master's communication point with the FMU's time.
-const TIME_TOLERANCE: f64 = 1e-8;
+pub const TIME_TOLERANCE: f64 = 1e-8;
 
 impl Instance {
     pub fn new(spec: &'static ModelSpec, log: Log) -> Self {

@@ -11,16 +11,13 @@ use super::instance::{Instance, Kind};
 use super::state_machine::Call;
 use super::value_references::{CLOCK_NAME, CLOCK_VR};
 use crate::fmi2::ffi::{slice, slice_mut};
+use crate::fmi2::instance::TIME_TOLERANCE;
 use crate::fmi2::types::Status;
 
 /// fmi3IntervalQualifier.
 const INTERVAL_NOT_YET_KNOWN: i32 = 0;
 const INTERVAL_UNCHANGED: i32 = 1;
 const INTERVAL_CHANGED: i32 = 2;
-
-/// Ticks are compared to the engine's clock, which adds the period step by step: this much of
-/// a period absorbs the rounding of k * period against repeated additions.
-const TICK_TOLERANCE: f64 = 1e-6;
 
 /// Only a Scheduled Execution instance has the clock; any other value reference is unknown.
 fn refuse_other_clocks(inst: &mut Instance, function: &str, vrs: &[u32]) -> Result<(), Status> {
@@ -54,15 +51,17 @@ pub unsafe extern "C" fn fmi3ActivateModelPartition(
                 return inst.fail("fmi3ActivateModelPartition: the sample period is unknown");
             };
             let next = inst.engine.time();
-            if !activation_time.is_finite()
-                || (activation_time - next).abs() > TICK_TOLERANCE * period
-            {
+            // The tolerance of a Co-Simulation communication point (rounding of k * period).
+            let tol = TIME_TOLERANCE * next.abs().max(1.0);
+            if !activation_time.is_finite() || (activation_time - next).abs() > tol {
                 let msg = format!(
                     "{function}: activationTime = {activation_time} is not the next tick of {CLOCK_NAME} (every {period} s from the start time): the next tick is t = {next:.9} s"
                 );
                 return inst.fail(&msg);
             }
-            let status = inst.engine.do_step(next, period);
+            // From the master's tick, as a Co-Simulation master's communication point: the
+            // engine's clock follows the master's t_k and never drifts from k * period.
+            let status = inst.engine.do_step(activation_time, period);
             if status == Status::Ok {
                 inst.activation_time = Some(activation_time);
             }
