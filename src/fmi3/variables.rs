@@ -1,8 +1,9 @@
 //! The FMI 3.0 view of an interface: the scalar families `name[i]` and `name[j,i]` of the
 //! declarations become one array variable each (with `Dimension`s, row-major, as FMI 3.0
 //! serializes arrays), everything else stays a scalar. Built once per instance, so a get/set
-//! looks a value reference up by binary search and expands it to the engine's consecutive
-//! scalar value references without allocating.
+//! looks a value reference up in a table indexed by it (one load: a binary search was a third of
+//! a controller sample's cost) and expands it to the engine's consecutive scalar value
+//! references without allocating.
 
 use super::value_references::fmi3_vr;
 use crate::fmi::interface::{Interface, Variable};
@@ -93,12 +94,12 @@ fn dims_of(indices: &[Vec<u32>]) -> Option<Vec<u32>> {
     (total as usize == indices.len()).then_some(dims)
 }
 
-/// The FMI 3.0 variables of an interface, sorted by value reference for lookup.
+/// The FMI 3.0 variables of an interface, with a lookup table by value reference.
 #[derive(Clone, Debug)]
 pub struct Fmi3Variables {
     vars: Vec<Fmi3Variable>,
-    /// (FMI 3.0 value reference, index into `vars`), sorted.
-    by_vr: Vec<(u32, usize)>,
+    /// By FMI 3.0 value reference: 1 + the index into `vars`, or 0 for no variable.
+    by_vr: Vec<u32>,
     /// The largest number of values one get/set of distinct variables can move.
     pub scalars: usize,
 }
@@ -145,12 +146,11 @@ impl Fmi3Variables {
             });
             i = range.end;
         }
-        let mut by_vr: Vec<(u32, usize)> = vars
-            .iter()
-            .enumerate()
-            .map(|(k, v)| (v.value_reference, k))
-            .collect();
-        by_vr.sort_unstable();
+        let len = vars.iter().map(|v| v.value_reference as usize + 1).max();
+        let mut by_vr = vec![0u32; len.unwrap_or(0)];
+        for (k, v) in vars.iter().enumerate() {
+            by_vr[v.value_reference as usize] = k as u32 + 1;
+        }
         let scalars = vars.iter().map(Fmi3Variable::count).sum();
         Fmi3Variables {
             vars,
@@ -166,8 +166,8 @@ impl Fmi3Variables {
 
     /// The variable with this FMI 3.0 value reference.
     pub fn find(&self, vr: u32) -> Option<&Fmi3Variable> {
-        let k = self.by_vr.binary_search_by_key(&vr, |&(r, _)| r).ok()?;
-        Some(&self.vars[self.by_vr[k].1])
+        let k = *self.by_vr.get(vr as usize)?;
+        k.checked_sub(1).map(|k| &self.vars[k as usize])
     }
 
     /// The FMI 3.0 variable one of whose elements is the interface variable `name`.
