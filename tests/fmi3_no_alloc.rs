@@ -16,6 +16,10 @@ use tsfuzzy_fmu::fmi3::variables::Fmi3Variables;
 use tsfuzzy_fmu::fmi3InstantiateCoSimulation;
 use tsfuzzy_fmu::models::registry::MODELS;
 
+#[path = "common/step_inputs.rs"]
+mod step_inputs;
+use step_inputs::input_value;
+
 struct CountingAlloc;
 static ARMED: AtomicBool = AtomicBool::new(false);
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
@@ -47,24 +51,6 @@ fn counted<R>(f: impl FnOnce() -> R) -> (R, usize) {
     let r = f();
     ARMED.store(false, Ordering::SeqCst);
     (r, ALLOCATIONS.load(Ordering::SeqCst))
-}
-
-/// Inputs that keep every model in its normal range (as in tests/no_alloc.rs).
-fn input_value(name: &str, t: f64) -> f64 {
-    let (s, c) = t.sin_cos();
-    match name {
-        "x[1]" => 0.5 * s + 0.01,
-        "x[2]" => 0.5 * c,
-        "x[3]" => 0.51 * s,
-        "x[4]" => 0.51 * c,
-        "qd" => 0.5 * s,
-        "qd_d1" => 0.5 * c,
-        "qd_d2" => -0.5 * s,
-        "qd_d3" => -0.5 * c,
-        "qd_d4" => 0.5 * s,
-        "u" => 0.3 * s,
-        _ => 0.0,
-    }
 }
 
 #[test]

@@ -21,6 +21,9 @@ use tsfuzzy_fmu::models::registry::MODELS;
 
 #[path = "common/linked.rs"]
 mod linked;
+#[path = "common/step_inputs.rs"]
+mod step_inputs;
+use step_inputs::input_value;
 
 struct CountingAlloc;
 
@@ -88,25 +91,6 @@ fn counted<R>(f: impl FnOnce() -> R) -> (R, usize, Option<String>) {
 const H: f64 = 1e-3;
 const WARMUP: usize = 10;
 const ITERATIONS: usize = 1000;
-
-/// Inputs that stay physically meaningful for every model: a controller tracking a slow sine
-/// (measured link slightly off the reference), a plant torque of a few tenths of N·m.
-fn input_value(name: &str, t: f64) -> f64 {
-    let (s, c) = t.sin_cos();
-    match name {
-        "x[1]" => 0.5 * s + 0.01,
-        "x[2]" => 0.5 * c,
-        "x[3]" => 0.51 * s,
-        "x[4]" => 0.51 * c,
-        "qd" => 0.5 * s,
-        "qd_d1" => 0.5 * c,
-        "qd_d2" => -0.5 * s,
-        "qd_d3" => -0.5 * c,
-        "qd_d4" => 0.5 * s,
-        "u" => 0.3 * s,
-        _ => 0.0,
-    }
-}
 
 struct Phase {
     set: usize,

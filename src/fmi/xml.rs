@@ -1,7 +1,9 @@
 //! The pieces of modelDescription.xml that FMI 2.0 and FMI 3.0 write alike: attribute escaping,
-//! the unit definitions and the list of enumeration types in use.
+//! the unit definitions, the enumeration types in use and their items, the log categories and
+//! the default experiment.
 
 use super::interface::Interface;
+use super::log_category::LogCategory;
 use super::vocabulary::{EnumType, VarType};
 
 /// The `author` attribute of every modelDescription.xml.
@@ -55,4 +57,36 @@ pub fn enum_types(iface: &Interface) -> Vec<&'static EnumType> {
         }
     }
     enums
+}
+
+/// The `<Item>`s of an enumeration type at `depth` (values 1, 2, ... in declaration order; the
+/// same element in FMI 2.0's SimpleType/Enumeration and FMI 3.0's EnumerationType).
+pub fn enum_items(e: &EnumType, depth: usize, line: &mut dyn FnMut(usize, &str)) {
+    for (k, (name, description)) in e.items.iter().enumerate() {
+        let item = [
+            ("name", name.to_string()),
+            ("value", (k + 1).to_string()),
+            ("description", description.to_string()),
+        ];
+        line(depth, &format!("<Item{}/>", attrs(&item)));
+    }
+}
+
+/// `<LogCategories>` and `<DefaultExperiment>`, written alike by both standards.
+pub fn log_categories_and_experiment(iface: &Interface, line: &mut dyn FnMut(usize, &str)) {
+    line(1, "<LogCategories>");
+    for c in LogCategory::ALL {
+        let a = [
+            ("name", c.name().to_string()),
+            ("description", c.description().to_string()),
+        ];
+        line(2, &format!("<Category{}/>", attrs(&a)));
+    }
+    line(1, "</LogCategories>");
+    let exp = [
+        ("startTime", "0".to_string()),
+        ("stopTime", format!("{}", iface.stop_time)),
+        ("stepSize", format!("{}", iface.step_size)),
+    ];
+    line(1, &format!("<DefaultExperiment{}/>", attrs(&exp)));
 }

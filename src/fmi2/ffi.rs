@@ -7,7 +7,7 @@ use super::handle::{self, Handle};
 use super::instance::{Instance, Snapshot};
 use super::logger::{emit, Log};
 use super::model::ModelSpec;
-use super::state_machine::{Call, State};
+use super::state_machine::Call;
 use super::states;
 use super::types::*;
 use std::ffi::{c_int, CStr, CString};
@@ -24,30 +24,8 @@ pub unsafe fn with_instance(
     function: &'static str,
     f: impl FnOnce(&mut Instance) -> Status,
 ) -> Status {
-    // SAFETY: the caller's contract; `exclusive` hands the instance to one call at a time.
-    unsafe {
-        handle::exclusive(c, function, |inst: &mut Instance| {
-            if inst.state == State::Fatal {
-                return Status::Fatal;
-            }
-            if inst.log.tracing() {
-                inst.log.log(Status::Ok, function);
-            }
-            match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
-                Ok(status) => status,
-                Err(_) => {
-                    inst.state = State::Fatal;
-                    inst.log.log(
-                        Status::Fatal,
-                        &format!(
-                            "{function}: internal error (panic caught); the instance is unusable"
-                        ),
-                    );
-                    Status::Fatal
-                }
-            }
-        })
-    }
+    // SAFETY: the caller's contract.
+    unsafe { handle::call(c, function, f) }
 }
 
 /// Whether `n` elements of `T` can form a slice (at most isize::MAX bytes): a larger nvr or

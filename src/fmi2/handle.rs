@@ -13,6 +13,7 @@ use super::logger::Log;
 use super::states;
 use super::types::Status;
 use std::cell::UnsafeCell;
+use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
 
 /// Marks a live handle so a stale or foreign pointer is refused instead of used (best effort).
@@ -29,6 +30,9 @@ pub trait Guarded {
     fn log(&self) -> &Log;
     /// The owner id of the instance's FMU states (freed with the instance).
     fn owner_id(&self) -> u64;
+    fn is_fatal(&self) -> bool;
+    /// After a caught panic: every later call answers Fatal.
+    fn make_fatal(&mut self);
 }
 
 impl Guarded for Instance {
@@ -38,6 +42,12 @@ impl Guarded for Instance {
     }
     fn owner_id(&self) -> u64 {
         self.id
+    }
+    fn is_fatal(&self) -> bool {
+        self.state == super::state_machine::State::Fatal
+    }
+    fn make_fatal(&mut self) {
+        self.state = super::state_machine::State::Fatal;
     }
 }
 
@@ -118,6 +128,41 @@ pub unsafe fn exclusive<T: Guarded>(
         h.busy.store(IDLE, Ordering::Release);
     }
     status
+}
+
+/// What every call on an instance does around its body, in both standards: `exclusive`, then
+/// Fatal after a fatal error, the call trace (log category Calls), and a panic of the body
+/// caught and answered with Fatal (a panic never crosses the C boundary).
+///
+/// # Safety
+/// As for `handle`.
+pub unsafe fn call<T: Guarded>(
+    c: *mut std::ffi::c_void,
+    function: &str,
+    f: impl FnOnce(&mut T) -> Status,
+) -> Status {
+    // SAFETY: the caller's contract; `exclusive` hands the instance to one call at a time.
+    unsafe {
+        exclusive(c, function, |inst: &mut T| {
+            if inst.is_fatal() {
+                return Status::Fatal;
+            }
+            if inst.log().tracing() {
+                inst.log().log(Status::Ok, function);
+            }
+            match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
+                Ok(status) => status,
+                Err(_) => {
+                    inst.make_fatal();
+                    let msg = format!(
+                        "{function}: internal error (panic caught); the instance is unusable"
+                    );
+                    inst.log().log(Status::Fatal, &msg);
+                    Status::Fatal
+                }
+            }
+        })
+    }
 }
 
 /// fmi2FreeInstance: frees now if idle, or defers to the call in progress.

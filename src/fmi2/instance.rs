@@ -649,6 +649,12 @@ impl Instance {
         self.time
     }
 
+    /// The current value of a Real parameter, read in place (the FMI 3.0 layer's sample period):
+    /// no state check, no refresh of calculated outputs.
+    pub fn parameter_value(&self, vr: u32) -> f64 {
+        self.values.reals[vr as usize]
+    }
+
     pub fn start_time(&self) -> f64 {
         self.start_time
     }

@@ -5,9 +5,10 @@
 //! output in InitialUnknowns. Declared ranges appear as min/max (the closed hull of the range).
 
 use crate::fmi::interface::{Interface, Variable};
-use crate::fmi::log_category::LogCategory;
 use crate::fmi::vocabulary::{Causality, Initial, VarType};
-use crate::fmi::xml::{attrs, enum_types, unit_definitions, AUTHOR};
+use crate::fmi::xml::{
+    attrs, enum_items, enum_types, log_categories_and_experiment, unit_definitions, AUTHOR,
+};
 use std::fmt::Write as _;
 
 /// The optional FMI 2.0 CS capabilities this layer implements, whatever the model.
@@ -144,35 +145,14 @@ fn render(iface: &Interface, guid: &str) -> String {
                 &format!("<SimpleType{}>", attrs(&[("name", e.name.to_string())])),
             );
             line(3, "<Enumeration>");
-            for (k, (name, description)) in e.items.iter().enumerate() {
-                let item = [
-                    ("name", name.to_string()),
-                    ("value", (k + 1).to_string()),
-                    ("description", description.to_string()),
-                ];
-                line(4, &format!("<Item{}/>", attrs(&item)));
-            }
+            enum_items(e, 4, &mut line);
             line(3, "</Enumeration>");
             line(2, "</SimpleType>");
         }
         line(1, "</TypeDefinitions>");
     }
 
-    line(1, "<LogCategories>");
-    for c in LogCategory::ALL {
-        let a = [
-            ("name", c.name().to_string()),
-            ("description", c.description().to_string()),
-        ];
-        line(2, &format!("<Category{}/>", attrs(&a)));
-    }
-    line(1, "</LogCategories>");
-    let exp = [
-        ("startTime", "0".to_string()),
-        ("stopTime", format!("{}", iface.stop_time)),
-        ("stepSize", format!("{}", iface.step_size)),
-    ];
-    line(1, &format!("<DefaultExperiment{}/>", attrs(&exp)));
+    log_categories_and_experiment(iface, &mut line);
 
     // The 1-based ScalarVariable index of a variable (the interface check made every
     // derivative's state exist).

@@ -71,6 +71,12 @@ impl Guarded for Instance {
     fn owner_id(&self) -> u64 {
         self.engine.id
     }
+    fn is_fatal(&self) -> bool {
+        self.engine.is_fatal()
+    }
+    fn make_fatal(&mut self) {
+        self.engine.make_fatal();
+    }
 }
 
 impl Instance {
@@ -123,16 +129,14 @@ impl Instance {
     }
 
     /// The sample period (Scheduled Execution), read from the engine's parameter values.
-    pub fn sample_period(&mut self) -> Option<f64> {
-        let vr = self.period_vr?;
-        let mut p = [f64::NAN];
-        (self.engine.get_real(&[vr], &mut p) == Status::Ok).then_some(p[0])
+    pub fn sample_period(&self) -> Option<f64> {
+        self.period_vr.map(|vr| self.engine.parameter_value(vr))
     }
 
     /// `time`: in Scheduled Execution the last activation time (the engine has stepped one
     /// period past it: the master's activationTime, unless an FMU state restored since moved
     /// the engine elsewhere), else the engine's time.
-    pub fn time(&mut self) -> f64 {
+    pub fn time(&self) -> f64 {
         let t = self.engine.time();
         if self.kind != Kind::ScheduledExecution || t <= self.engine.start_time() {
             return t;

@@ -7,9 +7,10 @@
 use super::value_references::{CLOCK_NAME, CLOCK_VR, TIME_VR};
 use super::variables::{Fmi3Variable, Fmi3Variables};
 use crate::fmi::interface::{Interface, Variable};
-use crate::fmi::log_category::LogCategory;
 use crate::fmi::vocabulary::{Causality, Initial, VarType};
-use crate::fmi::xml::{attrs, enum_types, unit_definitions, AUTHOR};
+use crate::fmi::xml::{
+    attrs, enum_items, enum_types, log_categories_and_experiment, unit_definitions, AUTHOR,
+};
 use std::fmt::Write as _;
 
 /// The capabilities every FMI 3.0 interface element of this layer states alike.
@@ -95,18 +96,19 @@ fn variable(
     let unit = head
         .unit
         .filter(|_| elements.iter().all(|e| e.unit == head.unit));
+    let clock = clock.filter(|_| matches!(v.causality, Causality::Input | Causality::Output));
+    let variability = match clock {
+        Some(_) => "discrete",
+        None => v.variability.as_str(),
+    };
     let mut a = vec![
         ("name", v.name.clone()),
         ("valueReference", v.value_reference.to_string()),
         ("description", description(iface, v, unit.is_some())),
         ("causality", v.causality.as_str().to_string()),
-        ("variability", v.variability.as_str().to_string()),
+        ("variability", variability.to_string()),
     ];
-    let clock = clock.filter(|_| matches!(v.causality, Causality::Input | Causality::Output));
-    if let Some(c) = clock {
-        a[4].1 = "discrete".to_string();
-        a.push(("clocks", c.to_string()));
-    }
+    a.extend(clock.map(|c| ("clocks", c.to_string())));
     a.extend(v.initial.map(|i| ("initial", i.as_str().to_string())));
     // FMI 3.0 writes an array's start values as one space-separated list, row-major.
     let start = |f: &dyn Fn(f64) -> String| {
@@ -223,34 +225,13 @@ fn generate_archive(iface: &Interface, token: &str, archive: Archive) -> String 
                     attrs(&[("name", e.name.to_string())])
                 ),
             );
-            for (k, (name, description)) in e.items.iter().enumerate() {
-                let item = [
-                    ("name", name.to_string()),
-                    ("value", (k + 1).to_string()),
-                    ("description", description.to_string()),
-                ];
-                line(3, &format!("<Item{}/>", attrs(&item)));
-            }
+            enum_items(e, 3, &mut line);
             line(2, "</EnumerationType>");
         }
         line(1, "</TypeDefinitions>");
     }
 
-    line(1, "<LogCategories>");
-    for c in LogCategory::ALL {
-        let a = [
-            ("name", c.name().to_string()),
-            ("description", c.description().to_string()),
-        ];
-        line(2, &format!("<Category{}/>", attrs(&a)));
-    }
-    line(1, "</LogCategories>");
-    let exp = [
-        ("startTime", "0".to_string()),
-        ("stopTime", format!("{}", iface.stop_time)),
-        ("stepSize", format!("{}", iface.step_size)),
-    ];
-    line(1, &format!("<DefaultExperiment{}/>", attrs(&exp)));
+    log_categories_and_experiment(iface, &mut line);
 
     line(1, "<ModelVariables>");
     let time = [
