@@ -4,6 +4,7 @@
 #![deny(unsafe_op_in_unsafe_fn)]
 
 pub mod control;
+pub mod engine;
 pub mod fmi;
 pub mod fmi2;
 pub mod fmi3;

@@ -5,14 +5,16 @@
 //! that no existing variable moved.
 
 use std::ffi::CString;
+use std::sync::Arc;
+use tsfuzzy_fmu::engine::instance::Instance;
+use tsfuzzy_fmu::engine::logger::Log;
+use tsfuzzy_fmu::engine::model::{Model, ModelSpec, StepError};
+use tsfuzzy_fmu::engine::values::Values;
 use tsfuzzy_fmu::fmi::declaration::{Decl, RealVar};
 use tsfuzzy_fmu::fmi::Interface;
-use tsfuzzy_fmu::fmi2::instance::Instance;
-use tsfuzzy_fmu::fmi2::logger::Log;
-use tsfuzzy_fmu::fmi2::model::{Model, ModelSpec, StepError};
+use tsfuzzy_fmu::fmi2::logger::Fmi2Logger;
 use tsfuzzy_fmu::fmi2::model_description;
 use tsfuzzy_fmu::fmi2::types::Status;
-use tsfuzzy_fmu::fmi2::values::Values;
 use tsfuzzy_fmu::models::declarations::{
     ControllerInputVars, ControllerOutputVars, ControllerParameterVars, EstimatorOutputVars,
     EstimatorVars, SamplePeriodVars, TS_FUZZY_MRAC, UNITS,
@@ -112,7 +114,7 @@ fn the_new_output_is_in_the_xml_and_nothing_moved() {
 #[test]
 fn the_new_output_is_dispatched_by_its_value_reference() {
     let log = Log::new(
-        linked::null_callbacks(),
+        Arc::new(Fmi2Logger(linked::null_callbacks())),
         CString::new("plus").unwrap(),
         false,
     );

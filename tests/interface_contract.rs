@@ -3,7 +3,9 @@
 //!   name, type, causality and unit (new variables are fine, changed ones are not);
 //! - the README's "FMU interfaces" tables are the generator's output
 //!   (`cargo run --bin interface_tables`);
-//! - the FMI layers (`src/fmi`, `src/fmi2`, `src/fmi3`) name no model: it imports nothing from `crate::models`.
+//! - the layers import one way: `src/fmi` (declarations) and `src/engine` name neither standard's
+//!   binding, `src/fmi2` and `src/fmi3` name nothing of each other, and no FMI layer names a
+//!   model (`crate::models`, `crate::control`, `crate::plant`).
 
 use std::path::Path;
 use tsfuzzy_fmu::models::{documentation, registry};
@@ -63,22 +65,80 @@ fn readme_interface_tables_are_generated() {
     );
 }
 
+/// Whether a line of code (comments cut off) names the crate module `module`: `crate::fmi2`
+/// and `$crate::fmi2::..` name `fmi2`, `crate::fmi::..` and `crate::fmi2_instantiate` do not.
+fn names_module(line: &str, module: &str) -> bool {
+    let code = line.split("//").next().unwrap_or("");
+    let pattern = format!("crate::{module}");
+    code.match_indices(&pattern).any(|(i, _)| {
+        let next = code[i + pattern.len()..].chars().next();
+        !next.is_some_and(|c| c.is_alphanumeric() || c == '_')
+    }) || code.contains(&format!("mod {module};"))
+}
+
+/// Every .rs file under `dir`, recursively.
+fn rust_files(dir: &Path) -> Vec<std::path::PathBuf> {
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            files.extend(rust_files(&path));
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            files.push(path);
+        }
+    }
+    files
+}
+
 #[test]
-fn the_fmi_layer_imports_nothing_from_the_models() {
-    for dir in ["src/fmi", "src/fmi2", "src/fmi3"] {
-        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);
-        for entry in std::fs::read_dir(&dir).unwrap() {
-            let path = entry.unwrap().path();
+fn the_import_scanner_sees_a_crate_path() {
+    assert!(names_module("use crate::fmi2::handle::Guarded;", "fmi2"));
+    assert!(names_module("let t: &[$crate::fmi2::x::Y] = $t;", "fmi2"));
+    assert!(names_module(
+        "    crate::models::registry::MODELS",
+        "models"
+    ));
+    assert!(!names_module(
+        "use crate::fmi::interface::Interface;",
+        "fmi2"
+    ));
+    assert!(!names_module("use crate::fmi2::handle;", "fmi"));
+    assert!(!names_module("crate::fmi2_instantiate!(T);", "fmi2"));
+    assert!(!names_module("/// as `crate::fmi2::handle` does", "fmi2"));
+}
+
+/// The layers import one way: domain (`control`, `plant`) and declarations (`fmi`) <- engine <-
+/// the bindings of each standard (`fmi2`, `fmi3`), which know nothing of each other; no FMI
+/// layer names a model (`models` plugs in through the `Model` trait and the crate root).
+#[test]
+fn the_layers_import_one_way() {
+    const DOMAIN: [&str; 3] = ["models", "control", "plant"];
+    let rules: [(&str, &[&str]); 4] = [
+        ("src/fmi", &["engine", "fmi2", "fmi3"]),
+        ("src/engine", &["fmi2", "fmi3"]),
+        ("src/fmi2", &["fmi3"]),
+        ("src/fmi3", &["fmi2"]),
+    ];
+    let mut found = Vec::new();
+    for (dir, forbidden) in rules {
+        for path in rust_files(&Path::new(env!("CARGO_MANIFEST_DIR")).join(dir)) {
             let text = std::fs::read_to_string(&path).unwrap();
             for (i, line) in text.lines().enumerate() {
-                let code = line.split("//").next().unwrap_or("");
-                assert!(
-                    !code.contains("models::") && !code.contains("mod models"),
-                    "{}:{}: the FMI layer must not name crate::models: {line}",
-                    path.display(),
-                    i + 1
-                );
+                for module in forbidden.iter().chain(&DOMAIN) {
+                    if names_module(line, module) {
+                        found.push(format!(
+                            "{}:{}: names crate::{module}: {line}",
+                            path.display(),
+                            i + 1
+                        ));
+                    }
+                }
             }
         }
     }
+    assert!(
+        found.is_empty(),
+        "imports against the layering:\n{}",
+        found.join("\n")
+    );
 }

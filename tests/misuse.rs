@@ -5,7 +5,7 @@
 //! Model Exchange type, ...), makes 5..=30 random calls among all 34 functions with random
 //! (valid, unknown, null, NaN/inf/huge, garbage) arguments, then frees everything. The shadow
 //! keeps its own copy of the state masks (written from the FMI 2.0 standard / Reference FMUs,
-//! mirroring src/fmi2/state_machine.rs) and asserts every return code:
+//! mirroring src/engine/state_machine.rs) and asserts every return code:
 //!   * an illegal call (state mask) always returns fmi2Error and moves to the error state;
 //!   * a legal call with invalid arguments returns fmi2Error (-> error state);
 //!   * a legal call with valid arguments returns fmi2OK (fmi2Discard allowed only where the

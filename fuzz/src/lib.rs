@@ -424,7 +424,7 @@ impl Drop for CpuBudget {
 
 // ------------------------------------------------------------------ serialized-state framing
 
-/// Offsets of the format in src/fmi2/serialization.rs: magic (8) | version u32 | total length u64.
+/// Offsets of the format in src/engine/serialization.rs: magic (8) | version u32 | total length u64.
 pub const LENGTH_AT: usize = 12;
 pub const HEADER_LEN: usize = 20;
 pub const CHECKSUM_LEN: usize = 8;

@@ -9,12 +9,12 @@
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
 use super::ffi::*;
-use super::handle;
-use super::instance::Instance;
-use super::serialization;
-use super::state_machine::{Call, State};
-use super::states;
 use super::types::*;
+use crate::engine::handle;
+use crate::engine::instance::Instance;
+use crate::engine::serialization;
+use crate::engine::state_machine::{Call, State};
+use crate::engine::states;
 use std::ffi::{c_char, c_int, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -132,7 +132,7 @@ macro_rules! fmi2_instantiate {
             _visible: $crate::fmi2::types::Fmi2Boolean,
             logging_on: $crate::fmi2::types::Fmi2Boolean,
         ) -> $crate::fmi2::types::Fmi2Component {
-            let table: &'static [$crate::fmi2::model::ModelSpec] = $table;
+            let table: &'static [$crate::engine::model::ModelSpec] = $table;
             // SAFETY: the master's arguments, forwarded unchanged under the same contract.
             let args = (instance_name, fmu_type, guid, functions, logging_on);
             unsafe { $crate::fmi2::ffi::instantiate(table, args) }

@@ -3,15 +3,19 @@
 //! of exports (get/set, status queries) share. Every unsafe operation is here or in
 //! `exports.rs`, each in its own block with the reason it holds.
 
-use super::handle::{self, Handle};
-use super::instance::{Instance, Snapshot};
-use super::logger::{emit, Log};
-use super::model::ModelSpec;
-use super::state_machine::Call;
-use super::states;
+use super::handle::Handle;
+use super::logger::{emit, Fmi2Logger};
 use super::types::*;
+pub use crate::engine::c_arrays::{fits, slice, slice_mut};
+use crate::engine::handle;
+use crate::engine::instance::{Instance, Snapshot};
+use crate::engine::logger::Log;
+use crate::engine::model::ModelSpec;
+use crate::engine::state_machine::Call;
+use crate::engine::states;
 use std::ffi::{c_int, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::Arc;
 
 /// Runs `f` on the instance behind `c`, or answers fmi2Error for a null/stale component or an
 /// instance busy in another call (see `handle.rs`).
@@ -28,41 +32,10 @@ pub unsafe fn with_instance(
     unsafe { handle::call(c, function, f) }
 }
 
-/// Whether `n` elements of `T` can form a slice (at most isize::MAX bytes): a larger nvr or
-/// size cannot describe a real array and is refused before any slice is formed.
-pub fn fits<T>(n: usize) -> bool {
-    n <= isize::MAX as usize / std::mem::size_of::<T>().max(1)
-}
-
 pub fn too_large(inst: &mut Instance, function: &str, n: usize) -> Status {
     inst.fail(&format!(
         "{function}: count {n} is too large for an array (exceeds isize::MAX bytes)"
     ))
-}
-
-/// A slice from a C array, or None if the pointer is null while n > 0.
-///
-/// # Safety
-/// A non-null `p` points to `n` initialized elements that outlive `'a` and are not written.
-pub unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    match (n, p.is_null() || !fits::<T>(n)) {
-        (0, _) => Some(&[]),
-        (_, true) => None,
-        // SAFETY: non-null with n elements (at most isize::MAX bytes), by the caller's contract.
-        _ => Some(unsafe { std::slice::from_raw_parts(p, n) }),
-    }
-}
-
-/// # Safety
-/// A non-null `p` points to `n` elements writable for `'a` and not aliased.
-pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    match (n, p.is_null() || !fits::<T>(n)) {
-        (0, _) => Some(&mut []),
-        (_, true) => None,
-        // SAFETY: non-null with n writable elements (at most isize::MAX bytes), by the caller's
-        // contract.
-        _ => Some(unsafe { std::slice::from_raw_parts_mut(p, n) }),
-    }
 }
 
 pub fn null_array(inst: &mut Instance, function: &str) -> Status {
@@ -312,7 +285,11 @@ pub unsafe fn instantiate(
             ));
             return std::ptr::null_mut();
         }
-        let log = Log::new(callbacks, name, logging_on != FMI2_FALSE);
+        let log = Log::new(
+            Arc::new(Fmi2Logger(callbacks)),
+            name,
+            logging_on != FMI2_FALSE,
+        );
         let mut inst = Instance::new(spec, log);
         inst.model_exchange = model_exchange;
         Box::into_raw(Box::new(Handle::new(inst))) as Fmi2Component

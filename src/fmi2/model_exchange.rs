@@ -6,8 +6,8 @@
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
 use super::ffi::*;
-use super::instance::Instance;
 use super::types::*;
+use crate::engine::instance::Instance;
 
 /// fmi2EventInfo of fmi2FunctionTypes.h.
 #[repr(C)]

@@ -8,26 +8,27 @@
 
 #![allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
 
-use super::instance::{Instance, Kind, LogMessage};
+use super::instance::{Instance, Kind};
 use super::state_machine::Call;
+use super::types::LogMessage;
+pub use super::types::{Fmi3FmuState, Fmi3Instance, Status};
 use super::value_references::TIME_VR;
 use super::variables::Fmi3Variable;
+use crate::engine::c_arrays::{fits, slice, slice_mut};
+use crate::engine::handle::{self, Handle};
+use crate::engine::instance::Snapshot;
+use crate::engine::model::ModelSpec;
+use crate::engine::serialization;
+use crate::engine::states;
 use crate::fmi::vocabulary::BaseType;
-use crate::fmi2::ffi::{fits, slice, slice_mut};
-use crate::fmi2::handle::{self, Handle};
-use crate::fmi2::serialization;
-use crate::fmi2::states;
-use crate::fmi2::types::Status;
 use std::ffi::{c_char, c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-pub type Fmi3Instance = *mut c_void;
-pub type Fmi3FmuState = *mut c_void;
-type Vr = u32;
+type Vr = super::types::Fmi3ValueReference;
 
 /// Runs `f` on the instance behind `c`, or answers fmi3Error for a null or unknown instance
-/// or one busy in another call, and fmi3Fatal after a fatal error (`fmi2::handle::call`, shared
-/// with the FMI 2.0 layer).
+/// or one busy in another call, and fmi3Fatal after a fatal error (`engine::handle::call`, as
+/// in the FMI 2.0 binding).
 ///
 /// # Safety
 /// `c` is null or an instance from fmi3Instantiate* (possibly freed since: the magic word
@@ -133,10 +134,7 @@ impl InstantiateArgs {
 ///
 /// # Safety
 /// Each string null or NUL-terminated; `log_message` null or a valid callback.
-pub unsafe fn instantiate(
-    table: &'static [crate::fmi2::model::ModelSpec],
-    a: InstantiateArgs,
-) -> Fmi3Instance {
+pub unsafe fn instantiate(table: &'static [ModelSpec], a: InstantiateArgs) -> Fmi3Instance {
     let function = match a.kind {
         Kind::CoSimulation => "fmi3InstantiateCoSimulation",
         Kind::ModelExchange => "fmi3InstantiateModelExchange",
@@ -178,7 +176,7 @@ pub unsafe fn instantiate(
             return std::ptr::null_mut();
         };
         let token = token.to_string_lossy();
-        let Some(spec) = crate::fmi2::model::ModelSpec::find(table, &token) else {
+        let Some(spec) = ModelSpec::find(table, &token) else {
             report(&format!("fmi3InstantiateCoSimulation: instantiationToken {token} matches no model of this binary (modelDescription.xml and binary disagree)"));
             return std::ptr::null_mut();
         };
@@ -220,7 +218,7 @@ macro_rules! fmi3_instantiate {
             _required_intermediate_variables: *const u32,
             _n_required_intermediate_variables: usize,
             instance_environment: *mut ::std::ffi::c_void,
-            log_message: Option<$crate::fmi3::instance::LogMessage>,
+            log_message: Option<$crate::fmi3::types::LogMessage>,
             _intermediate_update: *mut ::std::ffi::c_void,
         ) -> *mut ::std::ffi::c_void {
             let args = $crate::fmi3::exports::InstantiateArgs {
@@ -234,7 +232,7 @@ macro_rules! fmi3_instantiate {
                     log_message,
                 )
             };
-            let table: &'static [$crate::fmi2::model::ModelSpec] = $table;
+            let table: &'static [$crate::engine::model::ModelSpec] = $table;
             // SAFETY: the master's arguments, forwarded under the same contract.
             unsafe { $crate::fmi3::exports::instantiate(table, args) }
         }
@@ -248,7 +246,7 @@ macro_rules! fmi3_instantiate {
             _visible: bool,
             logging_on: bool,
             instance_environment: *mut ::std::ffi::c_void,
-            log_message: Option<$crate::fmi3::instance::LogMessage>,
+            log_message: Option<$crate::fmi3::types::LogMessage>,
         ) -> *mut ::std::ffi::c_void {
             let args = $crate::fmi3::exports::InstantiateArgs::new(
                 $crate::fmi3::instance::Kind::ModelExchange,
@@ -257,7 +255,7 @@ macro_rules! fmi3_instantiate {
                 instance_environment,
                 log_message,
             );
-            let table: &'static [$crate::fmi2::model::ModelSpec] = $table;
+            let table: &'static [$crate::engine::model::ModelSpec] = $table;
             // SAFETY: the master's arguments, forwarded under the same contract.
             unsafe { $crate::fmi3::exports::instantiate(table, args) }
         }
@@ -273,7 +271,7 @@ macro_rules! fmi3_instantiate {
             _visible: bool,
             logging_on: bool,
             instance_environment: *mut ::std::ffi::c_void,
-            log_message: Option<$crate::fmi3::instance::LogMessage>,
+            log_message: Option<$crate::fmi3::types::LogMessage>,
             _clock_update: *mut ::std::ffi::c_void,
             _lock_preemption: *mut ::std::ffi::c_void,
             _unlock_preemption: *mut ::std::ffi::c_void,
@@ -285,7 +283,7 @@ macro_rules! fmi3_instantiate {
                 instance_environment,
                 log_message,
             );
-            let table: &'static [$crate::fmi2::model::ModelSpec] = $table;
+            let table: &'static [$crate::engine::model::ModelSpec] = $table;
             // SAFETY: the master's arguments, forwarded under the same contract.
             unsafe { $crate::fmi3::exports::instantiate(table, args) }
         }
@@ -724,7 +722,7 @@ fn with_snapshot(
     inst: &mut Instance,
     state: Fmi3FmuState,
     function: &str,
-    f: impl FnOnce(&mut Instance, &mut crate::fmi2::instance::Snapshot) -> Status,
+    f: impl FnOnce(&mut Instance, &mut Snapshot) -> Status,
 ) -> Status {
     match states::take(state, inst.engine.id, inst.engine.spec.model_identifier) {
         Ok(mut snap) => {

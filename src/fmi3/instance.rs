@@ -1,19 +1,17 @@
-//! One FMI 3.0 instance: the FMI 2.0 engine instance it drives (which logs into the master's
+//! One FMI 3.0 instance: the engine instance it drives (which logs into the master's
 //! fmi3LogMessageCallback with the FMI 3.0 names of the functions), its FMI 3.0 variable
 //! table, and scratch buffers sized at instantiation so get/set of arrays allocates nothing.
 
 use super::state_machine::{Call, State};
+use super::types::{Fmi3InstanceEnvironment, LogMessage, Status};
 use super::variables::Fmi3Variables;
-use crate::fmi2::handle::Guarded;
-use crate::fmi2::instance::Instance as Engine;
-use crate::fmi2::logger::{Log, MessageFn, Sink};
-use crate::fmi2::model::ModelSpec;
-use crate::fmi2::state_machine::State as EngineState;
-use crate::fmi2::types::Status;
-use std::ffi::{c_void, CString};
-
-/// fmi3LogMessageCallback(instanceEnvironment, status, category, message).
-pub type LogMessage = MessageFn;
+use crate::engine::handle::Guarded;
+use crate::engine::instance::Instance as Engine;
+use crate::engine::logger::{Log, Sink};
+use crate::engine::model::ModelSpec;
+use crate::engine::state_machine::State as EngineState;
+use std::ffi::{c_void, CStr, CString};
+use std::sync::Arc;
 
 /// The engine's messages name FMI 2.0 functions; the master called their FMI 3.0 counterparts.
 const RENAMES: &[(&str, &str)] = &[
@@ -36,6 +34,39 @@ fn fmi3_names(text: &str) -> String {
         text = text.replace(from, to);
     }
     text
+}
+
+/// The master's fmi3LogMessageCallback as the engine's sink: FMI 3.0 function names, no
+/// instance name (the master knows it from its environment pointer).
+struct MessageSink {
+    environment: Fmi3InstanceEnvironment,
+    callback: Option<LogMessage>,
+}
+
+// SAFETY: the instance environment is an opaque pointer owned by the master, handed back
+// unchanged; FMI lets a master drive different instances from different threads.
+unsafe impl Send for MessageSink {}
+// SAFETY: as for Send: nothing is read through the pointer here.
+unsafe impl Sync for MessageSink {}
+
+impl Sink for MessageSink {
+    fn emit(&self, _instance_name: &CStr, status: Status, category: &str, message: &str) {
+        let Some(callback) = self.callback else {
+            return;
+        };
+        let message = CString::new(fmi3_names(message).replace('\0', " ")).unwrap_or_default();
+        let category = CString::new(category).unwrap_or_default();
+        // SAFETY: the master promised a valid callback for the lifetime of the instance; both
+        // strings are NUL-terminated and outlive the call.
+        unsafe {
+            callback(
+                self.environment,
+                status,
+                category.as_ptr(),
+                message.as_ptr(),
+            )
+        };
+    }
 }
 
 /// The interface type the instance was created for.
@@ -87,12 +118,11 @@ impl Instance {
         (environment, log_message): (*mut c_void, Option<LogMessage>),
         kind: Kind,
     ) -> Instance {
-        let sink = Sink::Message {
+        let sink = Arc::new(MessageSink {
             environment,
             callback: log_message,
-            rewrite: fmi3_names,
-        };
-        let mut engine = Engine::new(spec, Log::with_sink(sink, name, logging_on));
+        });
+        let mut engine = Engine::new(spec, Log::new(sink, name, logging_on));
         engine.model_exchange = kind == Kind::ModelExchange;
         let period_vr = engine.iface.sample_period().map(|v| v.value_reference);
         let vars = Fmi3Variables::new(engine.iface);

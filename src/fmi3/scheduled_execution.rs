@@ -10,9 +10,9 @@ use super::exports::{guarded, Fmi3Instance};
 use super::instance::{Instance, Kind};
 use super::state_machine::Call;
 use super::value_references::{CLOCK_NAME, CLOCK_VR};
-use crate::fmi2::ffi::{slice, slice_mut};
-use crate::fmi2::instance::TIME_TOLERANCE;
-use crate::fmi2::types::Status;
+use crate::engine::c_arrays::{slice, slice_mut};
+use crate::engine::instance::TIME_TOLERANCE;
+use crate::engine::Status;
 
 /// fmi3IntervalQualifier.
 const INTERVAL_NOT_YET_KNOWN: i32 = 0;

@@ -9,7 +9,7 @@ use crate::control::{
     Controller, ControllerConfig, ControllerOutput, ControllerState, Estimator, FuzzyModel,
     NominalPlant,
 };
-use crate::fmi2::values::Values;
+use crate::engine::values::Values;
 
 /// Where a model keeps the controller's variables.
 #[derive(Clone, Copy, Debug)]

@@ -7,8 +7,8 @@
 
 use super::declarations::{FlexibleJointVars, PlantPhysicsVars, PlantStartVars, PLANT_START};
 use super::sensor_io::{read_sensors, write_measured};
-use crate::fmi2::model::{Model, StepError};
-use crate::fmi2::values::Values;
+use crate::engine::model::{Model, StepError};
+use crate::engine::values::Values;
 use crate::plant::sensor::{SensorConfig, Sensors, STATE_LEN as SENSOR_LEN};
 use crate::plant::{advance, substep_count, FlexibleJointParams};
 

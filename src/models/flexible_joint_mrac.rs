@@ -9,8 +9,8 @@ use super::declarations::{ClosedLoopVars, TRAJECTORY, TRAJECTORY_PARAMETERS};
 use super::flexible_joint::{check_substeps, read_plant_parameters};
 use super::sensor_io::{read_sensors, write_measured};
 use crate::control::{Controller, ControllerState, Trajectory};
-use crate::fmi2::model::{Model, StepError};
-use crate::fmi2::values::Values;
+use crate::engine::model::{Model, StepError};
+use crate::engine::values::Values;
 use crate::plant::sensor::{Sensors, STATE_LEN as SENSOR_LEN};
 use crate::plant::{advance, FlexibleJointParams};
 

@@ -6,8 +6,8 @@ use super::declarations::ALL;
 use super::flexible_joint::FlexibleJointModel;
 use super::flexible_joint_mrac::FlexibleJointMracModel;
 use super::ts_fuzzy_mrac::TsFuzzyMracModel;
+use crate::engine::model::{Model, ModelSpec};
 use crate::fmi::interface::Interface;
-use crate::fmi2::model::{Model, ModelSpec};
 use std::sync::OnceLock;
 
 // `GUIDS`: the GUID of each model of `declarations::ALL`, in that order, computed by build.rs.

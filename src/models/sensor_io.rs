@@ -2,7 +2,7 @@
 //! FMU and the closed-loop FMU so both measure identically.
 
 use super::declarations::{SensorOutputVars, SensorVars};
-use crate::fmi2::values::Values;
+use crate::engine::values::Values;
 use crate::plant::sensor::{SensorConfig, Sensors};
 
 pub fn read_sensors(v: &Values, s: &SensorVars) -> Result<Sensors, String> {

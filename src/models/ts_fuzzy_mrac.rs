@@ -11,8 +11,8 @@
 use super::controller_io::{self, ControllerVars};
 use super::declarations::TsFuzzyMracVars;
 use crate::control::{Controller, ControllerState};
-use crate::fmi2::model::{Model, StepError};
-use crate::fmi2::values::Values;
+use crate::engine::model::{Model, StepError};
+use crate::engine::values::Values;
 
 /// Communication points within this fraction of the period of a grid instant are on it.
 const GRID_TOLERANCE: f64 = 1e-9;

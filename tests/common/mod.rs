@@ -13,8 +13,8 @@ use libloading::Library;
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
+use tsfuzzy_fmu::engine::model::ModelSpec;
 use tsfuzzy_fmu::fmi::{BaseType, Causality, Interface, VarType, Variability};
-use tsfuzzy_fmu::fmi2::model::ModelSpec;
 use tsfuzzy_fmu::models::registry;
 
 // ------------------------------------------------------------------ C types (fmi2TypesPlatform.h)

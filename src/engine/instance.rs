@@ -1,11 +1,12 @@
-//! One FMU instance: the state machine, the variable values, the model, and every fmi2 operation
-//! in safe Rust. `exports.rs` turns C pointers into slices and calls these methods.
+//! One FMU instance: the state machine, the variable values, the model, and every operation a
+//! master can ask for, in safe Rust. The bindings turn C pointers into slices and call these
+//! methods; messages name the FMI 2.0 functions (the FMI 3.0 binding's sink renames them).
 
 use super::logger::Log;
 use super::model::{Model, ModelSpec, StepError};
 use super::state_machine::{Call, State};
-use super::types::Status;
 use super::values::{check_integer, Directory, Values};
+use super::Status;
 use crate::fmi::interface::{Interface, Variable};
 use crate::fmi::vocabulary::{BaseType, Causality};
 
@@ -642,6 +643,16 @@ impl Instance {
             State::StepComplete | State::StepFailed | State::StepCanceled
         );
         !(me_state && !self.model_exchange || cs_state && self.model_exchange)
+    }
+
+    /// Whether a caught panic made the instance unusable (every later call answers Fatal).
+    pub fn is_fatal(&self) -> bool {
+        self.state == State::Fatal
+    }
+
+    /// After a caught panic: every later call answers Fatal.
+    pub fn make_fatal(&mut self) {
+        self.state = State::Fatal;
     }
 
     /// The FMU's current time (the FMI 3.0 layer's independent variable).

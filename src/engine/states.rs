@@ -5,9 +5,11 @@
 //! freed with their instance; an instance may hold at most `MAX_PER_INSTANCE` of them.
 
 use super::instance::Snapshot;
-use super::types::Fmi2FmuState;
 use std::collections::BTreeMap;
 use std::sync::{Mutex, MutexGuard};
+
+/// An FMU state as the master holds it (fmi2FMUstate, fmi3FMUState): an opaque token.
+pub type FmuState = *mut std::ffi::c_void;
 
 /// Live states one instance may hold: far more than any master's backtracking needs, and a
 /// bound on what a master that forgets fmi2FreeFMUstate can make us allocate.
@@ -61,7 +63,7 @@ impl Refusal {
     }
 }
 
-fn key(state: Fmi2FmuState) -> u64 {
+fn key(state: FmuState) -> u64 {
     state as usize as u64
 }
 
@@ -76,7 +78,7 @@ fn check(e: &Entry, owner: u64, model: &str) -> Result<(), Refusal> {
 }
 
 /// Registers a new state of `owner`; refused (the snapshot is dropped) beyond the cap.
-pub fn insert(owner: u64, snapshot: Box<Snapshot>) -> Result<Fmi2FmuState, String> {
+pub fn insert(owner: u64, snapshot: Box<Snapshot>) -> Result<FmuState, String> {
     let mut r = registry();
     let count = r.per_owner.get(&owner).copied().unwrap_or(0);
     if count >= MAX_PER_INSTANCE {
@@ -94,30 +96,30 @@ pub fn insert(owner: u64, snapshot: Box<Snapshot>) -> Result<Fmi2FmuState, Strin
         },
     );
     *r.per_owner.entry(owner).or_insert(0) += 1;
-    Ok(token as usize as Fmi2FmuState)
+    Ok(token as usize as FmuState)
 }
 
 /// Whether `state` is a live state at all (of any instance).
-pub fn is_live(state: Fmi2FmuState) -> bool {
+pub fn is_live(state: FmuState) -> bool {
     registry().live.contains_key(&key(state))
 }
 
 /// Takes the snapshot out for the owner's use; give it back with `put_back`.
-pub fn take(state: Fmi2FmuState, owner: u64, model: &str) -> Result<Box<Snapshot>, Refusal> {
+pub fn take(state: FmuState, owner: u64, model: &str) -> Result<Box<Snapshot>, Refusal> {
     let mut r = registry();
     let e = r.live.get_mut(&key(state)).ok_or(Refusal::Unknown)?;
     check(e, owner, model)?;
     e.snapshot.take().ok_or(Refusal::Unknown)
 }
 
-pub fn put_back(state: Fmi2FmuState, snapshot: Box<Snapshot>) {
+pub fn put_back(state: FmuState, snapshot: Box<Snapshot>) {
     if let Some(e) = registry().live.get_mut(&key(state)) {
         e.snapshot = Some(snapshot);
     }
 }
 
 /// fmi2FreeFMUstate: forgets the state (its snapshot is dropped after the lock is released).
-pub fn remove(state: Fmi2FmuState, owner: u64, model: &str) -> Result<(), Refusal> {
+pub fn remove(state: FmuState, owner: u64, model: &str) -> Result<(), Refusal> {
     let entry = {
         let mut r = registry();
         let e = r.live.get(&key(state)).ok_or(Refusal::Unknown)?;
