@@ -3,8 +3,10 @@
 //! It also writes modelDescription/fmi3/<ModelIdentifier>.xml, the FMI 3.0 description of the same
 //! declarations (instantiation token = that GUID), which `cargo fmu` packs into fmu/fmi3/, and
 //! modelDescription/fmi3/scheduled/<Id>.xml for a sampled-data model (Scheduled Execution).
-//! It includes the standard-neutral declaration layer, the FMI 2.0 and FMI 3.0 XML writers and
-//! the model declarations: all dependency-free, and the library compiles the very same files.
+//! It includes the standard-neutral declaration layer (with the schema elements both standards
+//! share), the FMI 2.0 and FMI 3.0 schema structs that `quick-xml` serialises, and the model
+//! declarations: they need only `serde` and `quick-xml` (build-dependencies too), and the library
+//! compiles the very same files.
 
 #[allow(dead_code)]
 #[path = "src/models/declarations.rs"]

@@ -1,75 +1,329 @@
-//! Writes an `Interface` as FMI 2.0 Co-Simulation modelDescription.xml and hashes it into the
-//! GUID. Dependency-free: the library uses it for test-only models and `build.rs` includes it
-//! for the shipped ones. ModelStructure is derived by rule: every output is listed in Outputs
-//! with no direct feedthrough (our outputs change only in fmi2DoStep), and every calculated
-//! output in InitialUnknowns. Declared ranges appear as min/max (the closed hull of the range).
+//! The FMI 2.0 modelDescription.xml of an `Interface`: the schema (fmi2ModelDescription.xsd
+//! and the elements it includes) as `serde` structs that `quick-xml` writes and reads, their
+//! construction from the interface, and the GUID, a hash of the document. Needs only `serde` and
+//! `quick-xml`: the library uses it for test-only models and `build.rs` includes it for the
+//! shipped ones. ModelStructure is derived by rule: every output is listed in Outputs with no
+//! direct feedthrough (our outputs change only in fmi2DoStep), and every calculated output in
+//! InitialUnknowns. Declared ranges appear as min/max (the closed hull of the range).
 
 use crate::fmi::interface::{Interface, Variable};
-use crate::fmi::vocabulary::{Causality, Initial, VarType};
-use crate::fmi::xml::{
-    attrs, enum_items, enum_types, log_categories_and_experiment, unit_definitions, AUTHOR,
+use crate::fmi::schema::{
+    self, Causality, DefaultExperiment, Initial, Item, LogCategories, UnitDefinitions, Variability,
+    AUTHOR,
 };
-use std::fmt::Write as _;
+use crate::fmi::vocabulary::{self, VarType};
+use serde::{Deserialize, Serialize};
 
-/// The optional FMI 2.0 CS capabilities this layer implements, whatever the model.
-pub const CAPABILITIES: &[(&str, bool)] = &[
-    ("needsExecutionTool", false),
-    ("canHandleVariableCommunicationStepSize", true),
-    ("canInterpolateInputs", false),
-    ("maxOutputDerivativeOrder", false),
-    ("canRunAsynchronuously", false),
-    ("canBeInstantiatedOnlyOncePerProcess", false),
-    ("canNotUseMemoryManagementFunctions", true),
-    ("canGetAndSetFMUstate", true),
-    ("canSerializeFMUstate", true),
-    ("providesDirectionalDerivative", false),
-];
+/// `<fmiModelDescription>` of FMI 2.0.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(rename = "fmiModelDescription")]
+pub struct ModelDescription {
+    #[serde(rename = "@fmiVersion")]
+    pub fmi_version: String,
+    #[serde(rename = "@modelName")]
+    pub model_name: String,
+    #[serde(rename = "@guid")]
+    pub guid: String,
+    #[serde(rename = "@description")]
+    pub description: String,
+    #[serde(rename = "@author")]
+    pub author: String,
+    #[serde(rename = "@version")]
+    pub version: String,
+    #[serde(rename = "@license")]
+    pub license: String,
+    #[serde(rename = "@generationTool")]
+    pub generation_tool: String,
+    #[serde(
+        rename = "@generationDateAndTime",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub generation_date_and_time: Option<String>,
+    #[serde(rename = "@variableNamingConvention")]
+    pub variable_naming_convention: String,
+    #[serde(rename = "@numberOfEventIndicators")]
+    pub number_of_event_indicators: u32,
+    #[serde(
+        rename = "ModelExchange",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub model_exchange: Option<ModelExchange>,
+    #[serde(rename = "CoSimulation")]
+    pub co_simulation: CoSimulation,
+    #[serde(rename = "UnitDefinitions")]
+    pub unit_definitions: UnitDefinitions,
+    #[serde(
+        rename = "TypeDefinitions",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub type_definitions: Option<TypeDefinitions>,
+    #[serde(rename = "LogCategories")]
+    pub log_categories: LogCategories,
+    #[serde(rename = "DefaultExperiment")]
+    pub default_experiment: DefaultExperiment,
+    #[serde(rename = "ModelVariables")]
+    pub model_variables: ModelVariables,
+    #[serde(rename = "ModelStructure")]
+    pub model_structure: ModelStructure,
+}
 
-/// The FMI 2.0 ME capabilities, written only for a model with continuous states.
-pub const ME_CAPABILITIES: &[(&str, bool)] = &[
-    ("needsExecutionTool", false),
-    ("completedIntegratorStepNotNeeded", true),
-    ("canBeInstantiatedOnlyOncePerProcess", false),
-    ("canNotUseMemoryManagementFunctions", true),
-    ("canGetAndSetFMUstate", true),
-    ("canSerializeFMUstate", true),
-    ("providesDirectionalDerivative", false),
-];
+/// `<ModelExchange>`: the optional FMI 2.0 ME capabilities this layer implements (written
+/// only for a model with continuous states).
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct ModelExchange {
+    #[serde(rename = "@modelIdentifier")]
+    pub model_identifier: String,
+    #[serde(rename = "@needsExecutionTool")]
+    pub needs_execution_tool: bool,
+    #[serde(rename = "@completedIntegratorStepNotNeeded")]
+    pub completed_integrator_step_not_needed: bool,
+    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
+    pub can_be_instantiated_only_once_per_process: bool,
+    #[serde(rename = "@canNotUseMemoryManagementFunctions")]
+    pub can_not_use_memory_management_functions: bool,
+    #[serde(rename = "@canGetAndSetFMUstate")]
+    pub can_get_and_set_fmu_state: bool,
+    #[serde(rename = "@canSerializeFMUstate")]
+    pub can_serialize_fmu_state: bool,
+    #[serde(rename = "@providesDirectionalDerivative")]
+    pub provides_directional_derivative: bool,
+}
+
+/// `<CoSimulation>`: the optional FMI 2.0 CS capabilities this layer implements, whatever the
+/// model.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct CoSimulation {
+    #[serde(rename = "@modelIdentifier")]
+    pub model_identifier: String,
+    #[serde(rename = "@needsExecutionTool")]
+    pub needs_execution_tool: bool,
+    #[serde(rename = "@canHandleVariableCommunicationStepSize")]
+    pub can_handle_variable_communication_step_size: bool,
+    #[serde(rename = "@canInterpolateInputs")]
+    pub can_interpolate_inputs: bool,
+    #[serde(rename = "@maxOutputDerivativeOrder")]
+    pub max_output_derivative_order: u32,
+    #[serde(rename = "@canRunAsynchronuously")]
+    pub can_run_asynchronuously: bool,
+    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
+    pub can_be_instantiated_only_once_per_process: bool,
+    #[serde(rename = "@canNotUseMemoryManagementFunctions")]
+    pub can_not_use_memory_management_functions: bool,
+    #[serde(rename = "@canGetAndSetFMUstate")]
+    pub can_get_and_set_fmu_state: bool,
+    #[serde(rename = "@canSerializeFMUstate")]
+    pub can_serialize_fmu_state: bool,
+    #[serde(rename = "@providesDirectionalDerivative")]
+    pub provides_directional_derivative: bool,
+}
+
+impl ModelExchange {
+    /// What `src/fmi2/model_exchange.rs` implements.
+    pub fn new(model_identifier: &str) -> Self {
+        ModelExchange {
+            model_identifier: model_identifier.to_string(),
+            needs_execution_tool: false,
+            completed_integrator_step_not_needed: true,
+            can_be_instantiated_only_once_per_process: false,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            provides_directional_derivative: false,
+        }
+    }
+}
+
+impl CoSimulation {
+    /// What `src/fmi2/exports.rs` implements (memory is allocated in Rust, not by the master's
+    /// callbacks; FMU states are kept and serialised).
+    pub fn new(model_identifier: &str) -> Self {
+        CoSimulation {
+            model_identifier: model_identifier.to_string(),
+            needs_execution_tool: false,
+            can_handle_variable_communication_step_size: true,
+            can_interpolate_inputs: false,
+            max_output_derivative_order: 0,
+            can_run_asynchronuously: false,
+            can_be_instantiated_only_once_per_process: false,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            provides_directional_derivative: false,
+        }
+    }
+}
+
+/// `<TypeDefinitions>`: the enumeration types in use, each a `<SimpleType>`.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct TypeDefinitions {
+    #[serde(rename = "SimpleType", default)]
+    pub simple_types: Vec<SimpleType>,
+}
+
+/// `<SimpleType name><Enumeration>items</Enumeration></SimpleType>`.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct SimpleType {
+    #[serde(rename = "@name")]
+    pub name: String,
+    #[serde(rename = "Enumeration")]
+    pub enumeration: Enumeration,
+}
+
+/// The `<Enumeration>` of a SimpleType.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct Enumeration {
+    #[serde(rename = "Item", default)]
+    pub items: Vec<Item>,
+}
+
+/// `<ModelVariables>`.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct ModelVariables {
+    #[serde(rename = "ScalarVariable", default)]
+    pub variables: Vec<ScalarVariable>,
+}
+
+/// `<ScalarVariable>` with its one type element.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct ScalarVariable {
+    #[serde(rename = "@name")]
+    pub name: String,
+    #[serde(rename = "@valueReference")]
+    pub value_reference: u32,
+    #[serde(rename = "@description")]
+    pub description: String,
+    #[serde(rename = "@causality")]
+    pub causality: Causality,
+    #[serde(rename = "@variability")]
+    pub variability: Variability,
+    #[serde(rename = "@initial", default, skip_serializing_if = "Option::is_none")]
+    pub initial: Option<Initial>,
+    #[serde(rename = "$value")]
+    pub value: TypeElement,
+}
+
+/// The type element of a ScalarVariable.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub enum TypeElement {
+    Real(Real),
+    Integer(Integer),
+    Boolean(Boolean),
+    Enumeration(EnumerationVariable),
+}
+
+/// `<Real unit derivative start min max/>`; `derivative` is the 1-based index of the state
+/// (Model Exchange).
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct Real {
+    #[serde(rename = "@unit", default, skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
+    #[serde(
+        rename = "@derivative",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub derivative: Option<u32>,
+    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<f64>,
+    #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<f64>,
+    #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<f64>,
+}
+
+/// `<Integer start/>`.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct Integer {
+    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<i32>,
+}
+
+/// `<Boolean start/>`.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct Boolean {
+    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<bool>,
+}
+
+/// `<Enumeration declaredType start/>` of a ScalarVariable.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct EnumerationVariable {
+    #[serde(rename = "@declaredType")]
+    pub declared_type: String,
+    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<i32>,
+}
+
+/// `<ModelStructure>`: Outputs, Derivatives (Model Exchange) and InitialUnknowns.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct ModelStructure {
+    #[serde(rename = "Outputs", default, skip_serializing_if = "Option::is_none")]
+    pub outputs: Option<Unknowns>,
+    #[serde(
+        rename = "Derivatives",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub derivatives: Option<Unknowns>,
+    #[serde(
+        rename = "InitialUnknowns",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub initial_unknowns: Option<Unknowns>,
+}
+
+/// A list of `<Unknown>`s.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct Unknowns {
+    #[serde(rename = "Unknown", default)]
+    pub unknowns: Vec<Unknown>,
+}
+
+/// `<Unknown index dependencies/>`: 1-based ScalarVariable indices.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct Unknown {
+    #[serde(rename = "@index")]
+    pub index: u32,
+    #[serde(
+        rename = "@dependencies",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub dependencies: Option<Vec<u32>>,
+}
 
 /// The XML text and its GUID. The GUID hashes the document with an empty guid attribute.
 pub fn generate(iface: &Interface) -> (String, String) {
-    let guid = format_guid(fnv1a_128(render(iface, "").as_bytes()));
-    (render(iface, &guid), guid)
+    let mut md = ModelDescription::new(iface, "");
+    let guid = format_guid(fnv1a_128(schema::document(&md).as_bytes()));
+    md.guid = guid.clone();
+    (schema::document(&md), guid)
 }
 
-/// The type element; `derivative` is the Real's derivative="<index of the state>" (ME).
-fn type_element(v: &Variable, derivative: Option<(&'static str, String)>) -> String {
-    let start = |f: &dyn Fn(f64) -> String| v.start.map(|s| ("start", f(s)));
-    let mut a: Vec<(&str, String)> = Vec::new();
-    let name = match v.var_type {
-        VarType::Real => {
-            a.extend(v.unit.map(|u| ("unit", u.to_string())));
-            a.extend(derivative);
-            a.extend(start(&|s| format!("{s}")));
-            a.extend(v.min.map(|b| ("min", format!("{}", b.value))));
-            a.extend(v.max.map(|b| ("max", format!("{}", b.value))));
-            "Real"
-        }
-        VarType::Integer => {
-            a.extend(start(&|s| format!("{}", s as i32)));
-            "Integer"
-        }
-        VarType::Boolean => {
-            a.extend(start(&|s| format!("{}", s != 0.0)));
-            "Boolean"
-        }
-        VarType::Enumeration(e) => {
-            a.push(("declaredType", e.name.to_string()));
-            a.extend(start(&|s| format!("{}", s as i32)));
-            "Enumeration"
-        }
-    };
-    format!("<{name}{}/>", attrs(&a))
+/// The type element; `derivative` is the Real's derivative: the index of its state (ME).
+fn type_element(v: &Variable, derivative: Option<u32>) -> TypeElement {
+    let int_start = v.start.map(|s| s as i32);
+    match v.var_type {
+        VarType::Real => TypeElement::Real(Real {
+            unit: v.unit.map(str::to_string),
+            derivative,
+            start: v.start,
+            min: v.min.map(|b| b.value),
+            max: v.max.map(|b| b.value),
+        }),
+        VarType::Integer => TypeElement::Integer(Integer { start: int_start }),
+        VarType::Boolean => TypeElement::Boolean(Boolean {
+            start: v.start.map(|s| s != 0.0),
+        }),
+        VarType::Enumeration(e) => TypeElement::Enumeration(EnumerationVariable {
+            declared_type: e.name.to_string(),
+            start: int_start,
+        }),
+    }
 }
 
 /// `SOURCE_DATE_EPOCH` (the reproducible-builds convention: seconds since 1970-01-01 UTC) as an
@@ -95,93 +349,68 @@ fn generation_date(epoch: &str) -> Option<String> {
     ))
 }
 
-fn render(iface: &Interface, guid: &str) -> String {
-    let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    let mut root = vec![
-        ("fmiVersion", "2.0".to_string()),
-        ("modelName", iface.model_identifier.to_string()),
-        ("guid", guid.to_string()),
-        ("description", iface.description.to_string()),
-        ("author", AUTHOR.to_string()),
-        ("version", env!("CARGO_PKG_VERSION").to_string()),
-        ("license", env!("CARGO_PKG_LICENSE").to_string()),
-        (
-            "generationTool",
-            format!("tsfuzzy_fmu {}", env!("CARGO_PKG_VERSION")),
-        ),
-    ];
-    if let Some(date) = option_env!("SOURCE_DATE_EPOCH").and_then(generation_date) {
-        root.push(("generationDateAndTime", date));
-    }
-    root.push(("variableNamingConvention", "structured".to_string()));
-    root.push(("numberOfEventIndicators", "0".to_string()));
-    let mut line = |depth: usize, s: &str| {
-        let _ = writeln!(x, "{}{s}", "  ".repeat(depth));
-    };
-    line(0, &format!("<fmiModelDescription{}>", attrs(&root)));
-    if iface.has_model_exchange() {
-        let mut me = vec![("modelIdentifier", iface.model_identifier.to_string())];
-        me.extend(ME_CAPABILITIES.iter().map(|&(k, v)| (k, v.to_string())));
-        line(1, &format!("<ModelExchange{}/>", attrs(&me)));
-    }
-    let mut cs = vec![("modelIdentifier", iface.model_identifier.to_string())];
-    for &(k, v) in CAPABILITIES {
-        let v = match k {
-            "maxOutputDerivativeOrder" => (v as u8).to_string(),
-            _ => v.to_string(),
+impl ModelDescription {
+    /// The description of `iface` with `guid`.
+    pub fn new(iface: &Interface, guid: &str) -> Self {
+        let id = iface.model_identifier;
+        let me = iface.has_model_exchange();
+        let enums = schema::enum_types(iface);
+        let type_definitions = (!enums.is_empty()).then(|| TypeDefinitions {
+            simple_types: enums
+                .iter()
+                .map(|e| SimpleType {
+                    name: e.name.to_string(),
+                    enumeration: Enumeration {
+                        items: schema::items(e),
+                    },
+                })
+                .collect(),
+        });
+        // The 1-based ScalarVariable index of a variable (the interface check made every
+        // derivative's state exist).
+        let index_of = |name: &str| {
+            1 + iface
+                .variables
+                .iter()
+                .position(|v| v.name == name)
+                .unwrap_or(0) as u32
         };
-        cs.push((k, v));
-    }
-    line(1, &format!("<CoSimulation{}/>", attrs(&cs)));
-
-    unit_definitions(iface, &mut line);
-
-    let enums = enum_types(iface);
-    if !enums.is_empty() {
-        line(1, "<TypeDefinitions>");
-        for e in enums {
-            line(
-                2,
-                &format!("<SimpleType{}>", attrs(&[("name", e.name.to_string())])),
-            );
-            line(3, "<Enumeration>");
-            enum_items(e, 4, &mut line);
-            line(3, "</Enumeration>");
-            line(2, "</SimpleType>");
+        let variables = iface.variables.iter().map(|v| ScalarVariable {
+            name: v.name.clone(),
+            value_reference: v.value_reference,
+            description: v.description.clone(),
+            causality: v.causality.into(),
+            variability: v.variability.into(),
+            initial: v.initial.map(Into::into),
+            value: type_element(v, v.derivative_of.map(index_of)),
+        });
+        ModelDescription {
+            fmi_version: "2.0".to_string(),
+            model_name: id.to_string(),
+            guid: guid.to_string(),
+            description: iface.description.to_string(),
+            author: AUTHOR.to_string(),
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            license: env!("CARGO_PKG_LICENSE").to_string(),
+            generation_tool: schema::generation_tool(),
+            generation_date_and_time: option_env!("SOURCE_DATE_EPOCH").and_then(generation_date),
+            variable_naming_convention: "structured".to_string(),
+            number_of_event_indicators: 0,
+            model_exchange: me.then(|| ModelExchange::new(id)),
+            co_simulation: CoSimulation::new(id),
+            unit_definitions: UnitDefinitions::new(iface),
+            type_definitions,
+            log_categories: LogCategories::new(),
+            default_experiment: DefaultExperiment::new(iface),
+            model_variables: ModelVariables {
+                variables: variables.collect(),
+            },
+            model_structure: model_structure(iface),
         }
-        line(1, "</TypeDefinitions>");
     }
+}
 
-    log_categories_and_experiment(iface, &mut line);
-
-    // The 1-based ScalarVariable index of a variable (the interface check made every
-    // derivative's state exist).
-    let index_of = |name: &str| {
-        1 + iface
-            .variables
-            .iter()
-            .position(|v| v.name == name)
-            .unwrap_or(0)
-    };
-    line(1, "<ModelVariables>");
-    for v in &iface.variables {
-        let mut a = vec![
-            ("name", v.name.clone()),
-            ("valueReference", v.value_reference.to_string()),
-            ("description", v.description.clone()),
-            ("causality", v.causality.as_str().to_string()),
-            ("variability", v.variability.as_str().to_string()),
-        ];
-        a.extend(v.initial.map(|i| ("initial", i.as_str().to_string())));
-        line(2, &format!("<ScalarVariable{}>", attrs(&a)));
-        let derivative = v
-            .derivative_of
-            .map(|state| ("derivative", index_of(state).to_string()));
-        line(3, &type_element(v, derivative));
-        line(2, "</ScalarVariable>");
-    }
-    line(1, "</ModelVariables>");
-
+fn model_structure(iface: &Interface) -> ModelStructure {
     let indexed = || (1..).zip(&iface.variables);
     // In Model Exchange an output that is a continuous state depends on that state; every other
     // output (and every output in Co-Simulation) changes only at a step or an event, with no
@@ -193,39 +422,40 @@ fn render(iface: &Interface, guid: &str) -> String {
             .iter()
             .any(|d| d.derivative_of == Some(v.name.as_str()))
     };
-    line(1, "<ModelStructure>");
-    line(2, "<Outputs>");
-    for (index, v) in indexed().filter(|(_, v)| v.causality == Causality::Output) {
-        let deps = if is_state(v) {
-            index.to_string()
-        } else {
-            String::new()
-        };
-        line(
-            3,
-            &format!("<Unknown index=\"{index}\" dependencies=\"{deps}\"/>"),
-        );
-    }
-    line(2, "</Outputs>");
-    if me {
-        line(2, "<Derivatives>");
-        for (index, _) in indexed().filter(|(_, v)| v.derivative_of.is_some()) {
-            line(3, &format!("<Unknown index=\"{index}\"/>"));
-        }
-        line(2, "</Derivatives>");
-    }
-    line(2, "<InitialUnknowns>");
+    let outputs = indexed()
+        .filter(|(_, v)| v.causality == vocabulary::Causality::Output)
+        .map(|(index, v)| Unknown {
+            index,
+            dependencies: Some(if is_state(v) { vec![index] } else { vec![] }),
+        });
+    let derivatives = indexed()
+        .filter(|(_, v)| v.derivative_of.is_some())
+        .map(|(index, _)| Unknown {
+            index,
+            dependencies: None,
+        });
     let initial_unknown = |v: &Variable| {
-        matches!(v.causality, Causality::Output | Causality::Local)
-            && v.initial == Some(Initial::Calculated)
+        matches!(
+            v.causality,
+            vocabulary::Causality::Output | vocabulary::Causality::Local
+        ) && v.initial == Some(vocabulary::Initial::Calculated)
     };
-    for (index, _) in indexed().filter(|(_, v)| initial_unknown(v)) {
-        line(3, &format!("<Unknown index=\"{index}\"/>"));
+    let initial = indexed()
+        .filter(|(_, v)| initial_unknown(v))
+        .map(|(index, _)| Unknown {
+            index,
+            dependencies: None,
+        });
+    let list = |u: Vec<Unknown>| (!u.is_empty()).then_some(Unknowns { unknowns: u });
+    ModelStructure {
+        outputs: list(outputs.collect()),
+        derivatives: if me {
+            list(derivatives.collect())
+        } else {
+            None
+        },
+        initial_unknowns: list(initial.collect()),
     }
-    line(2, "</InitialUnknowns>");
-    line(1, "</ModelStructure>");
-    line(0, "</fmiModelDescription>");
-    x
 }
 
 /// FNV-1a, 128-bit: a stable, dependency-free hash for the GUID.

@@ -1,55 +1,347 @@
-//! Writes an `Interface` as FMI 3.0 modelDescription.xml: Co-Simulation for every model, and
-//! Model Exchange for a model that declares state derivatives. The instantiation token
-//! is the FMI 2.0 GUID (a hash of the FMI 2.0 XML of the same declarations), so both archives
-//! of a model name the same interface and the one binary checks both. The families x[1..4],
-//! K[1..3,1..4], ... of the declarations are FMI 3.0 arrays with `Dimension`s (`variables.rs`).
+//! The FMI 3.0 modelDescription.xml of an `Interface`: the schema (fmi3ModelDescription.xsd and
+//! the elements it includes) as `serde` structs that `quick-xml` writes and reads, and their
+//! construction: Co-Simulation for every model, Model Exchange for a model that declares state
+//! derivatives, Scheduled Execution for a sampled-data model. The instantiation token is the FMI
+//! 2.0 GUID (a hash of the FMI 2.0 XML of the same declarations), so both archives of a model name
+//! the same interface and the one binary checks both. The families x[1..4], K[1..3,1..4], ... of
+//! the declarations are FMI 3.0 arrays with `Dimension`s (`variables.rs`).
 
 use super::value_references::{CLOCK_NAME, CLOCK_VR, TIME_VR};
 use super::variables::{Fmi3Variable, Fmi3Variables};
 use crate::fmi::interface::{Interface, Variable};
-use crate::fmi::vocabulary::{Causality, Initial, VarType};
-use crate::fmi::xml::{
-    attrs, enum_items, enum_types, log_categories_and_experiment, unit_definitions, AUTHOR,
+use crate::fmi::schema::{
+    self, Causality, DefaultExperiment, Initial, Item, LogCategories, UnitDefinitions, Variability,
+    AUTHOR,
 };
-use std::fmt::Write as _;
+use crate::fmi::vocabulary::{self, VarType};
+use serde::{Deserialize, Serialize};
 
-/// The capabilities every FMI 3.0 interface element of this layer states alike.
-const COMMON_CAPABILITIES: &[(&str, &str)] = &[
-    ("needsExecutionTool", "false"),
-    ("canBeInstantiatedOnlyOncePerProcess", "false"),
-    ("canGetAndSetFMUState", "true"),
-    ("canSerializeFMUState", "true"),
-    ("providesDirectionalDerivatives", "false"),
-    ("providesAdjointDerivatives", "false"),
-    ("providesPerElementDependencies", "false"),
-];
+/// `<fmiModelDescription>` of FMI 3.0.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(rename = "fmiModelDescription")]
+pub struct ModelDescription {
+    #[serde(rename = "@fmiVersion")]
+    pub fmi_version: String,
+    #[serde(rename = "@modelName")]
+    pub model_name: String,
+    #[serde(rename = "@instantiationToken")]
+    pub instantiation_token: String,
+    #[serde(rename = "@description")]
+    pub description: String,
+    #[serde(rename = "@author")]
+    pub author: String,
+    #[serde(rename = "@version")]
+    pub version: String,
+    #[serde(rename = "@license")]
+    pub license: String,
+    #[serde(rename = "@generationTool")]
+    pub generation_tool: String,
+    #[serde(rename = "@variableNamingConvention")]
+    pub variable_naming_convention: String,
+    #[serde(
+        rename = "ModelExchange",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub model_exchange: Option<ModelExchange>,
+    #[serde(
+        rename = "CoSimulation",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub co_simulation: Option<CoSimulation>,
+    #[serde(
+        rename = "ScheduledExecution",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub scheduled_execution: Option<ScheduledExecution>,
+    #[serde(rename = "UnitDefinitions")]
+    pub unit_definitions: UnitDefinitions,
+    #[serde(
+        rename = "TypeDefinitions",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub type_definitions: Option<TypeDefinitions>,
+    #[serde(rename = "LogCategories")]
+    pub log_categories: LogCategories,
+    #[serde(rename = "DefaultExperiment")]
+    pub default_experiment: DefaultExperiment,
+    #[serde(rename = "ModelVariables")]
+    pub model_variables: ModelVariables,
+    #[serde(rename = "ModelStructure")]
+    pub model_structure: ModelStructure,
+}
 
-/// Co-Simulation, beyond the common ones (whatever the model).
-pub const CS_CAPABILITIES: &[(&str, &str)] = &[
-    ("canHandleVariableCommunicationStepSize", "true"),
-    ("maxOutputDerivativeOrder", "0"),
-    ("providesIntermediateUpdate", "false"),
-    ("mightReturnEarlyFromDoStep", "false"),
-    ("canReturnEarlyAfterIntermediateUpdate", "false"),
-    ("hasEventMode", "false"),
-    ("providesEvaluateDiscreteStates", "false"),
-];
+/// An interface element: `modelIdentifier`, the capabilities every FMI 3.0 interface type of
+/// this layer states alike, then those of `$name`'s own (`$field` = `$value`).
+macro_rules! interface_element {
+    ($(#[$doc:meta])* $name:ident { $($attr:literal $field:ident: $ty:ty = $value:expr,)* }) => {
+        $(#[$doc])*
+        #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+        pub struct $name {
+            #[serde(rename = "@modelIdentifier")]
+            pub model_identifier: String,
+            #[serde(rename = "@needsExecutionTool")]
+            pub needs_execution_tool: bool,
+            #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
+            pub can_be_instantiated_only_once_per_process: bool,
+            #[serde(rename = "@canGetAndSetFMUState")]
+            pub can_get_and_set_fmu_state: bool,
+            #[serde(rename = "@canSerializeFMUState")]
+            pub can_serialize_fmu_state: bool,
+            #[serde(rename = "@providesDirectionalDerivatives")]
+            pub provides_directional_derivatives: bool,
+            #[serde(rename = "@providesAdjointDerivatives")]
+            pub provides_adjoint_derivatives: bool,
+            #[serde(rename = "@providesPerElementDependencies")]
+            pub provides_per_element_dependencies: bool,
+            $(
+                #[serde(rename = $attr)]
+                pub $field: $ty,
+            )*
+        }
 
-/// Model Exchange (a model with continuous states), beyond the common ones.
-pub const ME_CAPABILITIES: &[(&str, &str)] = &[
-    ("needsCompletedIntegratorStep", "false"),
-    ("providesEvaluateDiscreteStates", "false"),
-];
+        impl $name {
+            /// What this layer implements, whatever the model.
+            pub fn new(model_identifier: &str) -> Self {
+                $name {
+                    model_identifier: model_identifier.to_string(),
+                    needs_execution_tool: false,
+                    can_be_instantiated_only_once_per_process: false,
+                    can_get_and_set_fmu_state: true,
+                    can_serialize_fmu_state: true,
+                    provides_directional_derivatives: false,
+                    provides_adjoint_derivatives: false,
+                    provides_per_element_dependencies: false,
+                    $($field: $value,)*
+                }
+            }
+        }
+    };
+}
 
-/// Scheduled Execution (fmu/fmi3/scheduled/) states only the common ones.
-pub const SE_CAPABILITIES: &[(&str, &str)] = &[];
+interface_element! {
+    /// `<CoSimulation>` (every model).
+    CoSimulation {
+        "@canHandleVariableCommunicationStepSize" can_handle_variable_communication_step_size: bool = true,
+        "@maxOutputDerivativeOrder" max_output_derivative_order: u32 = 0,
+        "@providesIntermediateUpdate" provides_intermediate_update: bool = false,
+        "@mightReturnEarlyFromDoStep" might_return_early_from_do_step: bool = false,
+        "@canReturnEarlyAfterIntermediateUpdate" can_return_early_after_intermediate_update: bool = false,
+        "@hasEventMode" has_event_mode: bool = false,
+        "@providesEvaluateDiscreteStates" provides_evaluate_discrete_states: bool = false,
+    }
+}
 
-/// `<Element modelIdentifier=".." capabilities../>` of one interface type.
-fn interface_element(element: &str, id: &str, extra: &[(&str, &str)]) -> String {
-    let mut a = vec![("modelIdentifier", id.to_string())];
-    let all = COMMON_CAPABILITIES.iter().chain(extra);
-    a.extend(all.map(|&(k, v)| (k, v.to_string())));
-    format!("<{element}{}/>", attrs(&a))
+interface_element! {
+    /// `<ModelExchange>` (a model with continuous states).
+    ModelExchange {
+        "@needsCompletedIntegratorStep" needs_completed_integrator_step: bool = false,
+        "@providesEvaluateDiscreteStates" provides_evaluate_discrete_states: bool = false,
+    }
+}
+
+interface_element! {
+    /// `<ScheduledExecution>` (fmu/fmi3/scheduled/): only the common capabilities.
+    ScheduledExecution {}
+}
+
+/// `<TypeDefinitions>`: the enumeration types in use.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct TypeDefinitions {
+    #[serde(rename = "EnumerationType", default)]
+    pub enumeration_types: Vec<EnumerationType>,
+}
+
+/// `<EnumerationType name>` with its items.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct EnumerationType {
+    #[serde(rename = "@name")]
+    pub name: String,
+    #[serde(rename = "Item", default)]
+    pub items: Vec<Item>,
+}
+
+/// `<ModelVariables>`: the variables in value-reference order, each its type's element.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct ModelVariables {
+    #[serde(rename = "$value", default)]
+    pub variables: Vec<ModelVariable>,
+}
+
+/// One element of ModelVariables.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub enum ModelVariable {
+    Float64(Float64),
+    Int32(Int32),
+    Boolean(Boolean),
+    Enumeration(Enumeration),
+    Clock(Clock),
+}
+
+/// `<Dimension start/>`: the fixed size of one array dimension.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct Dimension {
+    #[serde(rename = "@start")]
+    pub start: u32,
+}
+
+/// The attributes every variable element carries, before its type's own.
+pub struct Attributes {
+    pub name: String,
+    pub value_reference: u32,
+    pub description: String,
+    pub causality: Causality,
+    pub variability: Variability,
+    /// Scheduled Execution: the clock the variable ticks with.
+    pub clocks: Option<u32>,
+    pub initial: Option<Initial>,
+    pub dimensions: Vec<Dimension>,
+}
+
+/// A variable element: the common attributes, then `$name`'s own (all optional, set after
+/// `new`), then the array's `Dimension`s. An array's `start` is one space-separated list,
+/// row-major.
+macro_rules! variable_element {
+    ($(#[$doc:meta])* $name:ident { $($attr:literal $field:ident: $ty:ty,)* }) => {
+        $(#[$doc])*
+        #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+        pub struct $name {
+            #[serde(rename = "@name")]
+            pub name: String,
+            #[serde(rename = "@valueReference")]
+            pub value_reference: u32,
+            #[serde(rename = "@description")]
+            pub description: String,
+            #[serde(rename = "@causality")]
+            pub causality: Causality,
+            #[serde(rename = "@variability")]
+            pub variability: Variability,
+            #[serde(rename = "@clocks", default, skip_serializing_if = "Option::is_none")]
+            pub clocks: Option<u32>,
+            #[serde(rename = "@initial", default, skip_serializing_if = "Option::is_none")]
+            pub initial: Option<Initial>,
+            $(
+                #[serde(rename = $attr, default, skip_serializing_if = "Option::is_none")]
+                pub $field: Option<$ty>,
+            )*
+            #[serde(rename = "Dimension", default, skip_serializing_if = "Vec::is_empty")]
+            pub dimensions: Vec<Dimension>,
+        }
+
+        impl $name {
+            /// The element with the common attributes `a` and none of its own yet.
+            pub fn new(a: Attributes) -> Self {
+                $name {
+                    name: a.name,
+                    value_reference: a.value_reference,
+                    description: a.description,
+                    causality: a.causality,
+                    variability: a.variability,
+                    clocks: a.clocks,
+                    initial: a.initial,
+                    $($field: None,)*
+                    dimensions: a.dimensions,
+                }
+            }
+        }
+    };
+}
+
+variable_element! {
+    /// `<Float64>`; `derivative` is the value reference of the state it is the derivative of.
+    Float64 {
+        "@unit" unit: String,
+        "@start" start: Vec<f64>,
+        "@min" min: f64,
+        "@max" max: f64,
+        "@derivative" derivative: u32,
+    }
+}
+
+variable_element! {
+    /// `<Int32>`.
+    Int32 {
+        "@start" start: Vec<i32>,
+        "@min" min: i32,
+    }
+}
+
+variable_element! {
+    /// `<Boolean>`.
+    Boolean {
+        "@start" start: Vec<bool>,
+    }
+}
+
+variable_element! {
+    /// `<Enumeration declaredType>`.
+    Enumeration {
+        "@declaredType" declared_type: String,
+        "@start" start: Vec<i32>,
+    }
+}
+
+/// `<Clock>`: the periodic input clock of Scheduled Execution.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct Clock {
+    #[serde(rename = "@name")]
+    pub name: String,
+    #[serde(rename = "@valueReference")]
+    pub value_reference: u32,
+    #[serde(rename = "@description")]
+    pub description: String,
+    #[serde(rename = "@causality")]
+    pub causality: Causality,
+    #[serde(rename = "@variability")]
+    pub variability: Variability,
+    #[serde(rename = "@intervalVariability")]
+    pub interval_variability: String,
+    #[serde(rename = "@intervalDecimal")]
+    pub interval_decimal: f64,
+    #[serde(rename = "@shiftDecimal")]
+    pub shift_decimal: f64,
+}
+
+/// `<ModelStructure>`: outputs, state derivatives (Model Exchange), initial unknowns.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct ModelStructure {
+    #[serde(rename = "Output", default, skip_serializing_if = "Vec::is_empty")]
+    pub outputs: Vec<Output>,
+    #[serde(
+        rename = "ContinuousStateDerivative",
+        default,
+        skip_serializing_if = "Vec::is_empty"
+    )]
+    pub continuous_state_derivatives: Vec<Unknown>,
+    #[serde(
+        rename = "InitialUnknown",
+        default,
+        skip_serializing_if = "Vec::is_empty"
+    )]
+    pub initial_unknowns: Vec<Unknown>,
+}
+
+/// `<Output valueReference dependencies/>`.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct Output {
+    #[serde(rename = "@valueReference")]
+    pub value_reference: u32,
+    #[serde(
+        rename = "@dependencies",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub dependencies: Option<Vec<u32>>,
+}
+
+/// `<ContinuousStateDerivative valueReference/>`, `<InitialUnknown valueReference/>`.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct Unknown {
+    #[serde(rename = "@valueReference")]
+    pub value_reference: u32,
 }
 
 /// An array's description: its elements' common text, the template of one array declaration
@@ -82,76 +374,73 @@ fn description(iface: &Interface, v: &Fmi3Variable, common_unit: bool) -> String
         .join("; ")
 }
 
-/// `clock`: in the Scheduled Execution archive, the clock that inputs and outputs tick with
-/// (they are then discrete clocked variables).
+/// The element of one FMI 3.0 variable. `clock`: in the Scheduled Execution archive, the clock
+/// that inputs and outputs tick with (they are then discrete clocked variables).
 fn variable(
     iface: &Interface,
     vars: &Fmi3Variables,
     v: &Fmi3Variable,
     clock: Option<u32>,
-) -> Vec<String> {
+) -> ModelVariable {
     let head = v.head(iface);
     let elements: Vec<&Variable> = v.elements.iter().map(|&e| &iface.variables[e]).collect();
     // One unit for the whole array, or none when the elements differ (x: rad and rad/s).
     let unit = head
         .unit
         .filter(|_| elements.iter().all(|e| e.unit == head.unit));
-    let clock = clock.filter(|_| matches!(v.causality, Causality::Input | Causality::Output));
-    let variability = match clock {
-        Some(_) => "discrete",
-        None => v.variability.as_str(),
+    let clocked = matches!(
+        v.causality,
+        vocabulary::Causality::Input | vocabulary::Causality::Output
+    );
+    let clock = clock.filter(|_| clocked);
+    let attributes = Attributes {
+        name: v.name.clone(),
+        value_reference: v.value_reference,
+        description: description(iface, v, unit.is_some()),
+        causality: v.causality.into(),
+        variability: match clock {
+            Some(_) => Variability::Discrete,
+            None => v.variability.into(),
+        },
+        clocks: clock,
+        initial: v.initial.map(Into::into),
+        dimensions: v.dims.iter().map(|&start| Dimension { start }).collect(),
     };
-    let mut a = vec![
-        ("name", v.name.clone()),
-        ("valueReference", v.value_reference.to_string()),
-        ("description", description(iface, v, unit.is_some())),
-        ("causality", v.causality.as_str().to_string()),
-        ("variability", variability.to_string()),
-    ];
-    a.extend(clock.map(|c| ("clocks", c.to_string())));
-    a.extend(v.initial.map(|i| ("initial", i.as_str().to_string())));
-    // FMI 3.0 writes an array's start values as one space-separated list, row-major.
-    let start = |f: &dyn Fn(f64) -> String| {
-        let values: Option<Vec<String>> = elements.iter().map(|e| e.start.map(f)).collect();
-        values.map(|s| ("start", s.join(" ")))
+    // FMI 3.0 writes an array's start values as one list, row-major.
+    let start = |f: &dyn Fn(f64) -> f64| -> Option<Vec<f64>> {
+        elements.iter().map(|e| e.start.map(f)).collect()
     };
-    let element = match head.var_type {
+    let int_start =
+        || -> Option<Vec<i32>> { elements.iter().map(|e| e.start.map(|s| s as i32)).collect() };
+    match head.var_type {
         VarType::Real => {
-            a.extend(unit.map(|u| ("unit", u.to_string())));
-            a.extend(start(&|s| format!("{s}")));
-            a.extend(head.min.map(|b| ("min", format!("{}", b.value))));
-            a.extend(head.max.map(|b| ("max", format!("{}", b.value))));
+            let mut x = Float64::new(attributes);
+            x.unit = unit.map(str::to_string);
+            x.start = start(&|s| s);
+            x.min = head.min.map(|b| b.value);
+            x.max = head.max.map(|b| b.value);
             let state = head.derivative_of.and_then(|s| vars.containing(iface, s));
-            a.extend(state.map(|s| ("derivative", s.value_reference.to_string())));
-            "Float64"
+            x.derivative = state.map(|s| s.value_reference);
+            ModelVariable::Float64(x)
         }
         VarType::Integer => {
-            a.extend(start(&|s| format!("{}", s as i32)));
-            a.extend(
-                head.min
-                    .map(|b| ("min", format!("{}", b.value.ceil() as i64))),
-            );
-            "Int32"
+            let mut x = Int32::new(attributes);
+            x.start = int_start();
+            x.min = head.min.map(|b| b.value.ceil() as i32);
+            ModelVariable::Int32(x)
         }
         VarType::Boolean => {
-            a.extend(start(&|s| format!("{}", s != 0.0)));
-            "Boolean"
+            let mut x = Boolean::new(attributes);
+            x.start = elements.iter().map(|e| e.start.map(|s| s != 0.0)).collect();
+            ModelVariable::Boolean(x)
         }
         VarType::Enumeration(e) => {
-            a.push(("declaredType", e.name.to_string()));
-            a.extend(start(&|s| format!("{}", s as i32)));
-            "Enumeration"
+            let mut x = Enumeration::new(attributes);
+            x.declared_type = Some(e.name.to_string());
+            x.start = int_start();
+            ModelVariable::Enumeration(x)
         }
-    };
-    if v.dims.is_empty() {
-        return vec![format!("<{element}{}/>", attrs(&a))];
     }
-    let mut lines = vec![format!("<{element}{}>", attrs(&a))];
-    for d in &v.dims {
-        lines.push(format!("  <Dimension start=\"{d}\"/>"));
-    }
-    lines.push(format!("</{element}>"));
-    lines
 }
 
 /// Which interfaces an FMI 3.0 archive describes.
@@ -166,114 +455,93 @@ pub enum Archive {
 
 /// The FMI 3.0 XML of `iface` with `token` (the model's GUID) as instantiation token.
 pub fn generate(iface: &Interface, token: &str) -> String {
-    generate_archive(iface, token, Archive::Standard)
+    schema::document(&ModelDescription::new(iface, token, Archive::Standard))
 }
 
 /// The Scheduled Execution XML, for a model that declares a sample period.
 pub fn generate_scheduled(iface: &Interface, token: &str) -> Option<String> {
     iface
         .sample_period()
-        .map(|_| generate_archive(iface, token, Archive::Scheduled))
+        .map(|_| schema::document(&ModelDescription::new(iface, token, Archive::Scheduled)))
 }
 
-fn generate_archive(iface: &Interface, token: &str, archive: Archive) -> String {
-    let scheduled = archive == Archive::Scheduled;
-    let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    let mut line = |depth: usize, s: &str| {
-        let _ = writeln!(x, "{}{s}", "  ".repeat(depth));
-    };
-    let root = [
-        ("fmiVersion", "3.0".to_string()),
-        ("modelName", iface.model_identifier.to_string()),
-        ("instantiationToken", token.to_string()),
-        ("description", iface.description.to_string()),
-        ("author", AUTHOR.to_string()),
-        ("version", env!("CARGO_PKG_VERSION").to_string()),
-        ("license", env!("CARGO_PKG_LICENSE").to_string()),
-        (
-            "generationTool",
-            format!("tsfuzzy_fmu {}", env!("CARGO_PKG_VERSION")),
-        ),
-        ("variableNamingConvention", "structured".to_string()),
-    ];
-    line(0, &format!("<fmiModelDescription{}>", attrs(&root)));
-    let me = iface.has_model_exchange() && !scheduled;
-    let id = iface.model_identifier;
-    if scheduled {
-        line(
-            1,
-            &interface_element("ScheduledExecution", id, SE_CAPABILITIES),
-        );
-    }
-    if me {
-        line(1, &interface_element("ModelExchange", id, ME_CAPABILITIES));
-    }
-    if !scheduled {
-        line(1, &interface_element("CoSimulation", id, CS_CAPABILITIES));
-    }
-
-    unit_definitions(iface, &mut line);
-
-    let enums = enum_types(iface);
-    if !enums.is_empty() {
-        line(1, "<TypeDefinitions>");
-        for e in enums {
-            line(
-                2,
-                &format!(
-                    "<EnumerationType{}>",
-                    attrs(&[("name", e.name.to_string())])
-                ),
-            );
-            enum_items(e, 3, &mut line);
-            line(2, "</EnumerationType>");
-        }
-        line(1, "</TypeDefinitions>");
-    }
-
-    log_categories_and_experiment(iface, &mut line);
-
-    line(1, "<ModelVariables>");
-    let time = [
-        ("name", "time".to_string()),
-        ("valueReference", TIME_VR.to_string()),
-        ("description", "simulation time".to_string()),
-        ("causality", "independent".to_string()),
-        ("variability", "continuous".to_string()),
-    ];
-    line(2, &format!("<Float64{}/>", attrs(&time)));
-    let period = iface.sample_period().filter(|_| scheduled);
-    if let Some(p) = period {
-        let clock = [
-            ("name", CLOCK_NAME.to_string()),
-            ("valueReference", CLOCK_VR.to_string()),
-            (
-                "description",
-                format!(
+impl ModelDescription {
+    /// The description of the `archive` of `iface`, with instantiation token `token`.
+    pub fn new(iface: &Interface, token: &str, archive: Archive) -> Self {
+        let scheduled = archive == Archive::Scheduled;
+        let me = iface.has_model_exchange() && !scheduled;
+        let id = iface.model_identifier;
+        let enums = schema::enum_types(iface);
+        let type_definitions = (!enums.is_empty()).then(|| TypeDefinitions {
+            enumeration_types: enums
+                .iter()
+                .map(|e| EnumerationType {
+                    name: e.name.to_string(),
+                    items: schema::items(e),
+                })
+                .collect(),
+        });
+        let mut variables = vec![ModelVariable::Float64(Float64::new(Attributes {
+            name: "time".to_string(),
+            value_reference: TIME_VR,
+            description: "simulation time".to_string(),
+            causality: Causality::Independent,
+            variability: Variability::Continuous,
+            clocks: None,
+            initial: None,
+            dimensions: Vec::new(),
+        }))];
+        let period = iface.sample_period().filter(|_| scheduled);
+        if let Some(p) = period {
+            variables.push(ModelVariable::Clock(Clock {
+                name: CLOCK_NAME.to_string(),
+                value_reference: CLOCK_VR,
+                description: format!(
                     "periodic sample clock; its interval is the parameter {}",
                     p.name
                 ),
-            ),
-            ("causality", "input".to_string()),
-            ("variability", "discrete".to_string()),
-            ("intervalVariability", "fixed".to_string()),
-            ("intervalDecimal", format!("{}", p.real_start())),
-            ("shiftDecimal", "0".to_string()),
-        ];
-        line(2, &format!("<Clock{}/>", attrs(&clock)));
-    }
-    let clock = period.map(|_| CLOCK_VR);
-    let vars = Fmi3Variables::new(iface);
-    for v in vars.iter() {
-        for l in variable(iface, &vars, v, clock) {
-            line(2, &l);
+                causality: Causality::Input,
+                variability: Variability::Discrete,
+                interval_variability: "fixed".to_string(),
+                interval_decimal: p.real_start(),
+                shift_decimal: 0.0,
+            }));
+        }
+        let clock = period.map(|_| CLOCK_VR);
+        let vars = Fmi3Variables::new(iface);
+        variables.extend(vars.iter().map(|v| variable(iface, &vars, v, clock)));
+        ModelDescription {
+            fmi_version: "3.0".to_string(),
+            model_name: id.to_string(),
+            instantiation_token: token.to_string(),
+            description: iface.description.to_string(),
+            author: AUTHOR.to_string(),
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            license: env!("CARGO_PKG_LICENSE").to_string(),
+            generation_tool: schema::generation_tool(),
+            variable_naming_convention: "structured".to_string(),
+            model_exchange: me.then(|| ModelExchange::new(id)),
+            co_simulation: (!scheduled).then(|| CoSimulation::new(id)),
+            scheduled_execution: scheduled.then(|| ScheduledExecution::new(id)),
+            unit_definitions: UnitDefinitions::new(iface),
+            type_definitions,
+            log_categories: LogCategories::new(),
+            default_experiment: DefaultExperiment::new(iface),
+            model_variables: ModelVariables { variables },
+            model_structure: model_structure(iface, &vars, me, clock.is_some()),
         }
     }
-    line(1, "</ModelVariables>");
+}
 
-    // Outputs change only in fmi3DoStep (or, in Model Exchange, are states): no direct
-    // feedthrough from the inputs.
-    line(1, "<ModelStructure>");
+/// Outputs change only in fmi3DoStep (or, in Model Exchange, are states): no direct
+/// feedthrough from the inputs. Clocked outputs (Scheduled Execution) are computed at ticks,
+/// not initial unknowns.
+fn model_structure(
+    iface: &Interface,
+    vars: &Fmi3Variables,
+    me: bool,
+    clocked: bool,
+) -> ModelStructure {
     let is_state = |v: &Fmi3Variable| {
         me && vars.iter().any(|d| {
             d.head(iface)
@@ -282,40 +550,33 @@ fn generate_archive(iface: &Interface, token: &str, archive: Archive) -> String 
         })
     };
     let is_derivative = |v: &Fmi3Variable| me && v.head(iface).derivative_of.is_some();
-    for v in vars.iter().filter(|v| v.causality == Causality::Output) {
-        let deps = if is_state(v) {
-            v.value_reference.to_string()
-        } else {
-            String::new()
-        };
-        let a = [
-            ("valueReference", v.value_reference.to_string()),
-            ("dependencies", deps),
-        ];
-        line(2, &format!("<Output{}/>", attrs(&a)));
-    }
-    for v in vars.iter().filter(|v| is_derivative(v)) {
-        line(
-            2,
-            &format!(
-                "<ContinuousStateDerivative valueReference=\"{}\"/>",
-                v.value_reference
-            ),
-        );
-    }
-    // Clocked outputs (Scheduled Execution) are computed at ticks, not initial unknowns.
-    let mut initial: Vec<u32> = vars
+    let output = vocabulary::Causality::Output;
+    let outputs = vars
         .iter()
-        .filter(|_| clock.is_none())
-        .filter(|v| v.initial == Some(Initial::Calculated))
-        .filter(|v| v.causality == Causality::Output || is_derivative(v))
-        .map(|v| v.value_reference)
+        .filter(|v| v.causality == output)
+        .map(|v| Output {
+            value_reference: v.value_reference,
+            dependencies: Some(if is_state(v) {
+                vec![v.value_reference]
+            } else {
+                vec![]
+            }),
+        });
+    let unknown = |v: &Fmi3Variable| Unknown {
+        value_reference: v.value_reference,
+    };
+    let derivatives = vars.iter().filter(|v| is_derivative(v)).map(unknown);
+    let mut initial: Vec<Unknown> = vars
+        .iter()
+        .filter(|_| !clocked)
+        .filter(|v| v.initial == Some(vocabulary::Initial::Calculated))
+        .filter(|v| v.causality == output || is_derivative(v))
+        .map(unknown)
         .collect();
-    initial.sort_unstable();
-    for vr in initial {
-        line(2, &format!("<InitialUnknown valueReference=\"{vr}\"/>"));
+    initial.sort_unstable_by_key(|u| u.value_reference);
+    ModelStructure {
+        outputs: outputs.collect(),
+        continuous_state_derivatives: derivatives.collect(),
+        initial_unknowns: initial,
     }
-    line(1, "</ModelStructure>");
-    line(0, "</fmiModelDescription>");
-    x
 }
