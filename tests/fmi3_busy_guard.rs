@@ -6,8 +6,9 @@
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::ptr::null_mut;
 use std::sync::Mutex;
-use tsfuzzy_fmu::fmi2::types::Status;
+use tsfuzzy_fmu::engine::states;
 use tsfuzzy_fmu::fmi3::exports::*;
+use tsfuzzy_fmu::fmi3::types::Status;
 use tsfuzzy_fmu::fmi3InstantiateCoSimulation;
 use tsfuzzy_fmu::models::registry::MODELS;
 
@@ -18,6 +19,10 @@ struct Env {
     action: Action,
     done: bool,
     reentered: Option<Status>,
+    /// Action::Free: an FMU state of the instance, and whether it was still live right after
+    /// the logger's fmi3FreeInstance (the free deferred, nothing dropped yet).
+    state: Option<*mut c_void>,
+    live_after_free: Option<bool>,
     messages: Vec<String>,
 }
 
@@ -54,7 +59,10 @@ unsafe extern "C" fn log(
             env.reentered =
                 Some(unsafe { fmi3GetFloat64(env.instance, vr.as_ptr(), 1, &mut t, 1) });
         }
-        Action::Free => unsafe { fmi3FreeInstance(env.instance) },
+        Action::Free => {
+            unsafe { fmi3FreeInstance(env.instance) };
+            env.live_after_free = env.state.map(states::is_live);
+        }
         Action::Nothing => {}
     }
 }
@@ -85,7 +93,7 @@ fn instantiate(env: &mut Env) -> *mut c_void {
 
 #[test]
 fn a_logger_calling_back_into_its_instance_is_refused_as_busy() {
-    let _g = LOCK.lock().unwrap();
+    let _g = LOCK.lock().unwrap_or_else(|e| e.into_inner());
     let mut env = Env {
         action: Action::CallBack,
         ..Env::default()
@@ -121,22 +129,36 @@ fn a_logger_calling_back_into_its_instance_is_refused_as_busy() {
 
 #[test]
 fn a_logger_freeing_its_instance_defers_the_free() {
-    let _g = LOCK.lock().unwrap();
+    let _g = LOCK.lock().unwrap_or_else(|e| e.into_inner());
     let mut env = Env {
         action: Action::Free,
         ..Env::default()
     };
     let c = instantiate(&mut env);
+    // An FMU state, freed with its instance: live until the instance is really freed.
+    let mut state = null_mut();
+    assert_eq!(unsafe { fmi3GetFMUState(c, &mut state) }, Status::Ok);
+    assert!(states::is_live(state));
+    env.state = Some(state);
     let (mut a, mut b, mut d, mut t) = (false, false, false, 0.0);
     let s = unsafe { fmi3DoStep(c, 0.0, 1e-3, true, &mut a, &mut b, &mut d, &mut t) };
     // The reporting call finished on a live instance, then freed it.
     assert_eq!(s, Status::Error);
     assert!(env.done);
+    assert_eq!(
+        env.live_after_free,
+        Some(true),
+        "fmi3FreeInstance from the logger freed the instance during the call reporting on it"
+    );
+    assert!(
+        !states::is_live(state),
+        "the deferred free was lost: the instance (and its FMU state) outlived the call"
+    );
 }
 
 #[test]
 fn an_fmi2_component_is_not_an_fmi3_instance() {
-    let _g = LOCK.lock().unwrap();
+    let _g = LOCK.lock().unwrap_or_else(|e| e.into_inner());
     use tsfuzzy_fmu::fmi2::exports::fmi2FreeInstance;
     use tsfuzzy_fmu::fmi2::types::{CallbackFunctions, FMI2_CO_SIMULATION};
     use tsfuzzy_fmu::fmi2Instantiate;

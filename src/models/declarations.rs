@@ -1,7 +1,7 @@
 //! Every variable of every FMU, declared once: name, value reference, causality, variability,
 //! type, unit, description, start value and range. Masters and users' models connect to these
 //! names and value references: add variables, never rename or renumber them
-//! (`tests/data/value_references.csv` holds them, `tests/value_references.rs` checks it).
+//! (`tests/data/value_references.tsv` holds them, `tests/interface_contract.rs` checks it).
 //! Dependency-free (only `crate::fmi`): `build.rs` includes this file to write the XML, and the
 //! defaults and validators of `control/` and `plant/` read their values from here.
 //!
