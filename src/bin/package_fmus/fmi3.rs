@@ -8,7 +8,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use tsfuzzy_fmu::fmi::Interface;
 use tsfuzzy_fmu::fmi3::model_description;
-use tsfuzzy_fmu::models::{documentation, registry};
+use tsfuzzy_fmu::models::registry;
 use zip::write::SimpleFileOptions;
 
 /// FMI 3.0 names binary folders by platform tuple.
@@ -43,8 +43,7 @@ pub fn pack(
 
 fn write(dir: &Path, binaries: &[Binary], iface: &Interface, xml: &str) -> Result<PathBuf, String> {
     let id = iface.model_identifier;
-    let guid = registry::guid_of(id);
-    let html = documentation::index_html(iface, guid);
+    let html = super::index_html(iface, binaries, folder);
     let mut entries: Vec<(String, &[u8])> = vec![("modelDescription.xml".into(), xml.as_bytes())];
     for b in binaries {
         let name = format!(

@@ -1,7 +1,8 @@
 //! `cargo fmu [--native] [--add-binary PLATFORM=PATH]...`: packs fmu/<ModelIdentifier>.fmu for
 //! every model: the generated modelDescription.xml, this build's shared library as
-//! binaries/<platform>/<id>.<ext> (on Linux linked against glibc 2.17 by cargo-zigbuild),
-//! libraries built on other hosts (`--add-binary win64=tsfuzzy_fmu.dll`), and
+//! binaries/<platform>/<id>.<ext> (on Linux linked against glibc 2.17 by cargo-zigbuild, and the
+//! win64 DLL of the same source cross-built with it when the Windows target is installed),
+//! libraries built on other hosts (`--add-binary darwin64=libtsfuzzy_fmu.dylib`), and
 //! documentation/index.html; the FMI 3.0 archive fmu/fmi3/<ModelIdentifier>.fmu of the same
 //! library; then the reference results and fmu/FlexibleJointLoop.ssp.
 
@@ -96,7 +97,7 @@ fn extra_binary(platform: Platform, path: &Path, built: Platform) -> Result<Bina
     })
 }
 
-/// The library this host built, with what it runs on.
+/// A library this host built, with what it runs on.
 fn built_binary(lib: &library::Library) -> Result<Binary, String> {
     Ok(Binary {
         platform: lib.platform,
@@ -106,24 +107,42 @@ fn built_binary(lib: &library::Library) -> Result<Binary, String> {
                 "x86-64 Linux with glibc 2.17 or newer (linked against glibc 2.17 with cargo-zigbuild)"
             }
             (Platform::Linux64, false) => "x86-64 Linux with the glibc of the build machine or newer",
-            (Platform::Win64, _) => "64-bit Windows",
+            (Platform::Win64, true) => {
+                "64-bit Windows 10 or newer (cross-built for x86_64-pc-windows-gnu with \
+                 cargo-zigbuild; imports Windows system DLLs only; tested under Wine)"
+            }
+            (Platform::Win64, false) => "64-bit Windows",
             (Platform::Darwin64, _) => "macOS",
         },
     })
 }
 
-/// The "Platforms" section appended to documentation/index.html.
-fn platforms_html(binaries: &[Binary]) -> String {
+/// The "Platforms" section appended to documentation/index.html; `folder` names the binary
+/// folder of a platform in the archive's standard.
+fn platforms_html(binaries: &[Binary], folder: fn(Platform) -> &'static str) -> String {
     let mut s = String::from("<h2>Platforms</h2>\n<ul>\n");
     for b in binaries {
         s += &format!(
             "<li><code>binaries/{}</code>: {}</li>\n",
-            b.platform.folder(),
+            folder(b.platform),
             b.note
         );
     }
-    s + "</ul>\n<p>Other platforms: build the library there from the same commit and merge it \
-         (<code>cargo fmu --add-binary win64=tsfuzzy_fmu.dll</code>; docs/portability.md).</p>\n"
+    s + "</ul>\n<p>Other platforms (macOS): build the library there from the same commit and \
+         merge it (<code>cargo fmu --add-binary darwin64=libtsfuzzy_fmu.dylib</code>; \
+         docs/portability.md).</p>\n"
+}
+
+/// documentation/index.html of a model, with the "Platforms" section.
+fn index_html(
+    iface: &Interface,
+    binaries: &[Binary],
+    folder: fn(Platform) -> &'static str,
+) -> String {
+    let mut html = documentation::index_html(iface, registry::guid_of(iface.model_identifier));
+    let at = html.rfind("</body>").unwrap_or(html.len());
+    html.insert_str(at, &platforms_html(binaries, folder));
+    html
 }
 
 fn pack(
@@ -139,9 +158,7 @@ fn pack(
     if !xml.contains(&format!("guid=\"{guid}\"")) {
         return Err(format!("{id}: modelDescription/{id}.xml is stale (GUID differs from the binary's {guid}); rebuild"));
     }
-    let mut html = documentation::index_html(iface, guid);
-    let at = html.rfind("</body>").unwrap_or(html.len());
-    html.insert_str(at, &platforms_html(binaries));
+    let html = index_html(iface, binaries, Platform::folder);
     let mut entries: Vec<(String, &[u8])> = vec![("modelDescription.xml".into(), xml.as_bytes())];
     for b in binaries {
         let name = format!(
@@ -180,6 +197,12 @@ fn main() {
         }
         let lib = library::build(root, opts.native)?;
         let mut binaries = vec![built_binary(&lib)?];
+        // A DLL given with --add-binary win64 (built on Windows) replaces the cross-build.
+        if !extra.iter().any(|b| b.platform == Platform::Win64) {
+            if let Some(dll) = library::build_windows(root, opts.native)? {
+                binaries.push(built_binary(&dll)?);
+            }
+        }
         binaries.append(&mut extra);
         for spec in registry::MODELS {
             let path = pack(root, &out_dir, &binaries, (spec.interface)())?;
