@@ -22,3 +22,11 @@ if [ "$(cargo-zigbuild -V 2>/dev/null)" != "cargo-zigbuild $zigbuild_version" ];
     echo "==> installing cargo-zigbuild $zigbuild_version (cargo install --locked)"
     cargo install --quiet --locked --version "$zigbuild_version" cargo-zigbuild
 fi
+# The Rust standard library for x86_64-pc-windows-gnu: `cargo fmu` cross-builds the win64 DLL
+# with it (docs/portability.md). Without it (no network to rustup's server), `cargo fmu` packs
+# linux64 only and the Windows tests skip with a WARNING.
+if command -v rustup >/dev/null 2>&1 && ! rustup target list --installed 2>/dev/null | grep -qx x86_64-pc-windows-gnu; then
+    echo "==> installing the Rust target x86_64-pc-windows-gnu (rustup target add)"
+    rustup target add x86_64-pc-windows-gnu \
+        || echo "WARNING: rustup target add x86_64-pc-windows-gnu failed: the FMUs will carry linux64 only" >&2
+fi
