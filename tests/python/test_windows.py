@@ -65,7 +65,8 @@ def warn_skip(why: str):
 
 
 def windows_target_installed() -> bool:
-    sysroot = subprocess.run(["rustc", "--print", "sysroot"], capture_output=True, text=True,
+    rustc = os.environ.get("RUSTC", "rustc")  # the one cargo builds with
+    sysroot = subprocess.run([rustc, "--print", "sysroot"], capture_output=True, text=True,
                              cwd=REPO).stdout.strip()
     return (Path(sysroot) / "lib" / "rustlib" / WIN_TARGET / "lib").is_dir()
 
