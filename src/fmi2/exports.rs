@@ -24,7 +24,7 @@ macro_rules! get_set {
         pub unsafe extern "C" fn $get(
             c: Fmi2Component,
             vr: *const Fmi2ValueReference,
-            n: usize,
+            n: SizeT,
             value: *mut $T,
         ) -> Status {
             // SAFETY: FMI requires vr and value to hold n elements; `get` checks null.
@@ -35,7 +35,7 @@ macro_rules! get_set {
         pub unsafe extern "C" fn $set(
             c: Fmi2Component,
             vr: *const Fmi2ValueReference,
-            n: usize,
+            n: SizeT,
             value: *const $T,
         ) -> Status {
             // SAFETY: FMI requires vr and value to hold n elements; `set` checks null.
@@ -57,7 +57,7 @@ macro_rules! no_strings {
         pub unsafe extern "C" fn $name(
             c: Fmi2Component,
             vr: *const Fmi2ValueReference,
-            n: usize,
+            n: SizeT,
             value: $ptr,
         ) -> Status {
             let null = n > 0 && value.is_null();
@@ -88,7 +88,7 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
 pub unsafe extern "C" fn fmi2SetDebugLogging(
     c: Fmi2Component,
     logging_on: Fmi2Boolean,
-    n: usize,
+    n: SizeT,
     categories: *const Fmi2String,
 ) -> Status {
     let function = "fmi2SetDebugLogging";
@@ -270,7 +270,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuS
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: Fmi2Component,
     state: Fmi2FmuState,
-    size: *mut usize,
+    size: *mut SizeT,
 ) -> Status {
     let function = "fmi2SerializedFMUstateSize";
     // SAFETY: FMI requires size to be writable (checked for null); state is looked up.
@@ -292,7 +292,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: Fmi2Component,
     state: Fmi2FmuState,
     bytes: *mut Fmi2Byte,
-    size: usize,
+    size: SizeT,
 ) -> Status {
     let function = "fmi2SerializeFMUstate";
     // SAFETY: FMI requires bytes to hold size bytes; we write only after checking the length.
@@ -315,7 +315,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: Fmi2Component,
     bytes: *const Fmi2Byte,
-    size: usize,
+    size: SizeT,
     state: *mut Fmi2FmuState,
 ) -> Status {
     let function = "fmi2DeSerializeFMUstate";
@@ -369,14 +369,14 @@ macro_rules! unsupported {
 
 unsupported! {
     fmi2GetDirectionalDerivative(
-        _u: *const Fmi2ValueReference, _nu: usize, _k: *const Fmi2ValueReference, _nk: usize,
+        _u: *const Fmi2ValueReference, _nu: SizeT, _k: *const Fmi2ValueReference, _nk: SizeT,
         _dk: *const Fmi2Real, _du: *mut Fmi2Real
     ) => GetDirectionalDerivative, "providesDirectionalDerivative";
     fmi2SetRealInputDerivatives(
-        _vr: *const Fmi2ValueReference, _n: usize, _order: *const Fmi2Integer, _v: *const Fmi2Real
+        _vr: *const Fmi2ValueReference, _n: SizeT, _order: *const Fmi2Integer, _v: *const Fmi2Real
     ) => SetRealInputDerivatives, "canInterpolateInputs";
     fmi2GetRealOutputDerivatives(
-        _vr: *const Fmi2ValueReference, _n: usize, _order: *const Fmi2Integer, _v: *mut Fmi2Real
+        _vr: *const Fmi2ValueReference, _n: SizeT, _order: *const Fmi2Integer, _v: *mut Fmi2Real
     ) => GetRealOutputDerivatives, "maxOutputDerivativeOrder > 0";
 }
 

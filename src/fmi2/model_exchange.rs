@@ -30,7 +30,7 @@ pub unsafe extern "C" fn fmi2SetTime(c: Fmi2Component, time: Fmi2Real) -> Status
 pub unsafe extern "C" fn fmi2SetContinuousStates(
     c: Fmi2Component,
     x: *const Fmi2Real,
-    nx: usize,
+    nx: SizeT,
 ) -> Status {
     let function = "fmi2SetContinuousStates";
     // SAFETY: FMI requires x to hold nx elements; `slice` refuses null with nx > 0.
@@ -46,7 +46,7 @@ pub unsafe extern "C" fn fmi2SetContinuousStates(
 macro_rules! real_vectors {
     ($($name:ident => $op:expr;)*) => {$(
         #[no_mangle]
-        pub unsafe extern "C" fn $name(c: Fmi2Component, out: *mut Fmi2Real, n: usize) -> Status {
+        pub unsafe extern "C" fn $name(c: Fmi2Component, out: *mut Fmi2Real, n: SizeT) -> Status {
             let function = stringify!($name);
             // SAFETY: FMI requires out to hold n writable elements; null refused when n > 0.
             unsafe {
@@ -69,7 +69,7 @@ real_vectors! {
 pub unsafe extern "C" fn fmi2GetEventIndicators(
     c: Fmi2Component,
     _indicators: *mut Fmi2Real,
-    ni: usize,
+    ni: SizeT,
 ) -> Status {
     // SAFETY: the master's component; the array is never written (the model has none).
     unsafe {

@@ -11,7 +11,7 @@
 use super::instance::{Instance, Kind};
 use super::state_machine::Call;
 use super::types::LogMessage;
-pub use super::types::{Fmi3FmuState, Fmi3Instance, Status};
+pub use super::types::{Fmi3FmuState, Fmi3Instance, SizeT, Status};
 use super::value_references::TIME_VR;
 use super::variables::Fmi3Variable;
 use crate::engine::c_arrays::{fits, slice, slice_mut};
@@ -69,7 +69,7 @@ pub extern "C" fn fmi3GetVersion() -> *const c_char {
 pub unsafe extern "C" fn fmi3SetDebugLogging(
     c: Fmi3Instance,
     logging_on: bool,
-    n: usize,
+    n: SizeT,
     categories: *const *const c_char,
 ) -> Status {
     let function = "fmi3SetDebugLogging";
@@ -216,7 +216,7 @@ macro_rules! fmi3_instantiate {
             event_mode_used: bool,
             early_return_allowed: bool,
             _required_intermediate_variables: *const u32,
-            _n_required_intermediate_variables: usize,
+            _n_required_intermediate_variables: $crate::fmi3::types::SizeT,
             instance_environment: *mut ::std::ffi::c_void,
             log_message: Option<$crate::fmi3::types::LogMessage>,
             _intermediate_update: *mut ::std::ffi::c_void,
@@ -487,7 +487,7 @@ fn expand<T: Fmi3Type>(
     inst: &mut Instance,
     function: &str,
     vrs: &[Vr],
-    n_values: usize,
+    n_values: SizeT,
 ) -> Result<(), Status> {
     let mut out = std::mem::take(&mut inst.scratch_vrs);
     out.clear();
@@ -538,8 +538,8 @@ fn expand<T: Fmi3Type>(
 unsafe fn engine_vrs<T: Fmi3Type>(
     inst: &mut Instance,
     function: &str,
-    (vr, nvr): (*const Vr, usize),
-    n_values: usize,
+    (vr, nvr): (*const Vr, SizeT),
+    n_values: SizeT,
 ) -> Result<Vec<u32>, Status> {
     // SAFETY: the caller's contract; null with nvr > 0 is refused by `slice`.
     let Some(vrs) = (unsafe { slice(vr, nvr) }) else {
@@ -569,8 +569,8 @@ fn run_with(
 unsafe fn get_values<T: Fmi3Type>(
     c: Fmi3Instance,
     function: &'static str,
-    vr: (*const Vr, usize),
-    (values, n_values): (*mut T, usize),
+    vr: (*const Vr, SizeT),
+    (values, n_values): (*mut T, SizeT),
 ) -> Status {
     // SAFETY: forwarded under the caller's contract; null arrays are refused by `slice_mut`.
     unsafe {
@@ -593,8 +593,8 @@ unsafe fn get_values<T: Fmi3Type>(
 unsafe fn set_values<T: Fmi3Type>(
     c: Fmi3Instance,
     function: &'static str,
-    vr: (*const Vr, usize),
-    (values, n_values): (*const T, usize),
+    vr: (*const Vr, SizeT),
+    (values, n_values): (*const T, SizeT),
 ) -> Status {
     // SAFETY: forwarded under the caller's contract; null arrays are refused by `slice`.
     unsafe {
@@ -617,9 +617,9 @@ macro_rules! get_set {
         pub unsafe extern "C" fn $get(
             c: Fmi3Instance,
             vr: *const Vr,
-            nvr: usize,
+            nvr: SizeT,
             values: *mut $T,
-            n_values: usize,
+            n_values: SizeT,
         ) -> Status {
             // SAFETY: the master's arrays, checked for null by `get_values`.
             unsafe { get_values(c, stringify!($get), (vr, nvr), (values, n_values)) }
@@ -629,9 +629,9 @@ macro_rules! get_set {
         pub unsafe extern "C" fn $set(
             c: Fmi3Instance,
             vr: *const Vr,
-            nvr: usize,
+            nvr: SizeT,
             values: *const $T,
-            n_values: usize,
+            n_values: SizeT,
         ) -> Status {
             // SAFETY: the master's arrays, checked for null by `set_values`.
             unsafe { set_values(c, stringify!($set), (vr, nvr), (values, n_values)) }
@@ -650,7 +650,7 @@ get_set! {
 macro_rules! no_variables {
     ($($name:ident($($arg:ident: $t:ty),*) => $call:ident;)*) => {$(
         #[no_mangle]
-        pub unsafe extern "C" fn $name(c: Fmi3Instance, vr: *const Vr, nvr: usize, $($arg: $t),*) -> Status {
+        pub unsafe extern "C" fn $name(c: Fmi3Instance, vr: *const Vr, nvr: SizeT, $($arg: $t),*) -> Status {
             let function = stringify!($name);
             $(let _ = $arg;)*
             // SAFETY: FMI requires vr to hold nvr elements; values are never touched.
@@ -666,25 +666,25 @@ macro_rules! no_variables {
 }
 
 no_variables! {
-    fmi3GetFloat32(_v: *mut f32, _n: usize) => Get;
-    fmi3GetInt8(_v: *mut i8, _n: usize) => Get;
-    fmi3GetUInt8(_v: *mut u8, _n: usize) => Get;
-    fmi3GetInt16(_v: *mut i16, _n: usize) => Get;
-    fmi3GetUInt16(_v: *mut u16, _n: usize) => Get;
-    fmi3GetUInt32(_v: *mut u32, _n: usize) => Get;
-    fmi3GetUInt64(_v: *mut u64, _n: usize) => Get;
-    fmi3GetString(_v: *mut *const c_char, _n: usize) => Get;
-    fmi3GetBinary(_sizes: *mut usize, _v: *mut *const u8, _n: usize) => Get;
+    fmi3GetFloat32(_v: *mut f32, _n: SizeT) => Get;
+    fmi3GetInt8(_v: *mut i8, _n: SizeT) => Get;
+    fmi3GetUInt8(_v: *mut u8, _n: SizeT) => Get;
+    fmi3GetInt16(_v: *mut i16, _n: SizeT) => Get;
+    fmi3GetUInt16(_v: *mut u16, _n: SizeT) => Get;
+    fmi3GetUInt32(_v: *mut u32, _n: SizeT) => Get;
+    fmi3GetUInt64(_v: *mut u64, _n: SizeT) => Get;
+    fmi3GetString(_v: *mut *const c_char, _n: SizeT) => Get;
+    fmi3GetBinary(_sizes: *mut SizeT, _v: *mut *const u8, _n: SizeT) => Get;
     fmi3GetClock(_v: *mut bool) => Get;
-    fmi3SetFloat32(_v: *const f32, _n: usize) => Set;
-    fmi3SetInt8(_v: *const i8, _n: usize) => Set;
-    fmi3SetUInt8(_v: *const u8, _n: usize) => Set;
-    fmi3SetInt16(_v: *const i16, _n: usize) => Set;
-    fmi3SetUInt16(_v: *const u16, _n: usize) => Set;
-    fmi3SetUInt32(_v: *const u32, _n: usize) => Set;
-    fmi3SetUInt64(_v: *const u64, _n: usize) => Set;
-    fmi3SetString(_v: *const *const c_char, _n: usize) => Set;
-    fmi3SetBinary(_sizes: *const usize, _v: *const *const u8, _n: usize) => Set;
+    fmi3SetFloat32(_v: *const f32, _n: SizeT) => Set;
+    fmi3SetInt8(_v: *const i8, _n: SizeT) => Set;
+    fmi3SetUInt8(_v: *const u8, _n: SizeT) => Set;
+    fmi3SetInt16(_v: *const i16, _n: SizeT) => Set;
+    fmi3SetUInt16(_v: *const u16, _n: SizeT) => Set;
+    fmi3SetUInt32(_v: *const u32, _n: SizeT) => Set;
+    fmi3SetUInt64(_v: *const u64, _n: SizeT) => Set;
+    fmi3SetString(_v: *const *const c_char, _n: SizeT) => Set;
+    fmi3SetBinary(_sizes: *const SizeT, _v: *const *const u8, _n: SizeT) => Set;
     fmi3SetClock(_v: *const bool) => Set;
 }
 
@@ -779,7 +779,7 @@ pub unsafe extern "C" fn fmi3FreeFMUState(c: Fmi3Instance, state: *mut Fmi3FmuSt
 pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     c: Fmi3Instance,
     state: Fmi3FmuState,
-    size: *mut usize,
+    size: *mut SizeT,
 ) -> Status {
     let function = "fmi3SerializedFMUStateSize";
     // SAFETY: FMI requires size to be writable (checked for null).
@@ -801,7 +801,7 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
     c: Fmi3Instance,
     state: Fmi3FmuState,
     bytes: *mut u8,
-    size: usize,
+    size: SizeT,
 ) -> Status {
     let function = "fmi3SerializeFMUState";
     // SAFETY: FMI requires bytes to hold size bytes; we write only after checking the length.
@@ -823,7 +823,7 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
 pub unsafe extern "C" fn fmi3DeserializeFMUState(
     c: Fmi3Instance,
     bytes: *const u8,
-    size: usize,
+    size: SizeT,
     state: *mut Fmi3FmuState,
 ) -> Status {
     let function = "fmi3DeserializeFMUState";
@@ -893,16 +893,16 @@ unsupported! {
     fmi3ExitConfigurationMode() => "configuration mode (no structural parameters)";
     fmi3EvaluateDiscreteStates() => "providesEvaluateDiscreteStates";
     fmi3GetNumberOfVariableDependencies(_vr: Vr, _n: P) => "variable dependency information";
-    fmi3GetVariableDependencies(_vr: Vr, _a: P, _b: P, _k: P, _d: P, _n: usize) => "variable dependency information";
-    fmi3GetDirectionalDerivative(_a: P, _b: usize, _k: P, _d: usize, _e: P, _f: usize, _g: P, _h: usize) => "providesDirectionalDerivatives";
-    fmi3GetAdjointDerivative(_a: P, _b: usize, _k: P, _d: usize, _e: P, _f: usize, _g: P, _h: usize) => "providesAdjointDerivatives";
-    fmi3GetOutputDerivatives(_vr: P, _nvr: usize, _orders: P, _v: P, _n: usize) => "maxOutputDerivativeOrder > 0";
-    fmi3GetIntervalFraction(_vr: P, _n: usize, _a: P, _b: P, _q: P) => "clocks";
-    fmi3GetShiftFraction(_vr: P, _n: usize, _a: P, _b: P) => "clocks";
-    fmi3SetIntervalDecimal(_vr: P, _n: usize, _a: P) => "clocks";
-    fmi3SetIntervalFraction(_vr: P, _n: usize, _a: P, _b: P) => "clocks";
-    fmi3SetShiftDecimal(_vr: P, _n: usize, _a: P) => "clocks";
-    fmi3SetShiftFraction(_vr: P, _n: usize, _a: P, _b: P) => "clocks";
+    fmi3GetVariableDependencies(_vr: Vr, _a: P, _b: P, _k: P, _d: P, _n: SizeT) => "variable dependency information";
+    fmi3GetDirectionalDerivative(_a: P, _b: SizeT, _k: P, _d: SizeT, _e: P, _f: SizeT, _g: P, _h: SizeT) => "providesDirectionalDerivatives";
+    fmi3GetAdjointDerivative(_a: P, _b: SizeT, _k: P, _d: SizeT, _e: P, _f: SizeT, _g: P, _h: SizeT) => "providesAdjointDerivatives";
+    fmi3GetOutputDerivatives(_vr: P, _nvr: SizeT, _orders: P, _v: P, _n: SizeT) => "maxOutputDerivativeOrder > 0";
+    fmi3GetIntervalFraction(_vr: P, _n: SizeT, _a: P, _b: P, _q: P) => "clocks";
+    fmi3GetShiftFraction(_vr: P, _n: SizeT, _a: P, _b: P) => "clocks";
+    fmi3SetIntervalDecimal(_vr: P, _n: SizeT, _a: P) => "clocks";
+    fmi3SetIntervalFraction(_vr: P, _n: SizeT, _a: P, _b: P) => "clocks";
+    fmi3SetShiftDecimal(_vr: P, _n: SizeT, _a: P) => "clocks";
+    fmi3SetShiftFraction(_vr: P, _n: SizeT, _a: P, _b: P) => "clocks";
 }
 
 // ---------------------------------------------------------------- Model Exchange (the plant)
@@ -917,7 +917,7 @@ pub unsafe extern "C" fn fmi3SetTime(c: Fmi3Instance, time: f64) -> Status {
 pub unsafe extern "C" fn fmi3SetContinuousStates(
     c: Fmi3Instance,
     x: *const f64,
-    nx: usize,
+    nx: SizeT,
 ) -> Status {
     let function = "fmi3SetContinuousStates";
     // SAFETY: FMI requires x to hold nx elements; null refused when nx > 0.
@@ -935,7 +935,7 @@ pub unsafe extern "C" fn fmi3SetContinuousStates(
 macro_rules! real_vectors {
     ($($name:ident => $call:ident, $op:ident;)*) => {$(
         #[no_mangle]
-        pub unsafe extern "C" fn $name(c: Fmi3Instance, out: *mut f64, n: usize) -> Status {
+        pub unsafe extern "C" fn $name(c: Fmi3Instance, out: *mut f64, n: SizeT) -> Status {
             let function = stringify!($name);
             // SAFETY: FMI requires out to hold n writable elements; null refused when n > 0.
             unsafe {
@@ -958,7 +958,7 @@ real_vectors! {
 pub unsafe extern "C" fn fmi3GetEventIndicators(
     c: Fmi3Instance,
     _indicators: *mut f64,
-    ni: usize,
+    ni: SizeT,
 ) -> Status {
     // SAFETY: the master's instance; the array is never written (the model has none).
     unsafe {
@@ -975,7 +975,7 @@ pub unsafe extern "C" fn fmi3GetEventIndicators(
 macro_rules! counts {
     ($($name:ident => $count:expr;)*) => {$(
         #[no_mangle]
-        pub unsafe extern "C" fn $name(c: Fmi3Instance, n: *mut usize) -> Status {
+        pub unsafe extern "C" fn $name(c: Fmi3Instance, n: *mut SizeT) -> Status {
             let function = stringify!($name);
             // SAFETY: FMI requires n to be writable (checked for null).
             unsafe {

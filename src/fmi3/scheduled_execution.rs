@@ -6,7 +6,7 @@
 
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
-use super::exports::{guarded, Fmi3Instance};
+use super::exports::{guarded, Fmi3Instance, SizeT};
 use super::instance::{Instance, Kind};
 use super::state_machine::Call;
 use super::value_references::{CLOCK_NAME, CLOCK_VR};
@@ -74,7 +74,7 @@ pub unsafe extern "C" fn fmi3ActivateModelPartition(
 pub unsafe extern "C" fn fmi3GetIntervalDecimal(
     c: Fmi3Instance,
     vr: *const u32,
-    nvr: usize,
+    nvr: SizeT,
     intervals: *mut f64,
     qualifiers: *mut i32,
 ) -> Status {
@@ -116,7 +116,7 @@ pub unsafe extern "C" fn fmi3GetIntervalDecimal(
 pub unsafe extern "C" fn fmi3GetShiftDecimal(
     c: Fmi3Instance,
     vr: *const u32,
-    nvr: usize,
+    nvr: SizeT,
     shifts: *mut f64,
 ) -> Status {
     let function = "fmi3GetShiftDecimal";
