@@ -2,12 +2,13 @@
 //! iterations of fmi3SetFloat64 (every Float64 input, arrays whole) + fmi3DoStep +
 //! fmi3GetFloat64 (every Float64 output) + fmi3GetInt32/Int64/Boolean (every variable of those
 //! types) allocate 0 times for every model. A counting #[global_allocator] (this test
-//! binary is its own process with a single #[test]) counts while armed.
+//! binary is its own process with a single #[test]) counts while armed, on the test's thread.
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::ffi::CString;
 use std::ptr::null_mut;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use tsfuzzy_fmu::fmi::vocabulary::BaseType;
 use tsfuzzy_fmu::fmi::Causality;
 use tsfuzzy_fmu::fmi2::types::Status;
@@ -21,18 +22,22 @@ mod step_inputs;
 use step_inputs::input_value;
 
 struct CountingAlloc;
-static ARMED: AtomicBool = AtomicBool::new(false);
+thread_local! {
+    /// Counting is armed on the thread that runs the calls under test only: the test harness's
+    /// main thread may allocate at any moment (its channel wait), which is not the step path.
+    static ARMED: Cell<bool> = const { Cell::new(false) };
+}
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
 unsafe impl GlobalAlloc for CountingAlloc {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if ARMED.load(Ordering::Relaxed) {
+        if ARMED.with(Cell::get) {
             ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
         }
         unsafe { System.alloc(layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if ARMED.load(Ordering::Relaxed) {
+        if ARMED.with(Cell::get) {
             ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
         }
         unsafe { System.realloc(ptr, layout, new_size) }
@@ -47,9 +52,9 @@ static GLOBAL: CountingAlloc = CountingAlloc;
 
 fn counted<R>(f: impl FnOnce() -> R) -> (R, usize) {
     ALLOCATIONS.store(0, Ordering::SeqCst);
-    ARMED.store(true, Ordering::SeqCst);
+    ARMED.with(|a| a.set(true));
     let r = f();
-    ARMED.store(false, Ordering::SeqCst);
+    ARMED.with(|a| a.set(false));
     (r, ALLOCATIONS.load(Ordering::SeqCst))
 }
 

@@ -3,8 +3,8 @@
 //! instantiation, initialization and a short warm-up, allocate exactly 0 times.
 //!
 //! A counting #[global_allocator] (wrapping System) counts alloc / alloc_zeroed / realloc while
-//! armed. This test binary is its own process and holds a single #[test], so nothing else
-//! allocates concurrently while the counter is armed. On the first counted allocation the
+//! armed on the test's own thread (the harness's main thread may allocate meanwhile: its wait
+//! on the test's result channel). This test binary is its own process with a single #[test]. On the first counted allocation the
 //! allocator records a backtrace (with counting disarmed, so the capture itself is not counted)
 //! and the failure message names the model, the call (SetReal / DoStep / GetReal) and the stack.
 //!
@@ -12,7 +12,7 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use tsfuzzy_fmu::fmi::Causality;
 use tsfuzzy_fmu::fmi2::exports::*;
@@ -27,10 +27,14 @@ use step_inputs::input_value;
 
 struct CountingAlloc;
 
-static ARMED: AtomicBool = AtomicBool::new(false);
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 static FIRST_BACKTRACE: Mutex<Option<String>> = Mutex::new(None);
 
+thread_local! {
+    /// Counting is armed on the thread that runs the calls under test only: the test harness's
+    /// main thread may allocate at any moment (its channel wait), which is not the step path.
+    static ARMED: Cell<bool> = const { Cell::new(false) };
+}
 thread_local! {
     /// Set while this thread captures a backtrace from inside the allocator (re-entrancy guard).
     static IN_HOOK: Cell<bool> = const { Cell::new(false) };
@@ -39,7 +43,7 @@ thread_local! {
 impl CountingAlloc {
     #[inline]
     fn note(&self) {
-        if !ARMED.load(Ordering::Relaxed) {
+        if !ARMED.with(Cell::get) {
             return;
         }
         if IN_HOOK.with(|h| h.replace(true)) {
@@ -80,9 +84,9 @@ static GLOBAL: CountingAlloc = CountingAlloc;
 fn counted<R>(f: impl FnOnce() -> R) -> (R, usize, Option<String>) {
     *FIRST_BACKTRACE.lock().unwrap() = None;
     ALLOCATIONS.store(0, Ordering::SeqCst);
-    ARMED.store(true, Ordering::SeqCst);
+    ARMED.with(|a| a.set(true));
     let r = f();
-    ARMED.store(false, Ordering::SeqCst);
+    ARMED.with(|a| a.set(false));
     let n = ALLOCATIONS.load(Ordering::SeqCst);
     let bt = FIRST_BACKTRACE.lock().unwrap().take();
     (r, n, bt)
