@@ -19,6 +19,7 @@
  * outputs, in hex. Any status worse than fmi2Warning/fmi3Warning: message on stderr, exit 1.
  */
 #include <inttypes.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -153,11 +154,17 @@ static double time_at(int i) { return t0 + i * h; }
 static const double *inputs_at(int i) { return inputs ? inputs + (size_t)i * in_values : NULL; }
 
 /* ---- FMI 2.0 ---- */
+/* FMI 2.0: the message is a printf format with its arguments. */
 static void logger2(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
                     fmi2String category, fmi2String message, ...) {
     (void)env;
-    if (status >= fmi2Warning)
-        fprintf(stderr, "[%s %s %d] %s\n", name, category ? category : "", (int)status, message);
+    if (status < fmi2Warning) return;
+    fprintf(stderr, "[%s %s %d] ", name, category ? category : "", (int)status);
+    va_list args;
+    va_start(args, message);
+    vfprintf(stderr, message, args);
+    va_end(args);
+    fputc('\n', stderr);
 }
 static void *alloc2(size_t n, size_t size) { return calloc(n, size); }
 
