@@ -12,30 +12,45 @@ use crate::fmi::vocabulary::{BaseType, Causality};
 
 /// Everything that affects the future of an instance: what fmi2GetFMUstate saves.
 pub struct Snapshot {
+    /// The model whose state this is (a state is restored only into an instance of it).
     pub model_identifier: &'static str,
+    /// The life-cycle state at the snapshot.
     pub state: State,
+    /// Whether initialization had completed.
     pub initialized: bool,
+    /// The FMU's time.
     pub time: f64,
+    /// The start time of the experiment.
     pub start_time: f64,
+    /// The stop time, if the master set one.
     pub stop_time: Option<f64>,
+    /// The time up to which the outputs are valid (after a discarded step: its start).
     pub last_successful_time: f64,
+    /// Every variable's value.
     pub values: Values,
+    /// The model's own state (beyond `values`).
     pub model: Box<dyn Model>,
 }
 
 impl Snapshot {
+    /// Whether the snapshot was taken of `inst`'s model.
     pub fn model_identifier_matches(&self, inst: &Instance) -> bool {
         self.model_identifier == inst.spec.model_identifier
     }
 }
 
+/// One instance of a model: what a master's handle stands for, in either standard.
 pub struct Instance {
     /// Unique for the life of the process (never reused, unlike an address): owns FMU states.
     pub id: u64,
+    /// The model's table entry (identity, GUID, interface, constructor).
     pub spec: &'static ModelSpec,
+    /// The model's interface: every variable with its value reference.
     pub iface: &'static Interface,
     directory: Directory,
+    /// Where messages go (the master's logger, filtered by category).
     pub log: Log,
+    /// The life-cycle state (`state_machine`).
     pub state: State,
     initialized: bool,
     time: f64,
@@ -57,6 +72,7 @@ pub struct Instance {
 pub const TIME_TOLERANCE: f64 = 1e-8;
 
 impl Instance {
+    /// A fresh instance of `spec` in the instantiated state, with start values.
     pub fn new(spec: &'static ModelSpec, log: Log) -> Self {
         let iface = (spec.interface)();
         let values = Values::from_start(iface);
@@ -104,6 +120,8 @@ impl Instance {
         }
     }
 
+    /// fmi2SetupExperiment: the experiment's start and (optional) stop time and tolerance, each
+    /// check naming the value refused.
     pub fn setup_experiment(
         &mut self,
         tolerance: Option<f64>,
@@ -148,6 +166,7 @@ impl Instance {
         }
     }
 
+    /// fmi2EnterInitializationMode.
     pub fn enter_initialization_mode(&mut self) -> Status {
         let function = "fmi2EnterInitializationMode";
         self.transition(
@@ -157,6 +176,8 @@ impl Instance {
         )
     }
 
+    /// fmi2ExitInitializationMode: the model checks its parameters and precomputes; Co-Simulation
+    /// then steps, Model Exchange enters event mode.
     pub fn exit_initialization_mode(&mut self) -> Status {
         if let Err(s) = self.guard(Call::ExitInitializationMode, "fmi2ExitInitializationMode") {
             return s;
@@ -176,10 +197,12 @@ impl Instance {
         }
     }
 
+    /// fmi2Terminate.
     pub fn terminate(&mut self) -> Status {
         self.transition(Call::Terminate, "fmi2Terminate", State::Terminated)
     }
 
+    /// fmi2Reset: back to the instantiated state with start values and a fresh model.
     pub fn reset(&mut self) -> Status {
         if let Err(s) = self.guard(Call::Reset, "fmi2Reset") {
             return s;
@@ -249,10 +272,12 @@ impl Instance {
         Status::Ok
     }
 
+    /// fmi2GetReal: known references, readable state; calculated outputs refreshed first.
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
         self.get(BaseType::Real, "fmi2GetReal", (vrs, out), |v, i| v.reals[i])
     }
 
+    /// fmi2GetInteger (enumerations too).
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
         self.get(BaseType::Integer, "fmi2GetInteger", (vrs, out), |v, i| {
             v.integers[i]
@@ -357,6 +382,7 @@ impl Instance {
         }
     }
 
+    /// fmi2SetReal: every value finite, every variable settable in this state, before any write.
     pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Status {
         let finite = |inst: &Self, vr, v: f64| {
             if v.is_finite() {
@@ -387,12 +413,16 @@ impl Instance {
         )
     }
 
+    /// fmi2SetBoolean.
     pub fn set_boolean(&mut self, vrs: &[u32], vals: &[i32]) -> Status {
         let write = |values: &mut Values, i, v: i32| values.booleans[i] = v != 0;
         let any = |_: &Self, _, _| Ok(());
         self.set(BaseType::Boolean, "fmi2SetBoolean", (vrs, vals), any, write)
     }
 
+    /// fmi2DoStep from communication point `t` (the FMU's time, within `TIME_TOLERANCE`) over `h`:
+    /// the model's step, with every real value put back if it fails or computes a non-finite value
+    /// (fmi2Discard naming the variable, the outputs valid at `t`).
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
         if let Err(s) = self.guard(Call::DoStep, "fmi2DoStep") {
             return s;
@@ -474,6 +504,7 @@ impl Instance {
 
     // ------------------------------------------------------------ Model Exchange
 
+    /// fmi2SetTime (Model Exchange).
     pub fn set_time(&mut self, t: f64) -> Status {
         if let Err(s) = self.me_guard(Call::SetTime, "fmi2SetTime") {
             return s;
@@ -511,6 +542,7 @@ impl Instance {
         )))
     }
 
+    /// fmi2SetContinuousStates: exactly the model's number of states, all finite.
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Status {
         let function = "fmi2SetContinuousStates";
         if let Err(s) = self
@@ -532,6 +564,7 @@ impl Instance {
         Status::Ok
     }
 
+    /// fmi2GetContinuousStates.
     pub fn get_continuous_states(&mut self, out: &mut [f64]) -> Status {
         let function = "fmi2GetContinuousStates";
         if let Err(s) = self
@@ -547,6 +580,8 @@ impl Instance {
         Status::Ok
     }
 
+    /// fmi2GetDerivatives at the time, states and inputs the master set; a non-finite derivative is
+    /// an error naming it.
     pub fn get_derivatives(&mut self, out: &mut [f64]) -> Status {
         let function = "fmi2GetDerivatives";
         if let Err(s) = self
@@ -605,6 +640,7 @@ impl Instance {
         Status::Ok
     }
 
+    /// fmi2EnterEventMode.
     pub fn enter_event_mode(&mut self) -> Status {
         if let Err(s) = self.me_guard(Call::EnterEventMode, "fmi2EnterEventMode") {
             return s;
@@ -619,6 +655,7 @@ impl Instance {
             .map_or_else(|s| s, |()| Status::Ok)
     }
 
+    /// fmi2EnterContinuousTimeMode.
     pub fn enter_continuous_time_mode(&mut self) -> Status {
         let function = "fmi2EnterContinuousTimeMode";
         if let Err(s) = self.me_guard(Call::EnterContinuousTimeMode, function) {
@@ -666,14 +703,17 @@ impl Instance {
         self.values.reals[vr as usize]
     }
 
+    /// The start time of the experiment.
     pub fn start_time(&self) -> f64 {
         self.start_time
     }
 
+    /// The time up to which the outputs are valid (fmi2LastSuccessfulTime).
     pub fn last_successful_time(&self) -> f64 {
         self.last_successful_time
     }
 
+    /// A copy of everything that affects the future of the instance (fmi2GetFMUstate).
     pub fn snapshot(&self) -> Snapshot {
         Snapshot {
             model_identifier: self.spec.model_identifier,
@@ -700,6 +740,8 @@ impl Instance {
         into.model = self.model.box_clone();
     }
 
+    /// Put the instance back into snapshot `s` (fmi2SetFMUstate; the caller checked its model and
+    /// interface type).
     pub fn restore(&mut self, s: &Snapshot) {
         self.state = s.state;
         self.initialized = s.initialized;

@@ -10,13 +10,16 @@ pub enum StepError {
     /// The step could not be completed but the instance is intact (fmi2Discard): e.g. the closed
     /// loop diverged. `last_successful_time` is where the outputs are still valid.
     Discard {
+        /// Why, for the log.
         message: String,
+        /// Where the outputs are still valid.
         last_successful_time: f64,
     },
     /// The call was wrong (fmi2Error).
     Error(String),
 }
 
+/// A model as the engine drives it, whatever standard the master speaks.
 pub trait Model: Send {
     /// Check the parameters and precompute what does not change per step; set the calculated
     /// outputs. Called at fmi2ExitInitializationMode (and to answer fmi2Get in initialization
@@ -36,6 +39,7 @@ pub trait Model: Send {
 
     /// Number of f64 words of internal state (beyond `values`) for FMU-state serialization.
     fn internal_len(&self) -> usize;
+    /// Write the internal state (`internal_len` words) into `out`.
     fn save_internal(&self, out: &mut [f64]);
     /// After `restore_internal`: refuse a restored FMU time that the internal state contradicts
     /// (a model that keeps its own clock). Nothing to contradict by default.
@@ -62,15 +66,20 @@ pub trait Model: Send {
         Err("this model has no Model Exchange interface".into())
     }
 
+    /// A copy of the model, for an FMU-state snapshot.
     fn box_clone(&self) -> Box<dyn Model>;
 }
 
 /// A model the library can instantiate: its identity, the GUID of its modelDescription.xml,
 /// its interface and constructor. The layer receives a table of these from the crate root.
 pub struct ModelSpec {
+    /// The modelIdentifier of its modelDescription.xml.
     pub model_identifier: &'static str,
+    /// The GUID of its FMI 2.0 modelDescription.xml (the FMI 3.0 instantiation token).
     pub guid: &'static str,
+    /// Its interface, built once.
     pub interface: fn() -> &'static Interface,
+    /// A new model with the start values' state.
     pub create: fn() -> Box<dyn Model>,
 }
 

@@ -14,10 +14,12 @@ use crate::fmi::interface::Interface;
 use crate::fmi::vocabulary::BaseType;
 
 const MAGIC: &[u8; 8] = b"TSFZSTAT";
+/// The version of the layout above; a buffer of another version is refused.
 pub const FORMAT_VERSION: u32 = 1;
 const HEADER_LEN: usize = 8 + 4 + 8;
 const CHECKSUM_LEN: usize = 8;
 
+/// FNV-1a, 64-bit: the checksum of a serialized state.
 pub fn fnv1a_64(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf29ce484222325;
     for &b in bytes {
@@ -27,6 +29,7 @@ pub fn fnv1a_64(bytes: &[u8]) -> u64 {
     h
 }
 
+/// The bytes of snapshot `s` of the model with `guid` (fmi2SerializeFMUstate).
 pub fn serialize(s: &Snapshot, guid: &str) -> Vec<u8> {
     let mut internal = vec![0.0; s.model.internal_len()];
     s.model.save_internal(&mut internal);
@@ -107,6 +110,8 @@ impl<'a> Reader<'a> {
     }
 }
 
+/// The snapshot in `buf`, checked against the model `spec` and its `guid` (fmi2DeSerializeFMUstate):
+/// every refusal (truncated, foreign, corrupted, values out of range) says why.
 pub fn deserialize(buf: &[u8], spec: &'static ModelSpec, guid: &str) -> Result<Snapshot, String> {
     if buf.len() < HEADER_LEN + CHECKSUM_LEN {
         return Err(format!(

@@ -1,15 +1,26 @@
-//! The FMI 2.0 Co-Simulation and Model Exchange state machine: which function may be called in which state, as a
-//! bit mask per function (after the Reference-FMUs' fmi2Functions.c).
+//! The engine's life cycle: which operation may run in which state, as a bit mask per
+//! operation. Its states and masks are those of the FMI 2.0 Co-Simulation and Model Exchange
+//! state machine (after the Reference-FMUs' fmi2Functions.c), the finer of the two standards;
+//! the FMI 3.0 binding derives its own state from it and guards with its own masks first.
 
+/// A life-cycle state (one bit each, so a set of states is a mask).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum State {
+    /// After instantiation or reset: experiment set-up and start values.
     Instantiated = 1 << 0,
+    /// Between entering and exiting initialization mode.
     InitializationMode = 1 << 1,
+    /// Co-Simulation: ready for the next step.
     StepComplete = 1 << 2,
+    /// Co-Simulation: the last step was discarded (outputs valid at its start).
     StepFailed = 1 << 3,
+    /// Co-Simulation: a step was canceled (never entered: steps are synchronous).
     StepCanceled = 1 << 4,
+    /// After terminate: only reading, reset and free.
     Terminated = 1 << 5,
+    /// After an error: only the recoveries (reset, restoring a state), reading and free.
     Error = 1 << 6,
+    /// After a caught panic: every call answers Fatal.
     Fatal = 1 << 7,
     /// Never entered: fmi2DoStep is synchronous. Kept so fmi2CancelStep's mask is explicit.
     StepInProgress = 1 << 8,
@@ -20,6 +31,7 @@ pub enum State {
 }
 
 impl State {
+    /// The standard's name of the state, for messages.
     pub fn name(self) -> &'static str {
         match self {
             State::Instantiated => "instantiated",
@@ -36,10 +48,12 @@ impl State {
         }
     }
 
+    /// The state's bit, as stored in a serialized FMU state.
     pub fn code(self) -> u32 {
         self as u32
     }
 
+    /// The state a serialized code names (never Fatal nor StepInProgress).
     pub fn from_code(code: u32) -> Option<State> {
         [
             State::Instantiated,
@@ -85,39 +99,68 @@ const READABLE: u32 =
 /// The functions that act on an instance, each with its allowed states.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Call {
+    /// fmi2SetDebugLogging.
     SetDebugLogging,
+    /// fmi2SetupExperiment.
     SetupExperiment,
+    /// fmi2EnterInitializationMode.
     EnterInitializationMode,
+    /// fmi2ExitInitializationMode.
     ExitInitializationMode,
+    /// fmi2Terminate.
     Terminate,
+    /// fmi2Reset.
     Reset,
+    /// fmi2GetReal/Integer/Boolean/String.
     Get,
+    /// fmi2SetReal/Integer/Boolean/String.
     Set,
+    /// fmi2GetFMUstate.
     GetFmuState,
+    /// fmi2SetFMUstate.
     SetFmuState,
+    /// fmi2FreeFMUstate.
     FreeFmuState,
+    /// fmi2SerializedFMUstateSize.
     SerializedFmuStateSize,
+    /// fmi2SerializeFMUstate.
     SerializeFmuState,
+    /// fmi2DeSerializeFMUstate.
     DeSerializeFmuState,
+    /// fmi2GetDirectionalDerivative.
     GetDirectionalDerivative,
+    /// fmi2SetRealInputDerivatives.
     SetRealInputDerivatives,
+    /// fmi2GetRealOutputDerivatives.
     GetRealOutputDerivatives,
+    /// fmi2DoStep.
     DoStep,
+    /// fmi2CancelStep.
     CancelStep,
+    /// fmi2GetStatus and the typed status queries.
     GetStatus,
+    /// fmi2SetTime.
     SetTime,
+    /// fmi2SetContinuousStates.
     SetContinuousStates,
     /// fmi2GetContinuousStates, fmi2GetEventIndicators.
     GetContinuousStates,
+    /// fmi2GetDerivatives.
     GetDerivatives,
+    /// fmi2GetNominalsOfContinuousStates.
     GetNominals,
+    /// fmi2EnterEventMode.
     EnterEventMode,
+    /// fmi2NewDiscreteStates.
     NewDiscreteStates,
+    /// fmi2EnterContinuousTimeMode.
     EnterContinuousTimeMode,
+    /// fmi2CompletedIntegratorStep.
     CompletedIntegratorStep,
 }
 
 impl Call {
+    /// The mask of the states the operation is allowed in.
     pub fn allowed(self) -> u32 {
         match self {
             Call::SetDebugLogging | Call::Reset => ALIVE,
@@ -150,6 +193,7 @@ impl Call {
         }
     }
 
+    /// Whether the operation is allowed in `state`.
     pub fn is_allowed_in(self, state: State) -> bool {
         self.allowed() & state.code() != 0
     }

@@ -45,12 +45,16 @@ fn registry() -> MutexGuard<'static, Registry> {
 /// Why a state pointer was refused; `message` says it for the log.
 #[derive(Debug, PartialEq)]
 pub enum Refusal {
+    /// Null, never issued, or already freed.
     Unknown,
+    /// A live state of another model (named).
     OtherModel(&'static str),
+    /// A live state of another instance.
     OtherInstance,
 }
 
 impl Refusal {
+    /// The refusal as a log message.
     pub fn message(&self) -> String {
         match self {
             Refusal::Unknown => {
@@ -112,6 +116,7 @@ pub fn take(state: FmuState, owner: u64, model: &str) -> Result<Box<Snapshot>, R
     e.snapshot.take().ok_or(Refusal::Unknown)
 }
 
+/// Return a snapshot taken out by `take`.
 pub fn put_back(state: FmuState, snapshot: Box<Snapshot>) {
     if let Some(e) = registry().live.get_mut(&key(state)) {
         e.snapshot = Some(snapshot);

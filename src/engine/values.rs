@@ -5,10 +5,14 @@ use crate::fmi::declaration::{BoolVar, IntVar, RealVar};
 use crate::fmi::interface::{Interface, Variable};
 use crate::fmi::vocabulary::{BaseType, VarType};
 
+/// The value of every variable, per base type, indexed by value reference.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Values {
+    /// Real variables.
     pub reals: Vec<f64>,
+    /// Integer and enumeration variables.
     pub integers: Vec<i32>,
+    /// Boolean variables.
     pub booleans: Vec<bool>,
 }
 
@@ -32,18 +36,22 @@ impl Values {
         v
     }
 
+    /// The value of a Real variable.
     #[inline]
     pub fn real(&self, r: RealVar) -> f64 {
         self.reals[r.0 as usize]
     }
+    /// Set a Real variable.
     #[inline]
     pub fn set_real(&mut self, r: RealVar, value: f64) {
         self.reals[r.0 as usize] = value;
     }
+    /// The value of an Integer (or enumeration) variable.
     #[inline]
     pub fn integer(&self, r: IntVar) -> i32 {
         self.integers[r.0 as usize]
     }
+    /// The value of a Boolean variable.
     #[inline]
     pub fn boolean(&self, r: BoolVar) -> bool {
         self.booleans[r.0 as usize]
@@ -59,6 +67,7 @@ pub struct Directory {
 }
 
 impl Directory {
+    /// The lookup tables of `iface`.
     pub fn new(iface: &Interface) -> Self {
         let mut d = Directory {
             reals: vec![usize::MAX; iface.count(BaseType::Real)],

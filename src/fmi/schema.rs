@@ -32,10 +32,15 @@ pub fn document(root: &impl Serialize) -> String {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
 #[serde(rename_all = "camelCase")]
 pub enum Causality {
+    /// "parameter".
     Parameter,
+    /// "input".
     Input,
+    /// "output".
     Output,
+    /// "local".
     Local,
+    /// "independent" (FMI 3.0's `time`).
     Independent,
 }
 
@@ -54,9 +59,13 @@ impl From<vocabulary::Causality> for Causality {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
 #[serde(rename_all = "camelCase")]
 pub enum Variability {
+    /// "fixed".
     Fixed,
+    /// "tunable".
     Tunable,
+    /// "discrete".
     Discrete,
+    /// "continuous".
     Continuous,
 }
 
@@ -75,7 +84,9 @@ impl From<vocabulary::Variability> for Variability {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
 #[serde(rename_all = "camelCase")]
 pub enum Initial {
+    /// "exact".
     Exact,
+    /// "calculated".
     Calculated,
 }
 
@@ -91,6 +102,7 @@ impl From<vocabulary::Initial> for Initial {
 /// `<UnitDefinitions>`: the units some variable uses.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct UnitDefinitions {
+    /// One per unit in use.
     #[serde(rename = "Unit", default)]
     pub units: Vec<Unit>,
 }
@@ -98,8 +110,10 @@ pub struct UnitDefinitions {
 /// `<Unit name>` with its SI base-unit exponents.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct Unit {
+    /// The unit's name, as variables cite it.
     #[serde(rename = "@name")]
     pub name: String,
+    /// Its SI base-unit exponents.
     #[serde(rename = "BaseUnit")]
     pub base_unit: BaseUnit,
 }
@@ -107,17 +121,22 @@ pub struct Unit {
 /// `<BaseUnit kg m s rad/>`: only the non-zero exponents are written.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct BaseUnit {
+    /// Exponent of kg.
     #[serde(rename = "@kg", default, skip_serializing_if = "Option::is_none")]
     pub kg: Option<i32>,
+    /// Exponent of m.
     #[serde(rename = "@m", default, skip_serializing_if = "Option::is_none")]
     pub m: Option<i32>,
+    /// Exponent of s.
     #[serde(rename = "@s", default, skip_serializing_if = "Option::is_none")]
     pub s: Option<i32>,
+    /// Exponent of rad.
     #[serde(rename = "@rad", default, skip_serializing_if = "Option::is_none")]
     pub rad: Option<i32>,
 }
 
 impl UnitDefinitions {
+    /// The units of `iface` that some variable uses, in declaration order.
     pub fn new(iface: &Interface) -> Self {
         let exponent = |e: i32| (e != 0).then_some(e);
         let used = |name: &str| iface.variables.iter().any(|v| v.unit == Some(name));
@@ -140,10 +159,13 @@ impl UnitDefinitions {
 /// SimpleType/Enumeration and FMI 3.0's EnumerationType alike).
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct Item {
+    /// The item's name.
     #[serde(rename = "@name")]
     pub name: String,
+    /// Its value: 1, 2, ... in declaration order.
     #[serde(rename = "@value")]
     pub value: i32,
+    /// What it selects.
     #[serde(rename = "@description")]
     pub description: String,
 }
@@ -176,6 +198,7 @@ pub fn enum_types(iface: &Interface) -> Vec<&'static EnumType> {
 /// `<LogCategories>`: every `LogCategory`.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct LogCategories {
+    /// One per `LogCategory`.
     #[serde(rename = "Category", default)]
     pub categories: Vec<Category>,
 }
@@ -183,13 +206,16 @@ pub struct LogCategories {
 /// `<Category name description/>`.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct Category {
+    /// The category's name (fmi2SetDebugLogging / fmi3SetDebugLogging).
     #[serde(rename = "@name")]
     pub name: String,
+    /// What it logs.
     #[serde(rename = "@description")]
     pub description: String,
 }
 
 impl LogCategories {
+    /// Every `LogCategory`.
     pub fn new() -> Self {
         let categories = LogCategory::ALL.iter().map(|c| Category {
             name: c.name().to_string(),
@@ -210,15 +236,19 @@ impl Default for LogCategories {
 /// `<DefaultExperiment startTime stopTime stepSize/>`.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct DefaultExperiment {
+    /// 0.
     #[serde(rename = "@startTime")]
     pub start_time: f64,
+    /// The model's default stop time.
     #[serde(rename = "@stopTime")]
     pub stop_time: f64,
+    /// The model's default communication step.
     #[serde(rename = "@stepSize")]
     pub step_size: f64,
 }
 
 impl DefaultExperiment {
+    /// The default experiment of `iface`.
     pub fn new(iface: &Interface) -> Self {
         DefaultExperiment {
             start_time: 0.0,

@@ -20,6 +20,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 macro_rules! get_set {
     ($($get:ident, $set:ident: $T:ty => $getter:ident, $setter:ident;)*) => {$(
+        #[doc = concat!("`", stringify!($get), "` of fmi2Functions.h.")]
         #[no_mangle]
         pub unsafe extern "C" fn $get(
             c: Fmi2Component,
@@ -31,6 +32,7 @@ macro_rules! get_set {
             unsafe { get(c, stringify!($get), (vr, n, value), Instance::$getter) }
         }
 
+        #[doc = concat!("`", stringify!($set), "` of fmi2Functions.h.")]
         #[no_mangle]
         pub unsafe extern "C" fn $set(
             c: Fmi2Component,
@@ -53,6 +55,7 @@ get_set! {
 /// fmi2GetString / fmi2SetString: no model has String variables, so any reference is unknown.
 macro_rules! no_strings {
     ($($name:ident($ptr:ty) => $call:ident;)*) => {$(
+        #[doc = concat!("`", stringify!($name), "` of fmi2Functions.h.")]
         #[no_mangle]
         pub unsafe extern "C" fn $name(
             c: Fmi2Component,
@@ -74,16 +77,19 @@ no_strings! {
 
 // ---------------------------------------------------------------- inquiry and life cycle
 
+/// `fmi2GetTypesPlatform` of fmi2Functions.h.
 #[no_mangle]
 pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
     c"default".as_ptr()
 }
 
+/// `fmi2GetVersion` of fmi2Functions.h.
 #[no_mangle]
 pub extern "C" fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 
+/// `fmi2SetDebugLogging` of fmi2Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetDebugLogging(
     c: Fmi2Component,
@@ -121,6 +127,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 #[macro_export]
 macro_rules! fmi2_instantiate {
     ($table:expr) => {
+        /// `fmi2Instantiate` of fmi2Functions.h.
         #[no_mangle]
         #[allow(non_snake_case, clippy::missing_safety_doc)]
         pub unsafe extern "C" fn fmi2Instantiate(
@@ -140,6 +147,7 @@ macro_rules! fmi2_instantiate {
     };
 }
 
+/// `fmi2FreeInstance` of fmi2Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
     // Frees the instance and the FMU states it still owns; deferred to the end of the call in
@@ -148,6 +156,7 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
     let _ = catch_unwind(AssertUnwindSafe(|| unsafe { handle::free::<Instance>(c) }));
 }
 
+/// `fmi2SetupExperiment` of fmi2Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetupExperiment(
     c: Fmi2Component,
@@ -170,6 +179,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 /// Functions that take only the component and run one `Instance` operation.
 macro_rules! component_only {
     ($($name:ident => $op:expr;)*) => {$(
+        #[doc = concat!("`", stringify!($name), "` of fmi2Functions.h.")]
         #[no_mangle]
         pub unsafe extern "C" fn $name(c: Fmi2Component) -> Status {
             // SAFETY: the master's component, checked by `with_instance`.
@@ -189,6 +199,7 @@ component_only! {
     };
 }
 
+/// `fmi2DoStep` of fmi2Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2DoStep(
     c: Fmi2Component,
@@ -202,6 +213,7 @@ pub unsafe extern "C" fn fmi2DoStep(
 
 // ---------------------------------------------------------------- FMU state
 
+/// `fmi2GetFMUstate` of fmi2Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
     let function = "fmi2GetFMUstate";
@@ -224,6 +236,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuSt
     }
 }
 
+/// `fmi2SetFMUstate` of fmi2Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Status {
     let function = "fmi2SetFMUstate";
@@ -242,6 +255,7 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) 
     }
 }
 
+/// `fmi2FreeFMUstate` of fmi2Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
     let function = "fmi2FreeFMUstate";
@@ -266,6 +280,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuS
     }
 }
 
+/// `fmi2SerializedFMUstateSize` of fmi2Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: Fmi2Component,
@@ -287,6 +302,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     }
 }
 
+/// `fmi2SerializeFMUstate` of fmi2Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: Fmi2Component,
@@ -311,6 +327,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     }
 }
 
+/// `fmi2DeSerializeFMUstate` of fmi2Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: Fmi2Component,
@@ -354,6 +371,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 
 macro_rules! unsupported {
     ($($name:ident($($arg:ident: $t:ty),*) => $call:ident, $what:literal;)*) => {$(
+        #[doc = concat!("`", stringify!($name), "` of fmi2Functions.h.")]
         #[no_mangle]
         pub unsafe extern "C" fn $name(c: Fmi2Component, $($arg: $t),*) -> Status {
             let function = stringify!($name);
@@ -384,6 +402,7 @@ unsupported! {
 
 macro_rules! status_queries {
     ($($name:ident($T:ty) => $answer:expr;)*) => {$(
+        #[doc = concat!("`", stringify!($name), "` of fmi2Functions.h.")]
         #[no_mangle]
         pub unsafe extern "C" fn $name(c: Fmi2Component, kind: c_int, value: *mut $T) -> Status {
             // SAFETY: FMI requires value to be writable; `status_query` checks it for null.

@@ -32,12 +32,14 @@ pub unsafe fn with_instance(
     unsafe { handle::call(c, function, f) }
 }
 
+/// Refuse a count that cannot describe an array (fmi2Error naming it).
 pub fn too_large(inst: &mut Instance, function: &str, n: usize) -> Status {
     inst.fail(&format!(
         "{function}: count {n} is too large for an array (exceeds isize::MAX bytes)"
     ))
 }
 
+/// Refuse a null array with a non-zero count.
 pub fn null_array(inst: &mut Instance, function: &str) -> Status {
     inst.fail(&format!("{function}: null array with nvr > 0"))
 }

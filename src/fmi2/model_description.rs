@@ -18,54 +18,73 @@ use serde::{Deserialize, Serialize};
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(rename = "fmiModelDescription")]
 pub struct ModelDescription {
+    /// "2.0".
     #[serde(rename = "@fmiVersion")]
     pub fmi_version: String,
+    /// The model identifier.
     #[serde(rename = "@modelName")]
     pub model_name: String,
+    /// The hash of the document written with an empty guid (`generate`).
     #[serde(rename = "@guid")]
     pub guid: String,
+    /// What the model is.
     #[serde(rename = "@description")]
     pub description: String,
+    /// `AUTHOR`.
     #[serde(rename = "@author")]
     pub author: String,
+    /// The crate version.
     #[serde(rename = "@version")]
     pub version: String,
+    /// The crate licence.
     #[serde(rename = "@license")]
     pub license: String,
+    /// `tsfuzzy_fmu <version>`.
     #[serde(rename = "@generationTool")]
     pub generation_tool: String,
+    /// From `SOURCE_DATE_EPOCH` at build time; absent without it, so the GUID stays stable.
     #[serde(
         rename = "@generationDateAndTime",
         default,
         skip_serializing_if = "Option::is_none"
     )]
     pub generation_date_and_time: Option<String>,
+    /// "structured" (`x[1]`, `der(x[1])`).
     #[serde(rename = "@variableNamingConvention")]
     pub variable_naming_convention: String,
+    /// 0: no event indicators.
     #[serde(rename = "@numberOfEventIndicators")]
     pub number_of_event_indicators: u32,
+    /// Only for a model with continuous states.
     #[serde(
         rename = "ModelExchange",
         default,
         skip_serializing_if = "Option::is_none"
     )]
     pub model_exchange: Option<ModelExchange>,
+    /// Every model.
     #[serde(rename = "CoSimulation")]
     pub co_simulation: CoSimulation,
+    /// The units some variable uses.
     #[serde(rename = "UnitDefinitions")]
     pub unit_definitions: UnitDefinitions,
+    /// The enumeration types in use, if any.
     #[serde(
         rename = "TypeDefinitions",
         default,
         skip_serializing_if = "Option::is_none"
     )]
     pub type_definitions: Option<TypeDefinitions>,
+    /// Every log category.
     #[serde(rename = "LogCategories")]
     pub log_categories: LogCategories,
+    /// Start, stop time and step size.
     #[serde(rename = "DefaultExperiment")]
     pub default_experiment: DefaultExperiment,
+    /// Every variable, in the interface's order.
     #[serde(rename = "ModelVariables")]
     pub model_variables: ModelVariables,
+    /// Outputs, derivatives and initial unknowns.
     #[serde(rename = "ModelStructure")]
     pub model_structure: ModelStructure,
 }
@@ -74,20 +93,28 @@ pub struct ModelDescription {
 /// only for a model with continuous states).
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct ModelExchange {
+    /// The model identifier (the binary's name).
     #[serde(rename = "@modelIdentifier")]
     pub model_identifier: String,
+    /// false.
     #[serde(rename = "@needsExecutionTool")]
     pub needs_execution_tool: bool,
+    /// true: fmi2CompletedIntegratorStep does nothing.
     #[serde(rename = "@completedIntegratorStepNotNeeded")]
     pub completed_integrator_step_not_needed: bool,
+    /// false.
     #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
     pub can_be_instantiated_only_once_per_process: bool,
+    /// true: memory is allocated in Rust.
     #[serde(rename = "@canNotUseMemoryManagementFunctions")]
     pub can_not_use_memory_management_functions: bool,
+    /// true.
     #[serde(rename = "@canGetAndSetFMUstate")]
     pub can_get_and_set_fmu_state: bool,
+    /// true.
     #[serde(rename = "@canSerializeFMUstate")]
     pub can_serialize_fmu_state: bool,
+    /// false.
     #[serde(rename = "@providesDirectionalDerivative")]
     pub provides_directional_derivative: bool,
 }
@@ -96,26 +123,37 @@ pub struct ModelExchange {
 /// model.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct CoSimulation {
+    /// The model identifier (the binary's name).
     #[serde(rename = "@modelIdentifier")]
     pub model_identifier: String,
+    /// false.
     #[serde(rename = "@needsExecutionTool")]
     pub needs_execution_tool: bool,
+    /// true.
     #[serde(rename = "@canHandleVariableCommunicationStepSize")]
     pub can_handle_variable_communication_step_size: bool,
+    /// false.
     #[serde(rename = "@canInterpolateInputs")]
     pub can_interpolate_inputs: bool,
+    /// 0.
     #[serde(rename = "@maxOutputDerivativeOrder")]
     pub max_output_derivative_order: u32,
+    /// false.
     #[serde(rename = "@canRunAsynchronuously")]
     pub can_run_asynchronuously: bool,
+    /// false.
     #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
     pub can_be_instantiated_only_once_per_process: bool,
+    /// true: memory is allocated in Rust.
     #[serde(rename = "@canNotUseMemoryManagementFunctions")]
     pub can_not_use_memory_management_functions: bool,
+    /// true.
     #[serde(rename = "@canGetAndSetFMUstate")]
     pub can_get_and_set_fmu_state: bool,
+    /// true.
     #[serde(rename = "@canSerializeFMUstate")]
     pub can_serialize_fmu_state: bool,
+    /// false.
     #[serde(rename = "@providesDirectionalDerivative")]
     pub provides_directional_derivative: bool,
 }
@@ -159,6 +197,7 @@ impl CoSimulation {
 /// `<TypeDefinitions>`: the enumeration types in use, each a `<SimpleType>`.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct TypeDefinitions {
+    /// One per enumeration type.
     #[serde(rename = "SimpleType", default)]
     pub simple_types: Vec<SimpleType>,
 }
@@ -166,8 +205,10 @@ pub struct TypeDefinitions {
 /// `<SimpleType name><Enumeration>items</Enumeration></SimpleType>`.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct SimpleType {
+    /// The enumeration type's name (a variable's declaredType).
     #[serde(rename = "@name")]
     pub name: String,
+    /// Its items.
     #[serde(rename = "Enumeration")]
     pub enumeration: Enumeration,
 }
@@ -175,6 +216,7 @@ pub struct SimpleType {
 /// The `<Enumeration>` of a SimpleType.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct Enumeration {
+    /// Values 1, 2, ... in declaration order.
     #[serde(rename = "Item", default)]
     pub items: Vec<Item>,
 }
@@ -182,6 +224,7 @@ pub struct Enumeration {
 /// `<ModelVariables>`.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct ModelVariables {
+    /// Every variable.
     #[serde(rename = "ScalarVariable", default)]
     pub variables: Vec<ScalarVariable>,
 }
@@ -189,18 +232,25 @@ pub struct ModelVariables {
 /// `<ScalarVariable>` with its one type element.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct ScalarVariable {
+    /// The variable's name (structured: `x[1]`, `der(x[1])`).
     #[serde(rename = "@name")]
     pub name: String,
+    /// Its value reference (per base type in FMI 2.0).
     #[serde(rename = "@valueReference")]
     pub value_reference: u32,
+    /// What it is.
     #[serde(rename = "@description")]
     pub description: String,
+    /// parameter, input, output or local.
     #[serde(rename = "@causality")]
     pub causality: Causality,
+    /// fixed, tunable, discrete or continuous.
     #[serde(rename = "@variability")]
     pub variability: Variability,
+    /// exact or calculated, where the standard wants it stated.
     #[serde(rename = "@initial", default, skip_serializing_if = "Option::is_none")]
     pub initial: Option<Initial>,
+    /// The Real, Integer, Boolean or Enumeration element.
     #[serde(rename = "$value")]
     pub value: TypeElement,
 }
@@ -208,9 +258,13 @@ pub struct ScalarVariable {
 /// The type element of a ScalarVariable.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub enum TypeElement {
+    /// A Real variable.
     Real(Real),
+    /// An Integer variable.
     Integer(Integer),
+    /// A Boolean variable.
     Boolean(Boolean),
+    /// An enumeration variable.
     Enumeration(EnumerationVariable),
 }
 
@@ -218,18 +272,23 @@ pub enum TypeElement {
 /// (Model Exchange).
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct Real {
+    /// Its unit (a `Unit` of UnitDefinitions).
     #[serde(rename = "@unit", default, skip_serializing_if = "Option::is_none")]
     pub unit: Option<String>,
+    /// Model Exchange: the 1-based index of the state this is the derivative of.
     #[serde(
         rename = "@derivative",
         default,
         skip_serializing_if = "Option::is_none"
     )]
     pub derivative: Option<u32>,
+    /// The start value.
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
     pub start: Option<f64>,
+    /// The lower bound of the declared range.
     #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
     pub min: Option<f64>,
+    /// The upper bound of the declared range.
     #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
     pub max: Option<f64>,
 }
@@ -237,6 +296,7 @@ pub struct Real {
 /// `<Integer start/>`.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct Integer {
+    /// The start value.
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
     pub start: Option<i32>,
 }
@@ -244,6 +304,7 @@ pub struct Integer {
 /// `<Boolean start/>`.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct Boolean {
+    /// The start value.
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
     pub start: Option<bool>,
 }
@@ -251,8 +312,10 @@ pub struct Boolean {
 /// `<Enumeration declaredType start/>` of a ScalarVariable.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct EnumerationVariable {
+    /// The enumeration type (a SimpleType's name).
     #[serde(rename = "@declaredType")]
     pub declared_type: String,
+    /// The start value (an item's value).
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
     pub start: Option<i32>,
 }
@@ -260,14 +323,17 @@ pub struct EnumerationVariable {
 /// `<ModelStructure>`: Outputs, Derivatives (Model Exchange) and InitialUnknowns.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct ModelStructure {
+    /// Every output.
     #[serde(rename = "Outputs", default, skip_serializing_if = "Option::is_none")]
     pub outputs: Option<Unknowns>,
+    /// Model Exchange: every state derivative.
     #[serde(
         rename = "Derivatives",
         default,
         skip_serializing_if = "Option::is_none"
     )]
     pub derivatives: Option<Unknowns>,
+    /// Every calculated output (and local).
     #[serde(
         rename = "InitialUnknowns",
         default,
@@ -279,6 +345,7 @@ pub struct ModelStructure {
 /// A list of `<Unknown>`s.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct Unknowns {
+    /// The unknowns of the list.
     #[serde(rename = "Unknown", default)]
     pub unknowns: Vec<Unknown>,
 }
@@ -286,8 +353,11 @@ pub struct Unknowns {
 /// `<Unknown index dependencies/>`: 1-based ScalarVariable indices.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct Unknown {
+    /// The 1-based ScalarVariable index.
     #[serde(rename = "@index")]
     pub index: u32,
+    /// Indices it depends on (empty: no direct feedthrough); absent in Derivatives and
+    /// InitialUnknowns.
     #[serde(
         rename = "@dependencies",
         default,

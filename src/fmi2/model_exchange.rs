@@ -12,20 +12,28 @@ use crate::engine::instance::Instance;
 /// fmi2EventInfo of fmi2FunctionTypes.h.
 #[repr(C)]
 pub struct EventInfo {
+    /// Always false: no discrete states.
     pub new_discrete_states_needed: Fmi2Boolean,
+    /// Always false: the model never asks to stop.
     pub terminate_simulation: Fmi2Boolean,
+    /// Always false.
     pub nominals_of_continuous_states_changed: Fmi2Boolean,
+    /// Always false.
     pub values_of_continuous_states_changed: Fmi2Boolean,
+    /// Always false: no time events.
     pub next_event_time_defined: Fmi2Boolean,
+    /// Unused (no time event).
     pub next_event_time: Fmi2Real,
 }
 
+/// `fmi2SetTime` of fmi2Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetTime(c: Fmi2Component, time: Fmi2Real) -> Status {
     // SAFETY: the master's component, checked by `with_instance`; time is a plain value.
     unsafe { with_instance(c, "fmi2SetTime", |inst| inst.set_time(time)) }
 }
 
+/// `fmi2SetContinuousStates` of fmi2Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetContinuousStates(
     c: Fmi2Component,
@@ -45,6 +53,7 @@ pub unsafe extern "C" fn fmi2SetContinuousStates(
 /// The functions that fill an array of nx reals: states, derivatives, nominals.
 macro_rules! real_vectors {
     ($($name:ident => $op:expr;)*) => {$(
+        #[doc = concat!("`", stringify!($name), "` of fmi2Functions.h.")]
         #[no_mangle]
         pub unsafe extern "C" fn $name(c: Fmi2Component, out: *mut Fmi2Real, n: SizeT) -> Status {
             let function = stringify!($name);
@@ -65,6 +74,7 @@ real_vectors! {
     fmi2GetNominalsOfContinuousStates => Instance::get_nominals;
 }
 
+/// `fmi2GetEventIndicators` of fmi2Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetEventIndicators(
     c: Fmi2Component,
@@ -79,12 +89,14 @@ pub unsafe extern "C" fn fmi2GetEventIndicators(
     }
 }
 
+/// `fmi2EnterEventMode` of fmi2Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterEventMode(c: Fmi2Component) -> Status {
     // SAFETY: the master's component, checked by `with_instance`.
     unsafe { with_instance(c, "fmi2EnterEventMode", Instance::enter_event_mode) }
 }
 
+/// `fmi2EnterContinuousTimeMode` of fmi2Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: Fmi2Component) -> Status {
     // SAFETY: the master's component, checked by `with_instance`.
@@ -97,6 +109,7 @@ pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: Fmi2Component) -> Status
     }
 }
 
+/// `fmi2NewDiscreteStates` of fmi2Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2NewDiscreteStates(c: Fmi2Component, info: *mut EventInfo) -> Status {
     let function = "fmi2NewDiscreteStates";
@@ -122,6 +135,7 @@ pub unsafe extern "C" fn fmi2NewDiscreteStates(c: Fmi2Component, info: *mut Even
     }
 }
 
+/// `fmi2CompletedIntegratorStep` of fmi2Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
     c: Fmi2Component,

@@ -60,11 +60,13 @@ pub(super) unsafe fn guarded(
 
 // ---------------------------------------------------------------- inquiry and life cycle
 
+/// `fmi3GetVersion` of fmi3Functions.h.
 #[no_mangle]
 pub extern "C" fn fmi3GetVersion() -> *const c_char {
     c"3.0".as_ptr()
 }
 
+/// `fmi3SetDebugLogging` of fmi3Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetDebugLogging(
     c: Fmi3Instance,
@@ -97,13 +99,21 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
 
 /// The arguments of fmi3InstantiateCoSimulation that it reads.
 pub struct InstantiateArgs {
+    /// The interface type to create.
     pub kind: Kind,
+    /// instanceName.
     pub name: *const c_char,
+    /// instantiationToken.
     pub token: *const c_char,
+    /// eventModeUsed (refused: this layer has no event mode in Co-Simulation).
     pub event_mode_used: bool,
+    /// earlyReturnAllowed (ignored: steps never return early).
     pub early_return_allowed: bool,
+    /// loggingOn.
     pub logging_on: bool,
+    /// instanceEnvironment, handed back to the logger.
     pub environment: *mut c_void,
+    /// logMessage.
     pub log_message: Option<LogMessage>,
 }
 
@@ -205,6 +215,7 @@ pub unsafe fn instantiate(table: &'static [ModelSpec], a: InstantiateArgs) -> Fm
 #[macro_export]
 macro_rules! fmi3_instantiate {
     ($table:expr) => {
+        /// `fmi3InstantiateCoSimulation` of fmi3Functions.h.
         #[no_mangle]
         #[allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
         pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
@@ -237,6 +248,7 @@ macro_rules! fmi3_instantiate {
             unsafe { $crate::fmi3::exports::instantiate(table, args) }
         }
 
+        /// `fmi3InstantiateModelExchange` of fmi3Functions.h.
         #[no_mangle]
         #[allow(non_snake_case, clippy::missing_safety_doc)]
         pub unsafe extern "C" fn fmi3InstantiateModelExchange(
@@ -290,6 +302,7 @@ macro_rules! fmi3_instantiate {
     };
 }
 
+/// `fmi3FreeInstance` of fmi3Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeInstance(c: Fmi3Instance) {
     // SAFETY: null, or an instance from fmi3Instantiate* (checked by its magic word); freed
@@ -297,6 +310,7 @@ pub unsafe extern "C" fn fmi3FreeInstance(c: Fmi3Instance) {
     let _ = catch_unwind(AssertUnwindSafe(|| unsafe { handle::free::<Instance>(c) }));
 }
 
+/// `fmi3EnterInitializationMode` of fmi3Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EnterInitializationMode(
     c: Fmi3Instance,
@@ -327,6 +341,7 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
 
 macro_rules! life_cycle {
     ($($name:ident => $call:ident, $op:ident;)*) => {$(
+        #[doc = concat!("`", stringify!($name), "` of fmi3Functions.h.")]
         #[no_mangle]
         pub unsafe extern "C" fn $name(c: Fmi3Instance) -> Status {
             // SAFETY: the master's instance, checked by `with_instance`.
@@ -341,6 +356,7 @@ life_cycle! {
     fmi3Reset => Reset, reset;
 }
 
+/// `fmi3DoStep` of fmi3Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3DoStep(
     c: Fmi3Instance,
@@ -613,6 +629,7 @@ unsafe fn set_values<T: Fmi3Type>(
 /// The exported get/set pair of each type with variables.
 macro_rules! get_set {
     ($($get:ident, $set:ident: $T:ty;)*) => {$(
+        #[doc = concat!("`", stringify!($get), "` of fmi3Functions.h.")]
         #[no_mangle]
         pub unsafe extern "C" fn $get(
             c: Fmi3Instance,
@@ -625,6 +642,7 @@ macro_rules! get_set {
             unsafe { get_values(c, stringify!($get), (vr, nvr), (values, n_values)) }
         }
 
+        #[doc = concat!("`", stringify!($set), "` of fmi3Functions.h.")]
         #[no_mangle]
         pub unsafe extern "C" fn $set(
             c: Fmi3Instance,
@@ -649,6 +667,7 @@ get_set! {
 /// Types no model uses: any value reference is unknown; an empty call is legal.
 macro_rules! no_variables {
     ($($name:ident($($arg:ident: $t:ty),*) => $call:ident;)*) => {$(
+        #[doc = concat!("`", stringify!($name), "` of fmi3Functions.h.")]
         #[no_mangle]
         pub unsafe extern "C" fn $name(c: Fmi3Instance, vr: *const Vr, nvr: SizeT, $($arg: $t),*) -> Status {
             let function = stringify!($name);
@@ -690,6 +709,7 @@ no_variables! {
 
 // ---------------------------------------------------------------- FMU state
 
+/// `fmi3GetFMUState` of fmi3Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetFMUState(c: Fmi3Instance, state: *mut Fmi3FmuState) -> Status {
     let function = "fmi3GetFMUState";
@@ -734,6 +754,7 @@ fn with_snapshot(
     }
 }
 
+/// `fmi3SetFMUState` of fmi3Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetFMUState(c: Fmi3Instance, state: Fmi3FmuState) -> Status {
     let function = "fmi3SetFMUState";
@@ -752,6 +773,7 @@ pub unsafe extern "C" fn fmi3SetFMUState(c: Fmi3Instance, state: Fmi3FmuState) -
     }
 }
 
+/// `fmi3FreeFMUState` of fmi3Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeFMUState(c: Fmi3Instance, state: *mut Fmi3FmuState) -> Status {
     let function = "fmi3FreeFMUState";
@@ -775,6 +797,7 @@ pub unsafe extern "C" fn fmi3FreeFMUState(c: Fmi3Instance, state: *mut Fmi3FmuSt
     }
 }
 
+/// `fmi3SerializedFMUStateSize` of fmi3Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     c: Fmi3Instance,
@@ -796,6 +819,7 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     }
 }
 
+/// `fmi3SerializeFMUState` of fmi3Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SerializeFMUState(
     c: Fmi3Instance,
@@ -819,6 +843,7 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
     }
 }
 
+/// `fmi3DeserializeFMUState` of fmi3Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3DeserializeFMUState(
     c: Fmi3Instance,
@@ -871,6 +896,7 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
 /// Optional functions this FMU does not provide: a log line and fmi3Error in every state.
 macro_rules! unsupported {
     ($($name:ident($($arg:ident: $t:ty),*) => $what:literal;)*) => {$(
+        #[doc = concat!("`", stringify!($name), "` of fmi3Functions.h.")]
         #[no_mangle]
         pub unsafe extern "C" fn $name(c: Fmi3Instance, $($arg: $t),*) -> Status {
             let function = stringify!($name);
@@ -907,12 +933,14 @@ unsupported! {
 
 // ---------------------------------------------------------------- Model Exchange (the plant)
 
+/// `fmi3SetTime` of fmi3Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetTime(c: Fmi3Instance, time: f64) -> Status {
     // SAFETY: the master's instance; time is a plain value.
     unsafe { guarded(c, Call::SetTime, "fmi3SetTime", |i| i.engine.set_time(time)) }
 }
 
+/// `fmi3SetContinuousStates` of fmi3Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetContinuousStates(
     c: Fmi3Instance,
@@ -934,6 +962,7 @@ pub unsafe extern "C" fn fmi3SetContinuousStates(
 /// The functions that fill an array of nx reals: states, derivatives, nominals.
 macro_rules! real_vectors {
     ($($name:ident => $call:ident, $op:ident;)*) => {$(
+        #[doc = concat!("`", stringify!($name), "` of fmi3Functions.h.")]
         #[no_mangle]
         pub unsafe extern "C" fn $name(c: Fmi3Instance, out: *mut f64, n: SizeT) -> Status {
             let function = stringify!($name);
@@ -954,6 +983,7 @@ real_vectors! {
     fmi3GetNominalsOfContinuousStates => GetNominals, get_nominals;
 }
 
+/// `fmi3GetEventIndicators` of fmi3Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetEventIndicators(
     c: Fmi3Instance,
@@ -974,6 +1004,7 @@ pub unsafe extern "C" fn fmi3GetEventIndicators(
 /// fmi3GetNumberOfContinuousStates / fmi3GetNumberOfEventIndicators.
 macro_rules! counts {
     ($($name:ident => $count:expr;)*) => {$(
+        #[doc = concat!("`", stringify!($name), "` of fmi3Functions.h.")]
         #[no_mangle]
         pub unsafe extern "C" fn $name(c: Fmi3Instance, n: *mut SizeT) -> Status {
             let function = stringify!($name);
@@ -996,6 +1027,7 @@ counts! {
     fmi3GetNumberOfEventIndicators => |_: &Instance| 0;
 }
 
+/// `fmi3EnterEventMode` of fmi3Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EnterEventMode(c: Fmi3Instance) -> Status {
     let function = "fmi3EnterEventMode";
@@ -1013,6 +1045,7 @@ pub unsafe extern "C" fn fmi3EnterEventMode(c: Fmi3Instance) -> Status {
     }
 }
 
+/// `fmi3EnterContinuousTimeMode` of fmi3Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(c: Fmi3Instance) -> Status {
     let function = "fmi3EnterContinuousTimeMode";
@@ -1024,6 +1057,7 @@ pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(c: Fmi3Instance) -> Status 
     }
 }
 
+/// `fmi3UpdateDiscreteStates` of fmi3Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
     c: Fmi3Instance,
@@ -1058,6 +1092,7 @@ pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
     }
 }
 
+/// `fmi3CompletedIntegratorStep` of fmi3Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
     c: Fmi3Instance,

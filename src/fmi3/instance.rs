@@ -72,14 +72,19 @@ impl Sink for MessageSink {
 /// The interface type the instance was created for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kind {
+    /// fmi3InstantiateCoSimulation.
     CoSimulation,
+    /// fmi3InstantiateModelExchange (a model with continuous states).
     ModelExchange,
     /// The engine steps one sample period per fmi3ActivateModelPartition of the sample clock.
     ScheduledExecution,
 }
 
+/// What an fmi3Instance points to (inside the engine's busy guard).
 pub struct Instance {
+    /// The engine instance that holds the values and the model.
     pub engine: Engine,
+    /// The interface type it was instantiated as.
     pub kind: Kind,
     /// Scheduled Execution: the value reference (engine's) of the sample-period parameter.
     pub period_vr: Option<u32>,
@@ -87,6 +92,7 @@ pub struct Instance {
     pub interval_reported: bool,
     /// The activationTime of the last fmi3ActivateModelPartition, as the master gave it.
     pub activation_time: Option<f64>,
+    /// The FMI 3.0 view of the variables (arrays, value references).
     pub vars: Fmi3Variables,
     /// The engine's value references of one get/set (arrays expanded).
     pub scratch_vrs: Vec<u32>,
@@ -111,6 +117,7 @@ impl Guarded for Instance {
 }
 
 impl Instance {
+    /// A new instance of `spec` for `kind`, logging through the master's callback.
     pub fn new(
         spec: &'static ModelSpec,
         name: CString,
@@ -180,6 +187,7 @@ impl Instance {
         }
     }
 
+    /// Log an error and enter the error state (as the engine does).
     pub fn fail(&mut self, message: &str) -> Status {
         self.engine.fail(message)
     }

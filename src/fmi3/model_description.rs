@@ -20,56 +20,74 @@ use serde::{Deserialize, Serialize};
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(rename = "fmiModelDescription")]
 pub struct ModelDescription {
+    /// "3.0".
     #[serde(rename = "@fmiVersion")]
     pub fmi_version: String,
+    /// The model identifier.
     #[serde(rename = "@modelName")]
     pub model_name: String,
+    /// The FMI 2.0 GUID of the same declarations, so one binary checks both archives.
     #[serde(rename = "@instantiationToken")]
     pub instantiation_token: String,
+    /// What the model is.
     #[serde(rename = "@description")]
     pub description: String,
+    /// `AUTHOR`.
     #[serde(rename = "@author")]
     pub author: String,
+    /// The crate version.
     #[serde(rename = "@version")]
     pub version: String,
+    /// The crate licence.
     #[serde(rename = "@license")]
     pub license: String,
+    /// `tsfuzzy_fmu <version>`.
     #[serde(rename = "@generationTool")]
     pub generation_tool: String,
+    /// "structured" (`x`, `der(x)`).
     #[serde(rename = "@variableNamingConvention")]
     pub variable_naming_convention: String,
+    /// Only for a model with continuous states (not in the Scheduled Execution archive).
     #[serde(
         rename = "ModelExchange",
         default,
         skip_serializing_if = "Option::is_none"
     )]
     pub model_exchange: Option<ModelExchange>,
+    /// Every model (not in the Scheduled Execution archive).
     #[serde(
         rename = "CoSimulation",
         default,
         skip_serializing_if = "Option::is_none"
     )]
     pub co_simulation: Option<CoSimulation>,
+    /// Only in the Scheduled Execution archive.
     #[serde(
         rename = "ScheduledExecution",
         default,
         skip_serializing_if = "Option::is_none"
     )]
     pub scheduled_execution: Option<ScheduledExecution>,
+    /// The units some variable uses.
     #[serde(rename = "UnitDefinitions")]
     pub unit_definitions: UnitDefinitions,
+    /// The enumeration types in use, if any.
     #[serde(
         rename = "TypeDefinitions",
         default,
         skip_serializing_if = "Option::is_none"
     )]
     pub type_definitions: Option<TypeDefinitions>,
+    /// Every log category.
     #[serde(rename = "LogCategories")]
     pub log_categories: LogCategories,
+    /// Start, stop time and step size.
     #[serde(rename = "DefaultExperiment")]
     pub default_experiment: DefaultExperiment,
+    /// `time`, the clock (Scheduled Execution), then every variable or array.
     #[serde(rename = "ModelVariables")]
     pub model_variables: ModelVariables,
+    /// Outputs, state derivatives and initial unknowns.
     #[serde(rename = "ModelStructure")]
     pub model_structure: ModelStructure,
 }
@@ -81,23 +99,32 @@ macro_rules! interface_element {
         $(#[$doc])*
         #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
         pub struct $name {
+            /// The model identifier (the binary's name).
             #[serde(rename = "@modelIdentifier")]
             pub model_identifier: String,
+            /// false.
             #[serde(rename = "@needsExecutionTool")]
             pub needs_execution_tool: bool,
+            /// false.
             #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
             pub can_be_instantiated_only_once_per_process: bool,
+            /// true.
             #[serde(rename = "@canGetAndSetFMUState")]
             pub can_get_and_set_fmu_state: bool,
+            /// true.
             #[serde(rename = "@canSerializeFMUState")]
             pub can_serialize_fmu_state: bool,
+            /// false.
             #[serde(rename = "@providesDirectionalDerivatives")]
             pub provides_directional_derivatives: bool,
+            /// false.
             #[serde(rename = "@providesAdjointDerivatives")]
             pub provides_adjoint_derivatives: bool,
+            /// false.
             #[serde(rename = "@providesPerElementDependencies")]
             pub provides_per_element_dependencies: bool,
             $(
+                #[doc = concat!("The attribute `", $attr, "` (this layer: `", stringify!($value), "`).")]
                 #[serde(rename = $attr)]
                 pub $field: $ty,
             )*
@@ -151,6 +178,7 @@ interface_element! {
 /// `<TypeDefinitions>`: the enumeration types in use.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct TypeDefinitions {
+    /// One per enumeration type.
     #[serde(rename = "EnumerationType", default)]
     pub enumeration_types: Vec<EnumerationType>,
 }
@@ -158,8 +186,10 @@ pub struct TypeDefinitions {
 /// `<EnumerationType name>` with its items.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct EnumerationType {
+    /// The enumeration type's name (a variable's declaredType).
     #[serde(rename = "@name")]
     pub name: String,
+    /// Values 1, 2, ... in declaration order.
     #[serde(rename = "Item", default)]
     pub items: Vec<Item>,
 }
@@ -167,6 +197,7 @@ pub struct EnumerationType {
 /// `<ModelVariables>`: the variables in value-reference order, each its type's element.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct ModelVariables {
+    /// Every variable element, in order.
     #[serde(rename = "$value", default)]
     pub variables: Vec<ModelVariable>,
 }
@@ -174,30 +205,43 @@ pub struct ModelVariables {
 /// One element of ModelVariables.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub enum ModelVariable {
+    /// A Float64 variable or array.
     Float64(Float64),
+    /// An Int32 variable or array.
     Int32(Int32),
+    /// A Boolean variable or array.
     Boolean(Boolean),
+    /// An enumeration variable or array.
     Enumeration(Enumeration),
+    /// The sample clock.
     Clock(Clock),
 }
 
 /// `<Dimension start/>`: the fixed size of one array dimension.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct Dimension {
+    /// The number of elements along this dimension.
     #[serde(rename = "@start")]
     pub start: u32,
 }
 
 /// The attributes every variable element carries, before its type's own.
 pub struct Attributes {
+    /// The variable's name (an array's without indices).
     pub name: String,
+    /// Its value reference (an array's: that of its first element).
     pub value_reference: u32,
+    /// What it is (an array's: see `description`).
     pub description: String,
+    /// parameter, input, output or local.
     pub causality: Causality,
+    /// fixed, tunable, discrete or continuous (discrete when clocked).
     pub variability: Variability,
     /// Scheduled Execution: the clock the variable ticks with.
     pub clocks: Option<u32>,
+    /// exact or calculated, where the standard wants it stated.
     pub initial: Option<Initial>,
+    /// An array's dimensions; empty for a scalar.
     pub dimensions: Vec<Dimension>,
 }
 
@@ -209,24 +253,33 @@ macro_rules! variable_element {
         $(#[$doc])*
         #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
         pub struct $name {
+            /// The variable's name (an array's without indices).
             #[serde(rename = "@name")]
             pub name: String,
+            /// Its value reference (unique across types in FMI 3.0).
             #[serde(rename = "@valueReference")]
             pub value_reference: u32,
+            /// What it is.
             #[serde(rename = "@description")]
             pub description: String,
+            /// parameter, input, output, local or independent.
             #[serde(rename = "@causality")]
             pub causality: Causality,
+            /// fixed, tunable, discrete or continuous.
             #[serde(rename = "@variability")]
             pub variability: Variability,
+            /// Scheduled Execution: the clock it ticks with.
             #[serde(rename = "@clocks", default, skip_serializing_if = "Option::is_none")]
             pub clocks: Option<u32>,
+            /// exact or calculated, where the standard wants it stated.
             #[serde(rename = "@initial", default, skip_serializing_if = "Option::is_none")]
             pub initial: Option<Initial>,
             $(
+                #[doc = concat!("The attribute `", $attr, "`, if stated.")]
                 #[serde(rename = $attr, default, skip_serializing_if = "Option::is_none")]
                 pub $field: Option<$ty>,
             )*
+            /// An array's dimensions; empty for a scalar.
             #[serde(rename = "Dimension", default, skip_serializing_if = "Vec::is_empty")]
             pub dimensions: Vec<Dimension>,
         }
@@ -287,20 +340,28 @@ variable_element! {
 /// `<Clock>`: the periodic input clock of Scheduled Execution.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct Clock {
+    /// "sampleClock".
     #[serde(rename = "@name")]
     pub name: String,
+    /// `CLOCK_VR`.
     #[serde(rename = "@valueReference")]
     pub value_reference: u32,
+    /// What it is: which parameter its interval is.
     #[serde(rename = "@description")]
     pub description: String,
+    /// input: the importer ticks it.
     #[serde(rename = "@causality")]
     pub causality: Causality,
+    /// discrete.
     #[serde(rename = "@variability")]
     pub variability: Variability,
+    /// fixed.
     #[serde(rename = "@intervalVariability")]
     pub interval_variability: String,
+    /// The sample period's start value.
     #[serde(rename = "@intervalDecimal")]
     pub interval_decimal: f64,
+    /// 0.
     #[serde(rename = "@shiftDecimal")]
     pub shift_decimal: f64,
 }
@@ -308,14 +369,17 @@ pub struct Clock {
 /// `<ModelStructure>`: outputs, state derivatives (Model Exchange), initial unknowns.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct ModelStructure {
+    /// Every output.
     #[serde(rename = "Output", default, skip_serializing_if = "Vec::is_empty")]
     pub outputs: Vec<Output>,
+    /// Model Exchange: every state derivative.
     #[serde(
         rename = "ContinuousStateDerivative",
         default,
         skip_serializing_if = "Vec::is_empty"
     )]
     pub continuous_state_derivatives: Vec<Unknown>,
+    /// Every calculated output and derivative, by value reference (none when clocked).
     #[serde(
         rename = "InitialUnknown",
         default,
@@ -327,8 +391,10 @@ pub struct ModelStructure {
 /// `<Output valueReference dependencies/>`.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct Output {
+    /// The output's value reference.
     #[serde(rename = "@valueReference")]
     pub value_reference: u32,
+    /// Value references it depends on (empty: no direct feedthrough).
     #[serde(
         rename = "@dependencies",
         default,
@@ -340,6 +406,7 @@ pub struct Output {
 /// `<ContinuousStateDerivative valueReference/>`, `<InitialUnknown valueReference/>`.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct Unknown {
+    /// The value reference.
     #[serde(rename = "@valueReference")]
     pub value_reference: u32,
 }

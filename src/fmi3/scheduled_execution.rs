@@ -34,6 +34,8 @@ fn refuse_other_clocks(inst: &mut Instance, function: &str, vrs: &[u32]) -> Resu
     }
 }
 
+/// fmi3ActivateModelPartition: one controller sample, the engine's step from `activationTime`
+/// (the next tick of the sample clock) over one period.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3ActivateModelPartition(
     c: Fmi3Instance,
@@ -70,6 +72,8 @@ pub unsafe extern "C" fn fmi3ActivateModelPartition(
     }
 }
 
+/// fmi3GetIntervalDecimal: the sample period, with its qualifier (not yet known during
+/// initialization, changed once, then unchanged).
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetIntervalDecimal(
     c: Fmi3Instance,
@@ -112,6 +116,7 @@ pub unsafe extern "C" fn fmi3GetIntervalDecimal(
     }
 }
 
+/// fmi3GetShiftDecimal: the clock has no shift.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetShiftDecimal(
     c: Fmi3Instance,

@@ -4,22 +4,33 @@
 //! and the recoveries are legal. Model Exchange (the plant) uses event and continuous-time mode,
 //! Scheduled Execution (the controller) clock-activation mode.
 
+/// An FMI 3.0 state (one bit each, so a set of states is a mask).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum State {
+    /// After instantiation or reset.
     Instantiated = 1 << 0,
+    /// Between fmi3EnterInitializationMode and fmi3ExitInitializationMode.
     InitializationMode = 1 << 1,
+    /// Co-Simulation: ready for the next fmi3DoStep.
     StepMode = 1 << 2,
+    /// Step mode after a discarded fmi3DoStep.
     StepDiscarded = 1 << 3,
+    /// After fmi3Terminate.
     Terminated = 1 << 4,
+    /// After an error: only the recoveries, reading and free.
     Error = 1 << 5,
+    /// After a caught panic: every call answers fmi3Fatal.
     Fatal = 1 << 6,
+    /// Model Exchange: event mode.
     EventMode = 1 << 7,
+    /// Model Exchange: the master integrates the continuous states.
     ContinuousTimeMode = 1 << 8,
     /// Scheduled Execution after initialization: model partitions are activated.
     ClockActivationMode = 1 << 9,
 }
 
 impl State {
+    /// The standard's name of the state, for messages.
     pub fn name(self) -> &'static str {
         match self {
             State::Instantiated => "Instantiated",
@@ -50,28 +61,46 @@ const ME_RUNNING: u32 = EVENT | CONTINUOUS;
 const RUNNING: u32 = STEP | ME_RUNNING | CLOCK;
 const ALIVE: u32 = INSTANTIATED | INIT | DISCARDED | TERMINATED | ERROR | RUNNING;
 
+/// The FMI 3.0 functions that act on an instance, each with its allowed states.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Call {
+    /// fmi3SetDebugLogging.
     SetDebugLogging,
+    /// fmi3Reset.
     Reset,
+    /// fmi3EnterInitializationMode.
     EnterInitializationMode,
+    /// fmi3ExitInitializationMode.
     ExitInitializationMode,
+    /// fmi3Terminate.
     Terminate,
+    /// fmi3Get* of variable values.
     Get,
+    /// fmi3Set* of variable values.
     Set,
+    /// fmi3Get/Set/Free/Serialize/DeserializeFMUState.
     FmuState,
+    /// fmi3DoStep.
     DoStep,
+    /// fmi3SetTime.
     SetTime,
+    /// fmi3SetContinuousStates.
     SetContinuousStates,
+    /// fmi3CompletedIntegratorStep.
     CompletedIntegratorStep,
     /// fmi3GetContinuousStates, fmi3GetContinuousStateDerivatives, fmi3GetEventIndicators.
     GetContinuousStates,
+    /// fmi3GetNominalsOfContinuousStates.
     GetNominals,
     /// fmi3GetNumberOfContinuousStates, fmi3GetNumberOfEventIndicators.
     GetNumbers,
+    /// fmi3EnterEventMode.
     EnterEventMode,
+    /// fmi3UpdateDiscreteStates.
     UpdateDiscreteStates,
+    /// fmi3EnterContinuousTimeMode.
     EnterContinuousTimeMode,
+    /// fmi3ActivateModelPartition (Scheduled Execution).
     ActivateModelPartition,
     /// fmi3GetIntervalDecimal, fmi3GetShiftDecimal.
     GetClockTiming,
@@ -80,6 +109,7 @@ pub enum Call {
 }
 
 impl Call {
+    /// The mask of the states the function is allowed in.
     pub fn allowed(self) -> u32 {
         match self {
             Call::SetDebugLogging
@@ -103,6 +133,7 @@ impl Call {
         }
     }
 
+    /// Whether the function is allowed in `state`.
     pub fn is_allowed_in(self, state: State) -> bool {
         self.allowed() & state as u32 != 0
     }

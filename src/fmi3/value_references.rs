@@ -5,11 +5,15 @@
 use crate::fmi::interface::Variable;
 use crate::fmi::vocabulary::BaseType;
 
+/// An Int32 or Enumeration variable's FMI 3.0 value reference is this plus its FMI 2.0 one.
 pub const INT_BASE: u32 = 1000;
+/// A Boolean variable's FMI 3.0 value reference is this plus its FMI 2.0 one.
 pub const BOOL_BASE: u32 = 2000;
+/// The independent variable `time`.
 pub const TIME_VR: u32 = 3000;
 /// The periodic input clock of a sampled-data model (Scheduled Execution archive only).
 pub const CLOCK_VR: u32 = 4000;
+/// The name of the sample clock.
 pub const CLOCK_NAME: &str = "sampleClock";
 
 /// The FMI 3.0 value reference of a variable.

@@ -16,7 +16,9 @@ pub struct Fmi3Variable {
     pub name: String,
     /// The FMI 3.0 value reference (that of the first element).
     pub value_reference: u32,
+    /// The engine's base type of the elements.
     pub base: BaseType,
+    /// An Enumeration (an Integer of the engine with a declared type).
     pub enumeration: bool,
     /// Empty for a scalar; `[4]` for a vector, `[3, 4]` for a matrix.
     pub dims: Vec<u32>,
@@ -24,8 +26,11 @@ pub struct Fmi3Variable {
     pub elements: Vec<usize>,
     /// The engine's (FMI 2.0) value reference of the first element; the others follow it.
     pub first: u32,
+    /// Causality of every element.
     pub causality: Causality,
+    /// Variability of every element.
     pub variability: Variability,
+    /// Initial of every element.
     pub initial: Option<Initial>,
 }
 
@@ -105,6 +110,7 @@ pub struct Fmi3Variables {
 }
 
 impl Fmi3Variables {
+    /// The FMI 3.0 view of `iface`.
     pub fn new(iface: &Interface) -> Self {
         let mut vars: Vec<Fmi3Variable> = Vec::new();
         let vs = &iface.variables;
