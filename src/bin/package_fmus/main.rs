@@ -19,9 +19,11 @@ use tsfuzzy_fmu::models::{documentation, registry};
 use zip::write::SimpleFileOptions;
 
 const USAGE: &str = "usage: cargo fmu [--native] [--add-binary PLATFORM=PATH]...
-  --native                      link against this machine's C library (no cargo-zigbuild)
+  --native                      link against this machine's C library (no cargo-zigbuild,
+                                so no cross-built win64 DLL either)
   --add-binary PLATFORM=PATH    also pack PATH, a build of this commit for PLATFORM
-                                (linux64, win64, darwin64), into every FMU";
+                                (linux64, win64, darwin64), into every FMU; win64 replaces
+                                the DLL cross-built on Linux";
 
 struct Options {
     native: bool,
