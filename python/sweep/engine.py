@@ -2,16 +2,16 @@
 
 from __future__ import annotations
 
+import dataclasses
+import datetime
+import functools
 import hashlib
-import os
-import signal
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
-from . import report, runner
+from . import clusters, manifest, report, runner, shipping
 from .spec import Spec, load
 from .store import Store
 
@@ -82,97 +82,122 @@ def _batches(todo: list, size: int) -> list[list]:
 
 def sweep(spec_source, out_dir, scheduler: str | None = None, workers: int | None = None,
           batch: int | None = None, progress: bool = True, plots: bool = True,
-          fmu_dir=None) -> list[dict]:
+          fmu_dir=None, slurm: clusters.Slurm | None = None) -> list[dict]:
     """Run a sweep into out_dir (resuming what is there) and return all its rows.
 
-    scheduler: address of an existing Dask scheduler (tcp://HOST:PORT); None starts a local
-    cluster of `workers` worker processes (default: the number of cores), one thread each."""
+    scheduler: address of an existing Dask scheduler (tcp://HOST:PORT); slurm: Dask workers as
+    SLURM jobs (clusters.Slurm); neither: a local cluster of `workers` worker processes (default:
+    the number of cores), one thread each. Raises ClusterFailure (after writing every finished
+    run) when the cluster, not a run, stops the sweep; SweepInterrupted on Ctrl-C / SIGTERM."""
     spec = spec_source if isinstance(spec_source, Spec) else load(spec_source, fmu_dir=fmu_dir)
     out = Path(out_dir)
     store = Store(out)
     todo = pending_runs(spec, store)
     commit = project_commit()
     total = len(spec.runs)
-    if todo:
-        _distribute(spec, store, todo, commit, scheduler, workers, batch, progress)
-    store.close(complete=len(store.rows) == total)
+    plan = make_plan(spec)
+    changed = manifest.other_fmus(out, plan)
+    if changed and todo:
+        print(f"WARNING: {', '.join(changed)}.fmu differ from the FMUs of the runs already in {out} "
+              f"(provenance.json); the folder will hold runs of both builds", file=sys.stderr)
+    manifest.write_spec(spec, out)
+    started = datetime.datetime.now(datetime.timezone.utc)
+    before = len(store.rows)
+    where = clusters.describe(scheduler, workers, slurm)
+    versions = None
+    try:
+        if todo:
+            versions = _distribute(spec, plan, store, todo, commit, scheduler, workers, batch,
+                                   progress, slurm, out)
+    finally:
+        store.close(complete=len(store.rows) == total)
+        manifest.record(out, plan, commit, where, len(store.rows) - before, versions, started)
     rows = [store.rows[i] for i in sorted(store.rows)]
     if plots:
         report.write(spec, rows, out)
     return rows
 
 
-def _distribute(spec, store, todo, commit, scheduler, workers, batch, progress):
-    from distributed import Client, LocalCluster, as_completed
+def _distribute(spec, plan, store, todo, commit, scheduler, workers, batch, progress, slurm, out):
+    """Submit the pending runs, collect their rows; the scheduler's and workers' package
+    versions (for provenance.json)."""
+    from distributed import as_completed
 
-    cluster = None
-    if scheduler:
-        client = Client(scheduler, timeout="30s")
-    else:
-        n = workers or os.cpu_count() or 1
-        # Ctrl-C in a terminal reaches the whole process group: the worker processes start with
-        # SIGINT ignored (Python keeps an ignored SIGINT), so only this client handles it
-        main = threading.current_thread() is threading.main_thread()
-        old = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
-        try:
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                   host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=40)
-        finally:
-            if main:
-                signal.signal(signal.SIGINT, old)
-        client = Client(cluster)
+    if slurm is not None and slurm.log_directory is None:
+        slurm = dataclasses.replace(slurm, log_directory=str(out / "slurm"))
+    client, cluster = clusters.connect(scheduler, workers, slurm)
     bar = _Progress(len(spec.runs), len(spec.runs) - len(todo), enabled=progress)
     futures = []
+    versions = None
     try:
-        shared_disk = scheduler is None
-        plan = make_plan(spec)
-        blobs = None
-        if not shared_disk:
-            # a remote worker may not see our files: send the FMU bytes once to every worker
-            blobs = client.scatter({r.sha256: make_plan(spec, send_bytes=True).fmus[k].data
-                                    for k, r in enumerate(plan.fmus)}, broadcast=True, hash=False)
-            blobs = dict(blobs)
-        n_workers = max(1, len(client.scheduler_info().get("workers", {})) or (workers or 1))
+        # the FMU files and the task code travel from here (sweep/shipping.py): the scheduler
+        # and the workers need the pinned packages only
+        client.register_plugin(shipping.FmuFiles({r.sha256: Path(r.path).read_bytes()
+                                                  for r in plan.fmus}))
+        task = shipping.ByValue(functools.partial(runner.run_batch, plan))
+        n_workers = (slurm.jobs if slurm else 0) or max(
+            1, len(client.scheduler_info().get("workers", {})) or (workers or 1))
         size = batch or max(1, min(8, len(todo) // (8 * n_workers)))
         tag = hashlib.sha256(repr((spec.model, spec.run_key({}))).encode()).hexdigest()[:10]
-        for b in _batches(todo, size):
+        batches = _batches(todo, size)
+        for b in batches:
             key = f"sweep-{tag}-{b[0][0]}-{b[-1][0]}"
-            futures.append(client.submit(runner.run_batch, plan, b, blobs, key=key, pure=False,
-                                         retries=0))
-        by_future = {f.key: b for f, b in zip(futures, _batches(todo, size))}
-        for fut in as_completed(futures):
-            try:
-                rows = fut.result()
-            except Exception as e:  # the task itself was lost (KilledWorker …): rows say so
-                rows = [_lost_row(i, v, k, e) for i, v, k in by_future[fut.key]]
-            for r in rows:
-                r["commit"] = commit
-                if store.add(r):
-                    bar.step(r)
-            fut.release()
+            futures.append(client.submit(task, b, key=key, pure=False, retries=0))
+        by_future = {f.key: b for f, b in zip(futures, batches)}
+        ac = as_completed(futures)
+        while not ac.is_empty():
+            if not ac.has_ready():
+                time.sleep(0.02)
+                bar.idle(client)
+                continue
+            for fut in ac.next_batch(block=False):
+                try:
+                    res = fut.result()
+                except Exception as e:  # noqa: BLE001 - classified: the cluster's, or the run's
+                    failure = clusters.failure_of_exception(e, scheduler)
+                    if failure is not None:
+                        raise failure from None
+                    res = [_lost_row(i, v, k, e) for i, v, k in by_future[fut.key]]
+                if isinstance(res, dict):
+                    raise clusters.failure_of_result(res)
+                for r in res:
+                    r["commit"] = commit
+                    if store.add(r):
+                        bar.step(r)
+                fut.release()
+        bar.close()
+        versions = _versions(client)
     except KeyboardInterrupt:
         bar.close()
         print(f"\ninterrupted: {len(store.rows)} of {len(spec.runs)} runs are in {store.dir}; "
               f"rerun the same command to resume", file=sys.stderr)
-        for f in futures:
-            f.cancel()
-        store.close(complete=False)
-        _shutdown(client, cluster)
+        _cancel(futures)
+        clusters.close(client, cluster)
         raise SweepInterrupted() from None
-    bar.close()
-    _shutdown(client, cluster)
+    except clusters.ClusterFailure:
+        bar.close()
+        _cancel(futures)
+        clusters.close(client, cluster)
+        raise
+    clusters.close(client, cluster)
+    return versions
 
 
-def _shutdown(client, cluster):
-    try:
-        client.close(timeout=10)
-    except Exception:
-        pass
-    if cluster is not None:
+def _cancel(futures):
+    for f in futures:
         try:
-            cluster.close(timeout=10)
-        except Exception:
+            f.cancel()
+        except Exception:  # noqa: BLE001 - the scheduler may be gone
             pass
+
+
+def _versions(client) -> dict | None:
+    """Package versions of the scheduler and each worker, as Dask reports them."""
+    try:
+        v = client.get_versions(check=False)
+    except Exception:  # noqa: BLE001 - provenance is best effort once the runs are in
+        return None
+    return {"scheduler": v.get("scheduler"), "workers": v.get("workers")}
 
 
 def _lost_row(i, values, key, e) -> dict:
@@ -217,6 +242,19 @@ class _Progress:
         sys.stderr.write(f"\r[{'#' * fill}{'.' * (width - fill)}] {self.done}/{self.total} "
                          f"{rate:6.1f} runs/s, {left:6.0f} s left, {self.bad} not ok ")
         sys.stderr.flush()
+
+    def idle(self, client):
+        """Nothing finished lately: say so when the cluster has no worker (SLURM jobs queued)."""
+        if not self.enabled or time.monotonic() - self._last < 2.0:
+            return
+        try:
+            n = len(client.scheduler_info().get("workers", {}))
+        except Exception:  # noqa: BLE001
+            return
+        if n == 0:
+            self._last = time.monotonic()
+            sys.stderr.write(f"\r{self.done}/{self.total}: waiting for workers to connect ")
+            sys.stderr.flush()
 
     def close(self):
         if self.enabled:

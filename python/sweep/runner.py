@@ -2,7 +2,13 @@
 
 Each worker process extracts every FMU once (keyed by the SHA-256 of its bytes) and keeps one
 instantiated FMU2Slave per FMU, reused from run to run through fmi2Reset; the hot loop calls
-fmpy's loaded ctypes functions with preallocated arrays. Only the metrics leave the worker."""
+fmpy's loaded ctypes functions with preallocated arrays. Only the metrics leave the worker.
+
+This module reaches a cluster by value (sweep/shipping.py): with every task its functions arrive
+as a fresh copy, so what a worker keeps between tasks (extracted FMUs, their instances, the
+recording buffers, the FMU files the client sent) lives in one process-wide object, `_state()`,
+not in this module's globals. A worker that cannot load an FMU returns a `failure` dict instead
+of rows: that is the cluster's fault, not the run's, and the client stops the sweep on it."""
 
 from __future__ import annotations
 
@@ -10,11 +16,15 @@ import ctypes
 import hashlib
 import os
 import shutil
+import socket
+import sys
 import tempfile
 import time
+import types
 from dataclasses import dataclass
 
 import numpy as np
+from cosim import TRAJECTORY_INPUTS, trajectory_derivs  # python/cosim.py
 
 from . import metrics
 
@@ -59,7 +69,7 @@ class _Loaded:
         from fmpy.fmi2 import FMU2Slave
 
         self.tmp = tempfile.mkdtemp(prefix=f"sweep_{ref.ident}_")
-        src = ref.path
+        src = _state().files.get(ref.sha256, ref.path)
         if ref.data is not None or not os.path.isfile(src):
             if ref.data is None:
                 raise FileNotFoundError(f"{src} is not readable on this worker and no bytes were sent")
@@ -110,33 +120,54 @@ class _Loaded:
             s.setString([vr], [str(value)])
 
 
-#: this process's extracted FMUs, by sha256
-_CACHE: dict[str, _Loaded] = {}
+#: the name in sys.modules of this process's worker state (see the module doc)
+_STATE = "_tsfuzzy_sweep_worker_state"
+#: this code's identity: a long-lived worker keeps FMUs loaded by another version's code apart
+_CODE = hashlib.sha256(open(__file__, "rb").read()).hexdigest()[:16]
+
+
+def _state() -> types.ModuleType:
+    """This process's extracted FMUs (by sha256), recording buffers and FMU files sent by the
+    client (sha256 -> path): one object per process, whichever copy of this code asks."""
+    st = sys.modules.get(_STATE)
+    if st is None:
+        st = types.ModuleType(_STATE, "sweep worker state (python/sweep/runner.py)")
+        st.fmus, st.buffers, st.files = {}, {}, {}
+        sys.modules[_STATE] = st
+    return st
 
 
 def loaded(ref: FmuRef) -> _Loaded:
-    fmu = _CACHE.get(ref.sha256)
+    cache = _state().fmus
+    fmu = cache.get((ref.sha256, _CODE))
     if fmu is None:
-        fmu = _CACHE[ref.sha256] = _Loaded(ref)
+        fmu = cache[(ref.sha256, _CODE)] = _Loaded(ref)
     return fmu
 
 
 def clear_cache():
     """Free every instance and remove the extracted files (tests; worker shutdown)."""
-    for fmu in _CACHE.values():
+    cache = _state().fmus
+    for fmu in cache.values():
         try:
             fmu.slave.freeInstance()
         except Exception:
             pass
         shutil.rmtree(fmu.tmp, ignore_errors=True)
-    _CACHE.clear()
+    cache.clear()
 
 
-def run_batch(plan: Plan, runs: list, blobs: dict | None = None) -> list[dict]:
-    """Rows for [(index, values, run_key), ...]; never raises for a failing run."""
-    if blobs:
-        plan = Plan(**{**plan.__dict__, "fmus": tuple(
-            FmuRef(r.ident, r.guid, r.sha256, r.path, blobs.get(r.sha256)) for r in plan.fmus)})
+def run_batch(plan: Plan, runs: list):
+    """Rows for [(index, values, run_key), ...]; never raises for a failing run. If this process
+    cannot load the FMUs (a package missing, a binary it cannot load, the file not there), no
+    run is the cause: a dict {"failure": ..., "host": ..., ...} instead of rows."""
+    try:
+        for r in plan.fmus:
+            loaded(r)
+    except Exception as e:  # noqa: BLE001 - reported to the client, which stops the sweep
+        return {"failure": "import" if isinstance(e, ImportError) else "fmu",
+                "fmu": r.ident, "error": f"{type(e).__name__}: {e}",
+                "host": socket.gethostname(), "pid": os.getpid()}
     return [run_one(plan, index, values, key) for index, values, key in runs]
 
 
@@ -219,19 +250,17 @@ def _single(plan: Plan, fmu: _Loaded, values: dict):
     return (t, col["x[1]"], qd, u), status, message
 
 
-_BUFFER: dict = {}
-
-
 def _buffer(shape: tuple):
     """A recording array and ctypes views of its rows, built once per shape in a worker (the
     views cost more to make than a run's whole FMI loop)."""
-    got = _BUFFER.get(shape)
+    cache = _state().buffers
+    got = cache.get(shape)
     if got is None:
-        _BUFFER.clear()
+        cache.clear()
         buf = np.zeros(shape)
         row_t = ctypes.c_double * shape[1]
         views = [row_t.from_address(buf.ctypes.data + i * buf.strides[0]) for i in range(shape[0])]
-        got = _BUFFER[shape] = (buf, views)
+        got = cache[shape] = (buf, views)
     got[0].fill(np.nan)
     return got
 
@@ -239,13 +268,11 @@ def _buffer(shape: tuple):
 def _two_fmu(plan: Plan, fmus: list, values: dict):
     """Controller + plant, python/cosim.py's Gauss-Seidel master: row k holds the plant's x1 at
     t_k, qd(t_k) and the torque applied over [t_{k-1}, t_k] (row 0: the controller's initial u)."""
-    import cosim  # python/cosim.py
-
     ctrl, plant = fmus
     n = int(round(plan.stop_time / plan.step))
     h = plan.step
     times = np.arange(n + 1) * h
-    qd_all = cosim.trajectory_derivs(plan.trajectory, times)
+    qd_all = trajectory_derivs(plan.trajectory, times)
     by_ident = {plan.fmus[0].ident: ctrl, plan.fmus[1].ident: plant}
     for f in fmus:
         f.restart(plan.stop_time)
@@ -258,7 +285,7 @@ def _two_fmu(plan: Plan, fmus: list, values: dict):
     state = ["x[1]", "x[2]", "x[3]", "x[4]"]
     measured = ["y[1]", "y[2]", "y[3]", "y[4]"]
     meas = measured if all(m in plant.vr for m in measured) else state
-    c_in = (ctypes.c_uint * 9)(*[ctrl.vr[nm] for nm in state + list(cosim.TRAJECTORY_INPUTS)])
+    c_in = (ctypes.c_uint * 9)(*[ctrl.vr[nm] for nm in state + list(TRAJECTORY_INPUTS)])
     a_in = (ctypes.c_double * 9)()
     c_u = (ctypes.c_uint * 1)(ctrl.vr["u"])
     a_u = (ctypes.c_double * 1)()

@@ -50,6 +50,9 @@ class Spec:
     seed: int | None
     title: str = ""
     runs: list = field(default_factory=list)  # list of {name: value}, index = position
+    #: the spec as given (parsed TOML or the dict), and its TOML text when it came as TOML
+    source: dict = field(default_factory=dict)
+    source_text: str | None = None
 
     @property
     def swept(self) -> list[str]:
@@ -97,6 +100,7 @@ def _resolve(name: str, section: str, variables: dict) -> Var:
 
 def load(source, fmu_dir: Path | None = None) -> Spec:
     """A validated, expanded Spec from a TOML file path, TOML text or a dict."""
+    text = None
     if isinstance(source, dict):
         d = source
         base = Path.cwd()
@@ -105,13 +109,15 @@ def load(source, fmu_dir: Path | None = None) -> Spec:
         if p.suffix == ".toml" and not p.is_file():
             _err(f"{p}: no such spec file")
         if p.suffix == ".toml" or p.is_file():
+            text = p.read_text()
             try:
-                d = tomllib.loads(p.read_text())
+                d = tomllib.loads(text)
             except tomllib.TOMLDecodeError as e:
                 _err(f"{p}: not valid TOML: {e}")
             base = p.resolve().parent
         else:
-            d = tomllib.loads(str(source))
+            text = str(source)
+            d = tomllib.loads(text)
             base = Path.cwd()
     unknown = set(d) - TOP_KEYS
     if unknown:
@@ -232,7 +238,7 @@ def load(source, fmu_dir: Path | None = None) -> Spec:
 
     spec = Spec(model, stop_time, step, float(late_from), time_limit, diverged_above, tuple(traj),
                 fmus, variables, fixed, grid, random, int(samples or 0), seed,
-                str(d.get("title", "")))
+                str(d.get("title", "")), source=d, source_text=text)
     spec.runs = _expand(spec)
     return spec
 

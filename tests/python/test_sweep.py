@@ -1,5 +1,7 @@
 """The sweep command (python/sweep, scripts/sweep): spec validation, metrics, divergence rows,
-resume after SIGINT, and a real Dask cluster on loopback that loses a worker mid-sweep.
+resume after SIGINT, the result folder's provenance, and real stock Dask clusters on loopback
+(docs/sweeps.md's commands): one that loses a worker mid-sweep, a worker that cannot load the FMU,
+a scheduler unreachable or gone.
 
 Short runs (2-3 s simulated) keep this file to well under a minute; every server binds to
 127.0.0.1 and is stopped in a finally block."""
@@ -254,37 +256,93 @@ def _check_against_serial(spec, rows):
             assert abs(r[c] - s[c]) <= 1e-12, (r["run"], c, r[c], s[c])
 
 
+#: the documented cluster commands (docs/sweeps.md, "Workers and FMUs"), PORT filled in; the
+#: scheduler and the workers get no PYTHONPATH and run in a folder outside the repository
+SCHEDULER_CMD = "dask scheduler --host 127.0.0.1 --port {port} --no-dashboard"
+WORKER_CMD = "dask worker tcp://127.0.0.1:{port} --nthreads 1 --host 127.0.0.1 --no-dashboard"
+#: the environment of a stock scheduler/worker: the venv's bin on PATH (as `source .venv/bin/activate`
+#: gives), nothing of this repository on PYTHONPATH
+STOCK_ENV = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+STOCK_ENV["PATH"] = f"{VENV_BIN}{os.pathsep}{os.environ.get('PATH', '')}"
+
+
+def _documented(cmd: str, port: int) -> list[str]:
+    return cmd.format(port=port).split()
+
+
+def test_docs_show_the_tested_cluster_commands():
+    doc = (REPO_ROOT / "docs" / "sweeps.md").read_text()
+    for cmd in (SCHEDULER_CMD, WORKER_CMD):
+        assert cmd.format(port=8786) in doc, cmd
+    assert "PYTHONPATH=" not in doc  # no step puts anything of this repository on a path
+
+
+class StockCluster:
+    """`dask scheduler` and n `dask worker`s as the docs start them, in a folder of their own."""
+
+    def __init__(self, tmp: Path, n: int, worker_env: dict | None = None):
+        self.port = _free_port()
+        self.addr = f"tcp://127.0.0.1:{self.port}"
+        self.cwd = tmp / "elsewhere"
+        self.cwd.mkdir(exist_ok=True)
+        self.procs = []
+        self.scheduler = self._start(SCHEDULER_CMD, STOCK_ENV)
+        self.workers = [self._start(WORKER_CMD, worker_env or STOCK_ENV) for _ in range(n)]
+
+    def _start(self, cmd, env):
+        log = open(self.cwd / f"{len(self.procs)}.log", "w")
+        p = subprocess.Popen(_documented(cmd, self.port), env=env, cwd=self.cwd, stdout=log,
+                             stderr=subprocess.STDOUT)
+        self.procs.append(p)
+        return p
+
+    def add_worker(self, env=None):
+        self.workers.append(self._start(WORKER_CMD, env or STOCK_ENV))
+        return self.workers[-1]
+
+    def stop(self):
+        for p in reversed(self.procs):
+            _stop(p)
+
+
+def _scripts_sweep(spec_path: Path, out: Path, addr: str, fmu_dir: Path, *extra) -> list[str]:
+    """The documented client command, `scripts/sweep SPEC --scheduler ADDRESS`."""
+    return ["bash", str(REPO_ROOT / "scripts" / "sweep"), str(spec_path), "--out", str(out),
+            "--scheduler", addr, "--fmu-dir", str(fmu_dir), "--no-progress", "--no-plots", *extra]
+
+
+def _children(p: subprocess.Popen) -> list[int]:
+    import psutil
+
+    try:
+        return [c.pid for c in psutil.Process(p.pid).children(recursive=True)]
+    except psutil.NoSuchProcess:
+        return []
+
+
 def test_cluster_loses_a_worker_and_every_run_is_done_once(closed_loop, tmp_path):
+    """Stock scheduler + two stock workers (each a nanny and its worker process), no PYTHONPATH,
+    another working directory: the 40 runs are all correct although one worker process is
+    SIGKILLed mid-sweep (its nanny starts a new one, which gets the FMU from the plugin)."""
     spec_path = write_spec(tmp_path / "s40.toml", SWEEP_40)
     spec = sweep.load(spec_path, fmu_dir=closed_loop.parent)
     assert len(spec.runs) == 40
-    port = _free_port()
-    addr = f"tcp://127.0.0.1:{port}"
-    procs = []
+    cluster = StockCluster(tmp_path, 2)
     try:
-        sched = subprocess.Popen([str(VENV_BIN / "dask"), "scheduler", "--host", "127.0.0.1",
-                                  "--port", str(port), "--no-dashboard"], env=ENV,
-                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        procs.append(sched)
-        workers = []
-        for i in range(2):
-            w = subprocess.Popen([str(VENV_BIN / "dask"), "worker", addr, "--nthreads", "1",
-                                  "--no-nanny", "--no-dashboard", "--host", "127.0.0.1",
-                                  "--name", f"w{i}"], env=ENV,
-                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-            procs.append(w)
-            workers.append(w)
         out = tmp_path / "out"
-        cli = subprocess.Popen([sys.executable, "-m", "sweep", str(spec_path), "--out", str(out),
-                                "--scheduler", addr, "--batch", "1", "--fmu-dir", str(closed_loop.parent),
-                                "--no-progress", "--no-plots"], env=ENV, cwd=tmp_path,
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        procs.append(cli)
+        cli = subprocess.Popen(_scripts_sweep(spec_path, out, cluster.addr, closed_loop.parent, "--batch", "1"),
+                               env=STOCK_ENV, cwd=cluster.cwd, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+        cluster.procs.append(cli)
+
+        def both_delivered():
+            pids = _journal_pids(out)
+            return _journal_rows(out) >= 4 and all(set(_children(w)) & pids for w in cluster.workers)
+
         # kill only once both workers have delivered runs (so both took part) and most remain
-        _wait(lambda: _journal_rows(out) >= 4 and {w.pid for w in workers} <= _journal_pids(out),
-              120, "finished runs from both workers")
-        workers[0].kill()  # SIGKILL: the worker is lost with whatever it was running
-        workers[0].wait(10)
+        _wait(both_delivered, 120, "finished runs from both workers")
+        victim = sorted(set(_children(cluster.workers[0])) & _journal_pids(out))[0]
+        os.kill(victim, signal.SIGKILL)  # the worker is lost with whatever it was running
         done_at_kill = _journal_rows(out)
         stdout, stderr = cli.communicate(timeout=240)
         assert cli.returncode == 0, stderr
@@ -292,11 +350,140 @@ def test_cluster_loses_a_worker_and_every_run_is_done_once(closed_loop, tmp_path
         rows = pq.read_table(out / "results.parquet").to_pylist()
         assert not (out / "results.journal.jsonl").exists()
         pids = {r["worker_pid"] for r in rows}
-        assert workers[0].pid in pids and workers[1].pid in pids, "both workers ran something"
+        assert victim in pids and len(pids) >= 2, "both workers ran something"
         _check_against_serial(spec, rows)
     finally:
-        for p in reversed(procs):
-            _stop(p)
+        cluster.stop()
+
+
+BLOCK_FMPY = """\
+import sys
+class _Block:  # a worker environment without fmpy
+    def find_spec(self, name, path=None, target=None):
+        if name == "fmpy" or name.startswith("fmpy."):
+            raise ImportError(f"No module named {name!r}")
+sys.meta_path.insert(0, _Block())
+"""
+BLOCK_FMU_BINARY = """\
+import ctypes
+_init = ctypes.CDLL.__init__
+def _refuse(self, name, *a, **k):  # a worker that cannot load the FMU's binary
+    if name and "binaries" in str(name):
+        raise OSError(f"{name}: wrong ELF class: ELFCLASS32")
+    _init(self, name, *a, **k)
+ctypes.CDLL.__init__ = _refuse
+"""
+
+
+@pytest.mark.parametrize("fault, message, resume", [
+    (BLOCK_FMPY, "cannot import what the task needs to load FlexibleJointMrac.fmu: ImportError: No module named 'fmpy'", True),
+    (BLOCK_FMU_BINARY, "cannot load FlexibleJointMrac.fmu: Exception: Failed to load shared library", False),
+], ids=["no-fmpy", "fmu-binary"])
+def test_a_worker_that_cannot_load_the_fmu_stops_the_sweep(closed_loop, tmp_path, fault, message, resume):
+    """One healthy and one broken worker (a sitecustomize on its PYTHONPATH is the fault): the
+    sweep exits 4 within 30 s with one message naming cause and remedy, keeps the runs that
+    finished, and (once) the same command completes the sweep once the broken worker is gone."""
+    spec_path = write_spec(tmp_path / "s40.toml", SWEEP_40)
+    spec = sweep.load(spec_path, fmu_dir=closed_loop.parent)
+    (tmp_path / "fault").mkdir()
+    (tmp_path / "fault" / "sitecustomize.py").write_text(fault)
+    broken_env = {**STOCK_ENV, "PYTHONPATH": str(tmp_path / "fault")}
+    cluster = StockCluster(tmp_path, 1)
+    try:
+        broken = cluster.add_worker(broken_env)
+        out = tmp_path / "out"
+        cmd = _scripts_sweep(spec_path, out, cluster.addr, closed_loop.parent, "--batch", "1")
+        _wait(lambda: len(_children(broken)) > 0 and len(_children(cluster.workers[0])) > 0, 60,
+              "both worker processes")
+        time.sleep(1.0)  # both registered with the scheduler
+        t0 = time.monotonic()
+        r = subprocess.run(cmd, env=STOCK_ENV, cwd=cluster.cwd, capture_output=True, text=True, timeout=60)
+        took = time.monotonic() - t0
+        assert r.returncode == 4, (r.returncode, r.stderr)
+        assert took < 30, took
+        assert r.stderr.count("sweep stopped:") == 1 and message in r.stderr, r.stderr
+        assert "remedy:" in r.stderr and "rerun the same command to resume" in r.stderr
+        kept = {x["run"]: x for x in sweep.read(out)}
+        assert all(x["status"] == "ok" for x in kept.values()), "no run is blamed for the worker"
+        if not resume:
+            return
+        _stop(broken)
+        r2 = subprocess.run(cmd, env=STOCK_ENV, cwd=cluster.cwd, capture_output=True, text=True, timeout=240)
+        assert r2.returncode == 0, r2.stderr
+        rows = pq.read_table(out / "results.parquet").to_pylist()
+        for i, x in kept.items():
+            assert rows[i]["worker_pid"] == x["worker_pid"], "kept runs are not redone"
+        _check_against_serial(spec, rows)
+    finally:
+        cluster.stop()
+
+
+def test_scheduler_unreachable_or_gone_exits_4(closed_loop, tmp_path):
+    spec_path = write_spec(tmp_path / "s40.toml", SWEEP_40)
+    port = _free_port()  # nothing listens there
+    r = subprocess.run([sys.executable, "-m", "sweep", str(spec_path), "--out", str(tmp_path / "a"),
+                        "--scheduler", f"tcp://127.0.0.1:{port}", "--fmu-dir", str(closed_loop.parent),
+                        "--no-progress"], env=ENV, cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 4, r.stderr
+    assert f"cannot reach the Dask scheduler at tcp://127.0.0.1:{port}" in r.stderr and "remedy:" in r.stderr
+    cluster = StockCluster(tmp_path, 1)
+    try:
+        out = tmp_path / "b"
+        cli = subprocess.Popen([sys.executable, "-m", "sweep", str(spec_path), "--out", str(out),
+                                "--scheduler", cluster.addr, "--batch", "1", "--fmu-dir",
+                                str(closed_loop.parent), "--no-progress", "--no-plots"], env=ENV,
+                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        cluster.procs.append(cli)
+        _wait(lambda: _journal_rows(out) >= 2, 120, "the first finished runs")
+        cluster.scheduler.kill()
+        _, stderr = cli.communicate(timeout=30)
+        assert cli.returncode == 4, stderr
+        assert "sweep stopped: lost the connection to the Dask scheduler" in stderr, stderr
+        assert len(pq.read_table(out / "results.parquet")) >= 2  # what finished is kept
+    finally:
+        cluster.stop()
+
+
+def test_runs_not_ok_exit_3_with_counts(closed_loop, tmp_path):
+    spec_path = write_spec(tmp_path / "slow.toml", """\
+model = "FlexibleJointMrac"
+stop_time = 3.0
+time_limit = 0.05
+[grid]
+maxInternalStep = [1e-6, 5e-4]
+""")
+    r = subprocess.run([sys.executable, "-m", "sweep", str(spec_path), "--out", str(tmp_path / "o"),
+                        "--workers", "1", "--fmu-dir", str(closed_loop.parent), "--no-progress",
+                        "--no-plots"], env=ENV, cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 3, r.stderr
+    assert "1 of 2 runs not ok: 1 timeout" in r.stderr and "timeout, e.g. run 0: time limit" in r.stderr
+
+
+def test_result_folder_reproduces_itself(closed_loop, tmp_path):
+    """spec.toml (the spec as run: a dict spec written as TOML) reruns to the same run keys;
+    provenance.json names the FMU (GUID, SHA-256), the commit and the package versions."""
+    import hashlib
+
+    d = spec_dict(stop_time=0.5, late_from=0.25, grid={"k": [20.0, 30.0], "fuzzyModel": ["EFM", "LFM"]},
+                  random={"samples": 2, "seed": 4, "Mamp": {"uniform": [0.0, 0.2]}},
+                  title='a "quoted" title')
+    out = tmp_path / "o"
+    rows = sweep.sweep(sweep.load(d, fmu_dir=closed_loop.parent), out, workers=1, progress=False,
+                       plots=False)
+    again = sweep.load(out / "spec.toml", fmu_dir=closed_loop.parent)
+    assert [again.run_key(v) for v in again.runs] == [r["run_key"] for r in rows]
+    prov = json.loads((out / "provenance.json").read_text())
+    fmu = prov["fmus"][0]
+    assert fmu["model"] == "FlexibleJointMrac" and fmu["guid"] == rows[0]["guid"]
+    assert fmu["sha256"] == hashlib.sha256(closed_loop.read_bytes()).hexdigest()
+    assert prov["commit"] == rows[0]["commit"]
+    inv = prov["invocations"][-1]
+    assert inv["runs_added"] == 8
+    import dask
+    import fmpy
+
+    assert inv["packages"]["dask"] == dask.__version__ and inv["packages"]["fmpy"] == fmpy.__version__
+    assert inv["cluster_versions"]["workers"], "the workers' versions are recorded"
 
 
 def test_sigint_then_resume_runs_every_run_once(closed_loop, tmp_path):
