@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="FlexibleJointMrac" instantiationToken="{56572885-a332-a8e0-cee0-f7a3437064a6}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="FlexibleJointMrac" instantiationToken="{5f2b9342-2ba8-7ddc-02e8-ef43cb681089}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="FlexibleJointMrac" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -141,6 +141,12 @@
     <Float64 name="y" valueReference="68" description="[1] measured link angle (rad); [2] measured link velocity (rad/s); [3] measured motor angle (rad); [4] measured motor velocity (rad/s)" causality="output" variability="continuous" initial="calculated">
       <Dimension start="4"/>
     </Float64>
+    <Float64 name="lateFrom" valueReference="72" description="start of the late window of rmsErrorLate" causality="parameter" variability="fixed" initial="exact" unit="s" start="5" min="0"/>
+    <Float64 name="rmsError" valueReference="73" description="RMS of x[1] - qd over the controller samples t0, t0 + controlPeriod, ... the plant has reached" causality="output" variability="continuous" initial="calculated" unit="rad"/>
+    <Float64 name="rmsErrorLate" valueReference="74" description="RMS of x[1] - qd over the controller samples at or after lateFrom (0 before the first)" causality="output" variability="continuous" initial="calculated" unit="rad"/>
+    <Float64 name="maxAbsError" valueReference="75" description="max abs(x[1] - qd) over the controller samples" causality="output" variability="continuous" initial="calculated" unit="rad"/>
+    <Float64 name="peakTorque" valueReference="76" description="max abs(u) over the initial torque and the torque of every controller sample" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
+    <Float64 name="torqueChangeStd" valueReference="77" description="population standard deviation of the per-sample torque change u(t_n) - u(t_n-1), from the initial torque on (0 before the first sample)" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="0" dependencies=""/>
@@ -155,6 +161,11 @@
     <Output valueReference="62" dependencies=""/>
     <Output valueReference="66" dependencies=""/>
     <Output valueReference="68" dependencies=""/>
+    <Output valueReference="73" dependencies=""/>
+    <Output valueReference="74" dependencies=""/>
+    <Output valueReference="75" dependencies=""/>
+    <Output valueReference="76" dependencies=""/>
+    <Output valueReference="77" dependencies=""/>
     <InitialUnknown valueReference="0"/>
     <InitialUnknown valueReference="4"/>
     <InitialUnknown valueReference="5"/>
@@ -167,5 +178,10 @@
     <InitialUnknown valueReference="62"/>
     <InitialUnknown valueReference="66"/>
     <InitialUnknown valueReference="68"/>
+    <InitialUnknown valueReference="73"/>
+    <InitialUnknown valueReference="74"/>
+    <InitialUnknown valueReference="75"/>
+    <InitialUnknown valueReference="76"/>
+    <InitialUnknown valueReference="77"/>
   </ModelStructure>
 </fmiModelDescription>

@@ -158,7 +158,8 @@ def failure_of_exception(e: BaseException, scheduler: str | None) -> ClusterFail
     text = f"{type(e).__name__}: {e}"
     if isinstance(e, KilledWorker):
         return None
-    if isinstance(e, FutureCancelledError) and "scheduler-connection-lost" in str(e):
+    lost = isinstance(e, FutureCancelledError) and "scheduler-connection-lost" in str(e)
+    if lost or isinstance(e, OSError):  # CommClosedError: a result in flight when it went
         return ClusterFailure(f"lost the connection to the Dask scheduler {scheduler or ''}".rstrip(),
                               "check that the scheduler is still running (it may have been stopped "
                               "or run out of memory) and rerun the same command: it resumes")

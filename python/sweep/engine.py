@@ -45,8 +45,17 @@ def make_plan(spec: Spec, send_bytes: bool = False) -> runner.Plan:
                   for n, v in spec.fixed.items())
     swept = tuple((n, (spec.variables[n].fmu, spec.variables[n].type, spec.variables[n].value_reference))
                   for n in spec.swept)
+    fmu_metrics, period, mis = (), (), ()
+    if len(refs) == 1 and all(n in spec.variables for n in runner.FMU_METRICS):
+        fmu_metrics = tuple(spec.variables[n].value_reference for n in runner.FMU_METRICS)
+        cp, ms = spec.variables.get("controlPeriod"), spec.variables.get("maxInternalStep")
+        if cp is not None and cp.start is not None:
+            period = (cp.value_reference, float(cp.start))
+        if ms is not None and ms.start is not None:
+            mis = (ms.value_reference, float(ms.start))
     return runner.Plan(spec.model, tuple(refs), spec.stop_time, spec.step, spec.late_from,
-                       spec.time_limit, spec.diverged_above, tuple(spec.trajectory), fixed, swept)
+                       spec.time_limit, spec.diverged_above, tuple(spec.trajectory), fixed, swept,
+                       fmu_metrics, period, mis)
 
 
 def pending_runs(spec: Spec, store: Store) -> list[tuple]:

@@ -34,3 +34,15 @@ def compute(t: np.ndarray, x1: np.ndarray, qd: np.ndarray, u: np.ndarray, *, lat
 
 def _rms(a: np.ndarray) -> float:
     return float(np.sqrt(np.mean(a * a))) if a.size else math.nan
+
+
+def from_fmu(values, samples: int, *, diverged_above: float, completed: bool) -> dict:
+    """The same columns from the closed-loop FMU's own metrics (rmsError, rmsErrorLate,
+    peakTorque, torqueChangeStd, maxAbsError: src/models/run_metrics.rs, the definitions of
+    compute() over a record at the control period)."""
+    rms, rms_late, peak_u, chatter, max_abs = (float(v) for v in values)
+    out = {"rms": rms, "rms_late": rms_late, "peak_u": peak_u,
+           "chatter": chatter if samples > 1 else math.nan, "max_abs_err": max_abs}
+    finite = all(math.isfinite(v) and v < 1.7e308 for v in values)
+    out["diverged"] = bool((not completed) or (not finite) or not (max_abs <= diverged_above))
+    return out

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
+import math
 import os
 import shutil
 import socket
@@ -59,6 +60,23 @@ class Plan:
     fixed: tuple
     #: name -> (fmu ident, type, value reference) of the swept variables
     swept: tuple
+    #: value references of the closed-loop FMU's own run metrics, in FMU_METRICS order (empty:
+    #: the FMU has none, the metrics come from the record)
+    fmu_metrics: tuple = ()
+    #: (value reference, start value) of its controlPeriod: a run whose period is `step` takes
+    #: the FMU's metrics after a few long steps
+    control_period: tuple = ()
+    #: (value reference, start value) of its maxInternalStep (bounds the samples per long step)
+    max_internal_step: tuple = ()
+
+
+#: the closed-loop FMU's metric variables (src/models/run_metrics.rs): lateFrom, then the
+#: outputs of the metric columns rms, rms_late, peak_u, chatter, max_abs_err
+FMU_METRICS = ("lateFrom", "rmsError", "rmsErrorLate", "peakTorque", "torqueChangeStd", "maxAbsError")
+#: communication step of the fast path, in controller samples (the time limit is checked
+#: between steps), and its bound in plant steps (the FMU refuses a step of more than 1e6)
+FAST_SAMPLES = 1000
+FAST_PLANT_STEPS = 1e5
 
 
 class _Loaded:
@@ -88,8 +106,12 @@ class _Loaded:
                                instanceName=f"sweep_{ref.ident}")
         self.slave.instantiate(loggingOn=False)
         self.fresh = True
+        self._bind()
+
+    def _bind(self):
         f = self.slave._functions
         self.do_step, self.get_real, self.set_real = f["fmi2DoStep"], f["fmi2GetReal"], f["fmi2SetReal"]
+        self.get_state, self.set_state = f["fmi2GetFMUstate"], f["fmi2SetFMUstate"]
 
     def restart(self, stop_time: float):
         """Back to a just-instantiated instance (fmi2Reset), then fmi2SetupExperiment."""
@@ -102,9 +124,7 @@ class _Loaded:
                 except Exception:
                     pass
                 self.slave.instantiate(loggingOn=False)
-                f = self.slave._functions
-                self.do_step, self.get_real, self.set_real = (f["fmi2DoStep"], f["fmi2GetReal"],
-                                                              f["fmi2SetReal"])
+                self._bind()
         self.fresh = False
         self.slave.setupExperiment(startTime=0.0, stopTime=stop_time)
 
@@ -175,27 +195,117 @@ def run_one(plan: Plan, index: int, values: dict, key: str) -> dict:
     row = {"run": index, "run_key": key}
     row.update(values)
     t0 = time.perf_counter()
+    n = int(round(plan.stop_time / plan.step))
+    fast = _fast_path(plan, values)
     try:
         fmus = [loaded(r) for r in plan.fmus]
         if plan.model.count("+") == 1:
             rec = _two_fmu(plan, fmus, values)
+        elif fast:
+            rec = _single_fast(plan, fmus[0], values)
         else:
             rec = _single(plan, fmus[0], values)
     except Exception as e:  # noqa: BLE001 - a run's failure is a row, never a stopped sweep
         rec = None, "error", f"{type(e).__name__}: {e}"
     wall = time.perf_counter() - t0
     arrays, status, message = rec
-    n = int(round(plan.stop_time / plan.step))
-    if arrays is None:
-        t = x1 = qd = u = np.empty(0)
+    if fast and arrays is not None:
+        values_m, samples = arrays
+        m = metrics.from_fmu(values_m, samples, diverged_above=plan.diverged_above,
+                             completed=status == "ok" and samples == n + 1)
     else:
-        t, x1, qd, u = arrays
-    m = metrics.compute(t, x1, qd, u, late_from=plan.late_from, diverged_above=plan.diverged_above,
-                        completed=status == "ok" and t.size == n + 1)
+        if arrays is None:
+            t = x1 = qd = u = np.empty(0)
+        else:
+            t, x1, qd, u = arrays
+        samples = int(t.size)
+        m = metrics.compute(t, x1, qd, u, late_from=plan.late_from, diverged_above=plan.diverged_above,
+                            completed=status == "ok" and t.size == n + 1)
     row.update(m)
-    row.update(status=status, message=message, wall_s=wall, samples=int(t.size),
-               guid="+".join(r.guid for r in plan.fmus), worker_pid=os.getpid())
+    row.update(status=status, message=message, wall_s=wall, samples=samples,
+               guid="+".join(r.guid for r in plan.fmus), worker_pid=os.getpid(),
+               metrics_from="fmu" if fast else "record")
     return row
+
+
+def _fast_path(plan: Plan, values: dict) -> bool:
+    """The FMU computes the metrics and this run's controlPeriod is the spec's step (the
+    metrics are then those of the 1 ms record, docs/sweeps.md)."""
+    if not plan.fmu_metrics or not plan.control_period or plan.model.count("+"):
+        return False
+    return float(_value_of(plan, values, *plan.control_period)) == plan.step
+
+
+def _value_of(plan: Plan, values: dict, vr: int, start):
+    """This run's value of the Real with this value reference (swept, fixed, or its start)."""
+    swept = dict(plan.swept)
+    for name, value in values.items():
+        if swept[name][2] == vr and swept[name][1] == "Real":
+            return value
+    for _ident, typ, fvr, value in plan.fixed:
+        if fvr == vr and typ == "Real":
+            return value
+    return start
+
+
+def _step_to(t: float, target: float) -> float:
+    """h with t + h == target exactly (the FMU's step then ends where a master stepping at the
+    period would be)."""
+    h = target - t
+    while t + h != target:
+        h = math.nextafter(h, math.inf if t + h < target else -math.inf)
+    return h
+
+
+def _single_fast(plan: Plan, fmu: _Loaded, values: dict):
+    """The closed loop in steps of FAST_SAMPLES controller samples (t_k = k * step, each step
+    ending where steps of one period would: the same run bit for bit), then its own metrics.
+    A step that fails is redone from the state saved before it, one period at a time, so the
+    metrics stop at the last good sample exactly as the record's do."""
+    n = int(round(plan.stop_time / plan.step))
+    p = plan.step
+    fmu.restart(plan.stop_time)
+    _apply(plan, {plan.fmus[0].ident: fmu}, values)
+    late_vr = plan.fmu_metrics[0]
+    fmu.set("Real", late_vr, plan.late_from)
+    fmu.slave.enterInitializationMode()
+    fmu.slave.exitInitializationMode()
+    comp, do_step = fmu.slave.component, fmu.do_step
+    state = ctypes.c_void_p()
+    status, message, done = "ok", "", n
+    per_step = FAST_SAMPLES
+    if plan.max_internal_step:
+        mis = float(_value_of(plan, values, *plan.max_internal_step))
+        per_step = max(1, min(FAST_SAMPLES, int(FAST_PLANT_STEPS * mis / p)))
+    limit = time.perf_counter() + plan.time_limit
+    try:
+        for k0 in range(0, n, per_step):
+            k1 = min(n, k0 + per_step)
+            t = k0 * p
+            if fmu.get_state(comp, ctypes.byref(state)) > 1:
+                raise RuntimeError("fmi2GetFMUstate failed")
+            code = do_step(comp, t, _step_to(t, (k1 - 1) * p + p), 1)
+            if code > 1:
+                if fmu.set_state(comp, state) > 1:
+                    raise RuntimeError("fmi2SetFMUstate failed")
+                for k in range(k0, k1):
+                    code = do_step(comp, k * p, p, 1)
+                    if code > 1:
+                        status, message = _status_of(code, fmu, k * p)
+                        done = k
+                        break
+                if status != "ok":
+                    break
+            if time.perf_counter() > limit:
+                status, message, done = "timeout", f"time limit {plan.time_limit:g} s reached at t = {k1 * p:.6g} s", k1
+                break
+    finally:
+        if state:
+            fmu.slave.freeFMUstate(state)
+    out = (ctypes.c_double * 5)()
+    vrs = (ctypes.c_uint * 5)(*plan.fmu_metrics[1:])
+    fmu.get_real(comp, vrs, 5, out)
+    return (list(out), done + 1), status, message
 
 
 def _apply(plan: Plan, fmus_by_ident: dict, values: dict):

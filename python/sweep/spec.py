@@ -23,6 +23,9 @@ TWO_FMU = "TsFuzzyMrac+FlexibleJoint"
 #: controller inputs the two-FMU master connects itself (never set by a spec)
 CONNECTED = ("x[1]", "x[2]", "x[3]", "x[4]", "qd", "qd_d1", "qd_d2", "qd_d3", "qd_d4", "u")
 
+#: FMU parameters the sweep sets itself, from a top-level key of the spec
+SET_BY_SPEC = {"lateFrom": "late_from"}
+
 TOP_KEYS = {"model", "stop_time", "step", "late_from", "time_limit", "diverged_above",
             "trajectory", "fmu_dir", "title", "fixed", "grid", "random"}
 DISTRIBUTIONS = ("uniform", "normal", "uniform_rel", "integers")
@@ -92,6 +95,8 @@ def _resolve(name: str, section: str, variables: dict) -> Var:
         close = [n for n in variables if n.lower() == name.lower()]
         hint = f" (did you mean {close[0]!r}?)" if close else ""
         _err(f"{field_name}: unknown variable {name!r}{hint}")
+    if name in SET_BY_SPEC:
+        _err(f"{field_name}: {name} is set from the spec's {SET_BY_SPEC[name]}")
     if var.causality not in SETTABLE or var.variability == "constant":
         _err(f"{field_name}: {name} is {var.causality}/{var.variability}, not a settable "
              f"parameter or input")

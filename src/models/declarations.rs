@@ -341,6 +341,25 @@ declare_block! {
     }
 }
 
+declare_block! {
+    /// The closed loop's run metrics, accumulated at every controller sample (definitions:
+    /// src/models/run_metrics.rs), and the start of their late window.
+    pub struct RunMetricVars, RunMetricDecls = RUN_METRICS {
+        late_from: RealVar = [Decl::parameter("lateFrom", 0, 5.0).unit("s").at_least(0.0)
+            .doc("start of the late window of rmsErrorLate")],
+        rms: RealVar = [Decl::output("rmsError", 1).unit("rad")
+            .doc("RMS of x[1] - qd over the controller samples t0, t0 + controlPeriod, ... the plant has reached")],
+        rms_late: RealVar = [Decl::output("rmsErrorLate", 2).unit("rad")
+            .doc("RMS of x[1] - qd over the controller samples at or after lateFrom (0 before the first)")],
+        max_abs: RealVar = [Decl::output("maxAbsError", 3).unit("rad")
+            .doc("max abs(x[1] - qd) over the controller samples")],
+        peak_u: RealVar = [Decl::output("peakTorque", 4).unit("N.m")
+            .doc("max abs(u) over the initial torque and the torque of every controller sample")],
+        du_std: RealVar = [Decl::output("torqueChangeStd", 5).unit("N.m")
+            .doc("population standard deviation of the per-sample torque change u(t_n) - u(t_n-1), from the initial torque on (0 before the first sample)")],
+    }
+}
+
 declare_model! {
     /// Value references of the plant FMU.
     pub struct FlexibleJointVars = FLEXIBLE_JOINT("FlexibleJoint", UNITS, 5.0,
@@ -383,6 +402,7 @@ declare_model! {
         estimate: EstimatorOutputVars = at(62, 0, 0),
         sensors: SensorVars = at(67, 3, 0),
         measured: SensorOutputVars = at(68, 0, 0),
+        metrics: RunMetricVars = at(72, 0, 0),
     }
 }
 

@@ -5,8 +5,9 @@
 //! controller is fed what the sensor model measures of the plant at each sample instant.
 
 use super::controller_io::{self, ControllerVars};
-use super::declarations::{ClosedLoopVars, TRAJECTORY, TRAJECTORY_PARAMETERS};
+use super::declarations::{ClosedLoopVars, RUN_METRICS, TRAJECTORY, TRAJECTORY_PARAMETERS};
 use super::flexible_joint::{check_substeps, read_plant_parameters};
+use super::run_metrics::RunMetrics;
 use super::sensor_io::{read_sensors, write_measured};
 use crate::control::{Controller, ControllerState, Trajectory};
 use crate::engine::model::{Model, StepError};
@@ -35,6 +36,8 @@ struct Running {
     sensors: Sensors,
     /// The measurement at the latest sample instant (the next sample uses it).
     y: [f64; 4],
+    /// The run's metrics so far (only read from the loop: the loop never reads them).
+    metrics: RunMetrics,
 }
 
 /// More controller samples than this in one communication step is a master's (or a
@@ -65,8 +68,10 @@ impl Default for FlexibleJointMracModel {
 }
 
 /// Words of internal state beyond the controller's: x (4), time, next_sample, u, the sensors'
-/// memory, the latest measurement y (4).
-const EXTRA_LEN: usize = 7 + SENSOR_LEN + 4;
+/// memory, the latest measurement y (4), the run metrics.
+const EXTRA_LEN: usize = 7 + SENSOR_LEN + 4 + RunMetrics::LEN;
+/// Where the run metrics start among those words.
+const METRICS_AT: usize = 7 + SENSOR_LEN + 4;
 
 fn read_trajectory(v: &Values, vars: &ClosedLoopVars) -> Result<(Trajectory, f64), String> {
     let t = &vars.trajectory;
@@ -110,6 +115,10 @@ impl FlexibleJointMracModel {
         let controller = controller_io::build(v, &self.io, period)?;
         let mut sensors = read_sensors(v, &self.vars.sensors)?;
         let y = sensors.start(&x0);
+        let late_from = v.real(self.vars.metrics.late_from);
+        RUN_METRICS.late_from.check(late_from)?;
+        // the error at start_time and the initial torque: initialize()
+        let metrics = RunMetrics::new(late_from);
         Ok(Running {
             plant,
             max_step,
@@ -123,6 +132,7 @@ impl FlexibleJointMracModel {
             u: 0.0,
             sensors,
             y,
+            metrics,
         })
     }
 }
@@ -135,6 +145,7 @@ fn write_plant(vars: &ClosedLoopVars, v: &mut Values, r: &Running) {
     v.set_real(o.m, r.plant.mass(r.time));
     v.set_real(vars.qd.qd, r.trajectory.sample(r.time)[0]);
     write_measured(v, &vars.measured, &r.y);
+    r.metrics.write(v, &vars.metrics);
 }
 
 /// The loop diverged at `at` within the step from `last`: the outputs keep their values at `last`.
@@ -155,9 +166,11 @@ impl Running {
 
 impl Model for FlexibleJointMracModel {
     fn initialize(&mut self, v: &mut Values, start_time: f64) -> Result<(), String> {
-        let r = self.build(v, start_time)?;
+        let mut r = self.build(v, start_time)?;
         let qd = r.trajectory.sample(start_time);
         let (state, out) = controller_io::initial_output(&r.controller, &r.y, &qd);
+        let tol = GRID_TOLERANCE * r.period;
+        r.metrics.start(start_time, r.x[0] - qd[0], out.u, tol);
         controller_io::write_outputs(v, &self.io, &state, &out);
         write_plant(&self.vars, v, &r);
         self.running = Some(r);
@@ -187,7 +200,8 @@ impl Model for FlexibleJointMracModel {
         r.time = t;
         while r.time < end - tol {
             let sample_at = r.sample_time(r.next_sample);
-            if sample_at <= r.time + tol {
+            let sampled = sample_at <= r.time + tol;
+            if sampled {
                 let qd = r.trajectory.sample(sample_at);
                 let out = r.controller.step(&r.y, &qd, r.period);
                 if !controller_io::output_is_finite(&out)
@@ -196,13 +210,24 @@ impl Model for FlexibleJointMracModel {
                     return Err(diverged(sample_at, t));
                 }
                 r.u = out.u;
+                r.metrics.torque(out.u);
                 r.next_sample += 1;
                 last_out = Some(out);
             }
             let next = r.sample_time(r.next_sample);
             let at_sample = next < end + tol;
-            let seg_end = if next < end - tol { next } else { end };
-            let x = advance(&r.plant, r.time, &r.x, r.u, seg_end - r.time, r.max_step);
+            let inside = next < end - tol;
+            let seg_end = if inside { next } else { end };
+            // From a sample to the next one inside the step, the plant advances by
+            // (t_n + period) - t_n, the length a master stepping at the period gives it: a long
+            // communication step is then the same run, bit for bit, as one-period steps at
+            // t_k = k * period (a sweep worker reads the run metrics after a few long steps).
+            let dt = if sampled && inside {
+                (r.time + r.period) - r.time
+            } else {
+                seg_end - r.time
+            };
+            let x = advance(&r.plant, r.time, &r.x, r.u, dt, r.max_step);
             if x.iter().any(|c| !c.is_finite()) {
                 return Err(diverged(r.time, t));
             }
@@ -210,6 +235,8 @@ impl Model for FlexibleJointMracModel {
             r.time = seg_end;
             if at_sample {
                 r.y = r.sensors.measure(&r.x, r.period);
+                let e = r.x[0] - r.trajectory.sample(next)[0];
+                r.metrics.error(next, e, tol);
             }
         }
         r.time = end;
@@ -250,7 +277,8 @@ impl Model for FlexibleJointMracModel {
             let mut words = [0.0; SENSOR_LEN];
             r.sensors.save(&mut words);
             extra[7..7 + SENSOR_LEN].copy_from_slice(&words);
-            extra[7 + SENSOR_LEN..].copy_from_slice(&r.y);
+            extra[7 + SENSOR_LEN..METRICS_AT].copy_from_slice(&r.y);
+            r.metrics.save(&mut extra[METRICS_AT..]);
         }
     }
 
@@ -284,7 +312,8 @@ impl Model for FlexibleJointMracModel {
         let mut words = [0.0; SENSOR_LEN];
         words.copy_from_slice(&extra[7..7 + SENSOR_LEN]);
         r.sensors.restore(&words)?;
-        r.y.copy_from_slice(&extra[7 + SENSOR_LEN..]);
+        r.y.copy_from_slice(&extra[7 + SENSOR_LEN..METRICS_AT]);
+        r.metrics = RunMetrics::restore(&extra[METRICS_AT..])?;
         self.running = Some(r);
         Ok(())
     }

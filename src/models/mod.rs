@@ -7,6 +7,7 @@ pub mod documentation;
 pub mod flexible_joint;
 pub mod flexible_joint_mrac;
 pub mod registry;
+pub mod run_metrics;
 pub mod sensor_io;
 pub mod ts_fuzzy_mrac;
 

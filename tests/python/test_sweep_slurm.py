@@ -81,8 +81,9 @@ def test_slurm_sweep_runs_every_run_and_releases_its_jobs(slurm, closed_loop, tm
     assert r.returncode == 0, r.stderr
     rows = pq.read_table(out / "results.parquet").to_pylist()
     _check_against_serial(spec, rows)
-    assert len({x["worker_pid"] for x in rows}) == 2, "both SLURM jobs' workers ran runs"
-    assert len(list((out / "slurm").glob("dask-worker-*.err"))) == 2  # the jobs' logs
+    # two jobs ran (their logs); on a busy machine the first worker may do every run before the
+    # second one connects
+    assert len(list((out / "slurm").glob("dask-worker-*.err"))) == 2
     _no_job_left(slurm)
 
 
