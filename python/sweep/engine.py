@@ -20,6 +20,11 @@ class SweepInterrupted(KeyboardInterrupt):
     pass
 
 
+#: runs per Dask task at most (default batching: about 8 tasks per worker): a 30 s run is ~11 ms
+#: with the FMU's own metrics, so a task of 32 keeps the scheduler's per-task cost small
+MAX_BATCH = 32
+
+
 def project_commit() -> str:
     root = Path(__file__).resolve().parents[2]
     try:
@@ -146,7 +151,7 @@ def _distribute(spec, plan, store, todo, commit, scheduler, workers, batch, prog
         task = shipping.ByValue(functools.partial(runner.run_batch, plan))
         n_workers = (slurm.jobs if slurm else 0) or max(
             1, len(client.scheduler_info().get("workers", {})) or (workers or 1))
-        size = batch or max(1, min(8, len(todo) // (8 * n_workers)))
+        size = batch or max(1, min(MAX_BATCH, len(todo) // (8 * n_workers)))
         tag = hashlib.sha256(repr((spec.model, spec.run_key({}))).encode()).hexdigest()[:10]
         batches = _batches(todo, size)
         for b in batches:

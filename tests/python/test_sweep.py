@@ -69,6 +69,7 @@ def write_spec(path: Path, text: str) -> Path:
     ({"random": {"samples": 3, "seed": 1, "adaptive": {"uniform": [0.0, 1.0]}}}, "random.adaptive"),
     ({"stop_time": -1.0}, "stop_time"),
     ({"colour": "red"}, "colour"),
+    ({"fixed": {"lateFrom": 1.0}}, "fixed.lateFrom"),  # the sweep sets it from late_from
 ])
 def test_spec_error_names_the_field(closed_loop, bad, field):
     with pytest.raises(sweep.SpecError) as e:
