@@ -9,6 +9,7 @@ them)."""
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -42,7 +43,7 @@ def slurm(tmp_path_factory):
     try:
         assert up.returncode == 0, up.stderr
         pids = [int(p.read_text()) for p in pid_files]
-        env = {**STOCK_ENV, "SLURM_CONF": str(d / "slurm.conf")}
+        env = {**STOCK_ENV, "SLURM_CONF": str(d / "slurm.conf"), "_SLURM_TEST_DIR": str(d)}
         yield env
     finally:
         subprocess.run(["bash", str(script), "down", str(d)], capture_output=True, timeout=60)
@@ -76,14 +77,19 @@ def test_slurm_sweep_runs_every_run_and_releases_its_jobs(slurm, closed_loop, tm
     spec_path = write_spec(tmp_path / "s40.toml", SWEEP_40)
     spec = sweep.load(spec_path, fmu_dir=closed_loop.parent)
     out = tmp_path / "out"
+    log_path = Path(slurm["_SLURM_TEST_DIR"]) / "log" / "slurmctld.log"
+    jobs_before = set(re.findall(r"_slurm_rpc_submit_batch_job: JobId=(\d+)", log_path.read_text()))
     r = subprocess.run(_cmd(spec_path, out, closed_loop.parent), env=slurm, cwd=tmp_path,
                        capture_output=True, text=True, timeout=240)
     assert r.returncode == 0, r.stderr
     rows = pq.read_table(out / "results.parquet").to_pylist()
     _check_against_serial(spec, rows)
-    # two jobs ran (their logs); on a busy machine the first worker may do every run before the
-    # second one connects
-    assert len(list((out / "slurm").glob("dask-worker-*.err"))) == 2
+    # two jobs were submitted and both released (slurmctld's log; on a busy machine the first
+    # worker may do every run before the second job is even allocated)
+    log = (Path(slurm["_SLURM_TEST_DIR"]) / "log" / "slurmctld.log").read_text()
+    submitted = set(re.findall(r"_slurm_rpc_submit_batch_job: JobId=(\d+)", log))
+    assert len(submitted - jobs_before) == 2, log
+    assert list((out / "slurm").glob("dask-worker-*.err")), "the jobs' output is in DIR/slurm"
     _no_job_left(slurm)
 
 
