@@ -146,8 +146,14 @@ def _distribute(spec, plan, store, todo, commit, scheduler, workers, batch, prog
     try:
         # the FMU files and the task code travel from here (sweep/shipping.py): the scheduler
         # and the workers need the pinned packages only
-        client.register_plugin(shipping.FmuFiles({r.sha256: Path(r.path).read_bytes()
-                                                  for r in plan.fmus}))
+        try:
+            client.register_plugin(shipping.FmuFiles({r.sha256: Path(r.path).read_bytes()
+                                                      for r in plan.fmus}))
+        except Exception as e:  # noqa: BLE001 - a worker that cannot take the files
+            raise clusters.ClusterFailure(
+                f"a worker could not take the FMU files ({type(e).__name__}: {e})",
+                "the workers must be able to write their local directory (dask worker "
+                "--local-directory)") from None
         task = shipping.ByValue(functools.partial(runner.run_batch, plan))
         n_workers = (slurm.jobs if slurm else 0) or max(
             1, len(client.scheduler_info().get("workers", {})) or (workers or 1))
@@ -188,7 +194,7 @@ def _distribute(spec, plan, store, todo, commit, scheduler, workers, batch, prog
         _cancel(futures)
         clusters.close(client, cluster)
         raise SweepInterrupted() from None
-    except clusters.ClusterFailure:
+    except Exception:  # ClusterFailure, or anything unforeseen: the jobs are released either way
         bar.close()
         _cancel(futures)
         clusters.close(client, cluster)
