@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # A one-node SLURM on this machine, for the --slurm test and for trying `scripts/sweep --slurm`
-# without a cluster: munged, slurmctld and slurmd started as root, listening on 127.0.0.1 only,
+# without a cluster: munged, slurmctld and slurmd started as root, on node `localhost`, listening
+# on 127.0.0.1 only (CommunicationParameters=NoCtldInAddrAny,NoInAddrAny; munged on a socket),
 # with their configuration, key, state, spool, logs and sockets all in DIR (nothing in /etc or
 # /var). Needs Debian's slurm-wlm and munge (.ci/run installs them).
 #
@@ -35,7 +36,7 @@ up)
     munged --force --socket="$dir/munge/munge.socket" --key-file="$key" \
         --log-file="$dir/log/munged.log" --pid-file="$dir/munge/munged.pid" \
         --seed-file="$dir/munge/munged.seed"
-    host="$(hostname -s)"
+    host=localhost  # resolves to 127.0.0.1 whatever this machine is called
     mem_mb=$(( $(awk '/MemTotal/ {print $2}' /proc/meminfo) / 1024 - 512 ))
     cat > "$conf" <<EOF
 # one-node SLURM written by scripts/slurm_one_node.sh; everything lives in $dir
@@ -60,6 +61,8 @@ JobAcctGatherType=jobacct_gather/none
 AccountingStorageType=accounting_storage/none
 JobCompType=jobcomp/none
 MpiDefault=none
+# bind to the address the host name resolves to (127.0.0.1 here), not to every interface
+CommunicationParameters=NoCtldInAddrAny,NoInAddrAny
 SchedulerType=sched/backfill
 SelectType=select/cons_tres
 SelectTypeParameters=CR_Core
