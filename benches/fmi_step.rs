@@ -160,7 +160,24 @@ fn pd_torque(x: &[f64; 4], setpoint: f64) -> f64 {
 
 /// A TsFuzzyMrac instance (adaptive, defaults) initialized at the first table row.
 fn controller_instance(model: FuzzyModel, first: &[f64; 9]) -> (Fmu, Vec<u32>, u32) {
+    controller_instance_with(model, first, None)
+}
+
+/// As `controller_instance`, with the `estimator` item set when given (None: the default).
+fn controller_instance_with(
+    model: FuzzyModel,
+    first: &[f64; 9],
+    estimator: Option<i32>,
+) -> (Fmu, Vec<u32>, u32) {
     let f = Fmu::instantiate("TsFuzzyMrac");
+    if let Some(item) = estimator {
+        let vr = f.vr("estimator");
+        // SAFETY: one-element arrays.
+        f.ok(
+            unsafe { fmi2SetInteger(f.c, &vr, 1, &item) },
+            "set estimator",
+        );
+    }
     let fm: i32 = match model {
         FuzzyModel::Efm => 1,
         FuzzyModel::Lfm => 2,
@@ -307,6 +324,23 @@ fn bench_controller(c: &mut Criterion, ids: &mut Vec<BenchId>) {
             });
             report_controller_state(&f, &format!("{group_name}/doStep"));
             ids.push(BenchId::per_step(&group_name, "doStep", Target::Controller));
+        }
+        // The previous default (ESO on the link encoder), in the same run for the comparison.
+        {
+            let (f, inputs, _) = controller_instance_with(model, &table[0], Some(1));
+            f.set(&inputs, &table[N_TABLE / 3]);
+            let mut n = 0u64;
+            g.bench_function("doStep_ESO", |b| {
+                b.iter(|| {
+                    f.step(black_box(n as f64 * H), black_box(H));
+                    n += 1;
+                })
+            });
+            ids.push(BenchId::per_step(
+                &group_name,
+                "doStep_ESO",
+                Target::Controller,
+            ));
         }
         // The master's pattern with inputs changing every call.
         {

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJoint" guid="{e56870d9-1742-f582-bb2b-a9922d7d8ca4}" description="Single-link flexible-joint arm, Eq. (27), with time-varying link mass; torque held over each communication step, RK4" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJoint" guid="{3a598b8a-cf6c-ff4e-e089-aefcb1f9a05f}" description="Single-link flexible-joint arm, Eq. (27), with time-varying link mass; torque held over each communication step, RK4" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="FlexibleJoint" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="FlexibleJoint" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -17,6 +17,9 @@
     </Unit>
     <Unit name="N.m/rad">
       <BaseUnit kg="1" m="2" s="-2" rad="-1"/>
+    </Unit>
+    <Unit name="N.m.s/rad">
+      <BaseUnit kg="1" m="2" s="-1" rad="-1"/>
     </Unit>
     <Unit name="kg">
       <BaseUnit kg="1"/>
@@ -147,6 +150,18 @@
     </ScalarVariable>
     <ScalarVariable name="der(x[4])" valueReference="27" description="motor acceleration" causality="local" variability="continuous" initial="calculated">
       <Real unit="rad/s2" derivative="5"/>
+    </ScalarVariable>
+    <ScalarVariable name="bLink" valueReference="28" description="viscous friction on the link: torque -bLink x2" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="N.m.s/rad" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="bMotor" valueReference="29" description="viscous friction on the motor: torque -bMotor x4" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="N.m.s/rad" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="tauCoulomb" valueReference="30" description="Coulomb friction on the motor, smooth: torque -tauCoulomb tanh(x4 / coulombVelocity)" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="N.m" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="coulombVelocity" valueReference="31" description="velocity scale of the smooth Coulomb friction (the tanh reaches 76 % of tauCoulomb at this speed)" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="rad/s" start="0.01" min="0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

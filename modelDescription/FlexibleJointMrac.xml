@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJointMrac" guid="{5f2b9342-2ba8-7ddc-02e8-ef43cb681089}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJointMrac" guid="{91eed1d4-f51f-0604-2e41-8ad5bf1e2815}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FlexibleJointMrac" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -22,6 +22,9 @@
     </Unit>
     <Unit name="N.m/rad">
       <BaseUnit kg="1" m="2" s="-2" rad="-1"/>
+    </Unit>
+    <Unit name="N.m.s/rad">
+      <BaseUnit kg="1" m="2" s="-1" rad="-1"/>
     </Unit>
     <Unit name="kg">
       <BaseUnit kg="1"/>
@@ -60,6 +63,7 @@
       <Enumeration>
         <Item name="ESO" value="1" description="extended-state observer fed by the measured link angle (robust to sensor noise)"/>
         <Item name="differences" value="2" description="backward differences of the measured link velocity (exact sensors only)"/>
+        <Item name="encoders" value="3" description="observers on both sides of the joint fed by both encoders (and the tachometers when useTachometers), stiffness identified online, lumped terms compensated"/>
       </Enumeration>
     </SimpleType>
     <SimpleType name="VelocitySensor">
@@ -274,8 +278,8 @@
     <ScalarVariable name="controlPeriod" valueReference="59" description="fixed sample period of the internal controller, whatever the communication step" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" start="0.001" min="0" max="0.002"/>
     </ScalarVariable>
-    <ScalarVariable name="estimator" valueReference="2" description="source of the link acceleration and jerk: 1 = extended-state observer on the measured link angle, 2 = backward differences of the measured link velocity" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="Estimator" start="1"/>
+    <ScalarVariable name="estimator" valueReference="2" description="source of the link acceleration and jerk: 1 = extended-state observer on the measured link angle, 2 = backward differences of the measured link velocity, 3 = observers on both encoders with the stiffness identified online (default)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Estimator" start="3"/>
     </ScalarVariable>
     <ScalarVariable name="esoBandwidth" valueReference="60" description="ESO bandwidth: its error poles sit near this value (faster tracks the disturbance better and passes more encoder noise)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" start="150" min="0" max="600"/>
@@ -346,6 +350,51 @@
     <ScalarVariable name="torqueChangeStd" valueReference="77" description="population standard deviation of the per-sample torque change u(t_n) - u(t_n-1), from the initial torque on (0 before the first sample)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
+    <ScalarVariable name="bLink" valueReference="78" description="viscous friction on the link: torque -bLink x2" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="N.m.s/rad" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="bMotor" valueReference="79" description="viscous friction on the motor: torque -bMotor x4" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="N.m.s/rad" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="tauCoulomb" valueReference="80" description="Coulomb friction on the motor, smooth: torque -tauCoulomb tanh(x4 / coulombVelocity)" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="N.m" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="coulombVelocity" valueReference="81" description="velocity scale of the smooth Coulomb friction (the tanh reaches 76 % of tauCoulomb at this speed)" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="rad/s" start="0.01" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="observerBandwidth" valueReference="82" description="bandwidth of the two joint-side observers of estimator 3: faster follows the lumped terms better and passes more encoder noise into the torque" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="120" min="0" max="600"/>
+    </ScalarVariable>
+    <ScalarVariable name="tachometerNoise" valueReference="83" description="standard deviation of the tachometer noise per sample, used when useTachometers (0 = exact)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="0.01" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="angleNoise" valueReference="84" description="standard deviation of the angle measurements (2.77e-5 rad: the quantisation of a 16-bit encoder); only its ratio to tachometerNoise matters" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" start="0.0000277" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="kMin" valueReference="85" description="lower physical bound of the joint stiffness: the identified kEstimate stays in [kMin, kMax]" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m/rad" start="5" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="kMax" valueReference="86" description="upper physical bound of the joint stiffness" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m/rad" start="120" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="identificationBandwidth" valueReference="87" description="bandwidth of the identifier's regressor filter lambda^2/(s + lambda)^2" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="20" min="0" max="200"/>
+    </ScalarVariable>
+    <ScalarVariable name="identificationMemory" valueReference="88" description="forgetting time constant of the stiffness identifier (recursive least squares)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="2" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="startupTime" valueReference="89" description="the reference starts at the measured link angle and blends into qd along a smooth step over this time (0 = start on qd)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="1" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="useTachometers" valueReference="4" description="fuse the measured velocities x[2], x[4] into the observers with tachometerNoise (default: not trusted, velocities from the encoders)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="identifyStiffness" valueReference="5" description="identify the joint stiffness online from the motor side (with adaptive; estimator 3)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <ScalarVariable name="kEstimate" valueReference="90" description="identified joint stiffness (khat until identified; khat with estimators 1, 2)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m/rad"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -391,6 +440,7 @@
       <Unknown index="87" dependencies=""/>
       <Unknown index="88" dependencies=""/>
       <Unknown index="89" dependencies=""/>
+      <Unknown index="104" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="1"/>
@@ -435,6 +485,7 @@
       <Unknown index="87"/>
       <Unknown index="88"/>
       <Unknown index="89"/>
+      <Unknown index="104"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

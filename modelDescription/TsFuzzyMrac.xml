@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="TsFuzzyMrac" guid="{993e69cc-45f0-63cb-fca6-d212aecfcc5f}" description="Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data at controlPeriod: one sample per period, longer steps refused, shorter steps hold the torque" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="TsFuzzyMrac" guid="{252b618e-e1f8-3a51-e497-ed82d8acdd95}" description="Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data at controlPeriod: one sample per period, longer steps refused, shorter steps hold the torque" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="TsFuzzyMrac" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -53,6 +53,7 @@
       <Enumeration>
         <Item name="ESO" value="1" description="extended-state observer fed by the measured link angle (robust to sensor noise)"/>
         <Item name="differences" value="2" description="backward differences of the measured link velocity (exact sensors only)"/>
+        <Item name="encoders" value="3" description="observers on both sides of the joint fed by both encoders (and the tachometers when useTachometers), stiffness identified online, lumped terms compensated"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -216,8 +217,8 @@
     <ScalarVariable name="referenceFromPlant" valueReference="2" description="start the reference model at the measured [x1, x2, 0, 0] instead of at [qd, qd_d1, qd_d2, qd_d3], so e(0) = 0 and the reference model itself carries the arm to qd" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <ScalarVariable name="estimator" valueReference="1" description="source of the link acceleration and jerk: 1 = extended-state observer on the measured link angle, 2 = backward differences of the measured link velocity" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="Estimator" start="1"/>
+    <ScalarVariable name="estimator" valueReference="1" description="source of the link acceleration and jerk: 1 = extended-state observer on the measured link angle, 2 = backward differences of the measured link velocity, 3 = observers on both encoders with the stiffness identified online (default)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Estimator" start="3"/>
     </ScalarVariable>
     <ScalarVariable name="esoBandwidth" valueReference="46" description="ESO bandwidth: its error poles sit near this value (faster tracks the disturbance better and passes more encoder noise)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" start="150" min="0" max="600"/>
@@ -245,6 +246,39 @@
     </ScalarVariable>
     <ScalarVariable name="controlPeriod" valueReference="53" description="sample period the controller is designed for; a communication step longer than it is refused, shorter steps hold the torque between samples" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" start="0.001" min="0" max="0.002"/>
+    </ScalarVariable>
+    <ScalarVariable name="observerBandwidth" valueReference="54" description="bandwidth of the two joint-side observers of estimator 3: faster follows the lumped terms better and passes more encoder noise into the torque" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="120" min="0" max="600"/>
+    </ScalarVariable>
+    <ScalarVariable name="tachometerNoise" valueReference="55" description="standard deviation of the tachometer noise per sample, used when useTachometers (0 = exact)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="0.01" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="angleNoise" valueReference="56" description="standard deviation of the angle measurements (2.77e-5 rad: the quantisation of a 16-bit encoder); only its ratio to tachometerNoise matters" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" start="0.0000277" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="kMin" valueReference="57" description="lower physical bound of the joint stiffness: the identified kEstimate stays in [kMin, kMax]" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m/rad" start="5" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="kMax" valueReference="58" description="upper physical bound of the joint stiffness" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m/rad" start="120" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="identificationBandwidth" valueReference="59" description="bandwidth of the identifier's regressor filter lambda^2/(s + lambda)^2" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="20" min="0" max="200"/>
+    </ScalarVariable>
+    <ScalarVariable name="identificationMemory" valueReference="60" description="forgetting time constant of the stiffness identifier (recursive least squares)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="2" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="startupTime" valueReference="61" description="the reference starts at the measured link angle and blends into qd along a smooth step over this time (0 = start on qd)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="1" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="useTachometers" valueReference="4" description="fuse the measured velocities x[2], x[4] into the observers with tachometerNoise (default: not trusted, velocities from the encoders)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="identifyStiffness" valueReference="5" description="identify the joint stiffness online from the motor side (with adaptive; estimator 3)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <ScalarVariable name="kEstimate" valueReference="62" description="identified joint stiffness (khat until identified; khat with estimators 1, 2)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m/rad"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -276,6 +310,7 @@
       <Unknown index="57" dependencies=""/>
       <Unknown index="58" dependencies=""/>
       <Unknown index="59" dependencies=""/>
+      <Unknown index="71" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="10"/>
@@ -305,6 +340,7 @@
       <Unknown index="57"/>
       <Unknown index="58"/>
       <Unknown index="59"/>
+      <Unknown index="71"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -329,8 +329,10 @@ def main() -> int:
     (RESULTS / "metrics.md").write_text(
         "# Metrics of the paper's scenarios\n\n"
         "True plant k = 31, M(t) = 0.2687 + 0.15 sin 3πt, exact sensors; controller k̂ = 28, M̂ = 0.2687, "
-        "σ = 0.1 s⁻¹, 1 ms sample period. Rows without a prefix: the default design (ESO, ω0 = 40 rad/s, "
-        "normalised, γ̄ = 300); rows 'original': backward differences, ω0 = 20 rad/s, γ̄ = 100, unnormalised; "
+        "σ = 0.1 s⁻¹, 1 ms sample period. Rows without a prefix: the default design (estimator 3: both encoders, "
+        "stiffness identified online, lumped link term compensated, start-up blend over 1 s; ω0 = 40 rad/s, "
+        "normalised, γ̄ = 300); rows 'original': backward differences, ω0 = 20 rad/s, γ̄ = 100, unnormalised, "
+        "startupTime = 0; "
         "the faithful row: the original with ω0 = 1. Regulation from rest at π/6 to qd = 0; tracking of "
         "qd = 0.5 sin t from rest at 0. In the regulation rows the reference model starts at the measured state "
         "(referenceFromPlant = true), so RMS(x1 - xm1) is the model-following error. Closed-loop FMU under fmpy at a 1 ms output interval; the last "

@@ -29,12 +29,16 @@ SENSOR_CASES = {
     "v by differencing 16-bit": {"linkEncoderCounts": COUNTS_16, "motorEncoderCounts": COUNTS_16, "velocitySensor": 2},
 }
 #: The original formulation, kept selectable as the comparison.
-ORIGINAL = {"estimator": 2, "omega0": 20.0, "gammaBar": 100.0, "normalized": False}
-#: The default design (the FMU's defaults, written out so the table does not depend on them).
-DEFAULT = {"estimator": 1, "omega0": 40.0, "gammaBar": 300.0, "normalized": True}
+ORIGINAL = {"estimator": 2, "omega0": 20.0, "gammaBar": 100.0, "normalized": False, "startupTime": 0.0}
+#: The previous default: the ESO on the link encoder alone.
+ESO = {"estimator": 1, "omega0": 40.0, "gammaBar": 300.0, "normalized": True, "startupTime": 0.0}
+#: The default design (the FMU's defaults, written out so the table does not depend on them):
+#: observers on both encoders, stiffness identified, lumped link term compensated.
+DEFAULT = {"estimator": 3, "omega0": 40.0, "gammaBar": 300.0, "normalized": True}
 DESIGNS = {
     "differencing, ω0 20 (original)": ORIGINAL,
-    "ESO, ω0 40 (default)": DEFAULT,
+    "ESO, ω0 40 (previous default)": ESO,
+    "encoders + identified k, ω0 40 (default)": DEFAULT,
 }
 VARIANTS = {
     "adaptive": {"adaptive": True},
@@ -112,7 +116,7 @@ def sensor_table(fmu: Path) -> tuple[str, dict]:
         for model in ("EFM", "LFM"):
             for vname, variant in VARIANTS.items():
                 if variant.get("disturbanceCompensation") and design["estimator"] != 1:
-                    continue  # f̂ comes from the ESO; with differencing there is none
+                    continue  # f̂ of the ESO; none with differencing, always on with the encoders
                 for sname, sensors in SENSOR_CASES.items():
                     m = run_case(fmu, {**design, "fuzzyModel": 1 if model == "EFM" else 2}, variant, sensors)
                     all_m[(dname, model, vname, sname)] = m
@@ -131,7 +135,7 @@ def plots(fmu: Path, results: Path) -> None:
     import matplotlib.pyplot as plt
 
     noisy = SENSOR_CASES["16-bit + σv 1e-2"]
-    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    fig, axes = plt.subplots(len(DESIGNS), 1, figsize=(8, 8), sharex=True)
     for ax, (dname, design) in zip(axes, DESIGNS.items()):
         r = simulate(fmu, {**TRACKING, **design, **noisy}, stop=5.0)
         ax.plot(r["time"], r["u"], lw=0.5)
@@ -144,7 +148,7 @@ def plots(fmu: Path, results: Path) -> None:
 
     out = ("x[1]", "x[2]", "x[3]", "x[4]", "M", "zHat[3]", "zHat[4]", "qd", "u")
     fig, axes = plt.subplots(2, 2, figsize=(11, 6), sharex=True)
-    for col, (dname, design) in enumerate((("ESO (default)", DEFAULT), ("backward differences", ORIGINAL))):
+    for col, (dname, design) in enumerate((("encoders (default)", DEFAULT), ("backward differences", ORIGINAL))):
         r = simulate(fmu, {**TRACKING, **design, **noisy}, stop=3.0, output=out)
         true3, true4 = true_link_derivatives(r)
         # row k's estimate belongs to the sample at t_{k-1}: compare with the true values there
@@ -185,7 +189,9 @@ def run(fmu_dir: Path, results: Path) -> str:
     win_default = stiffness_window(fmu, DEFAULT, ks, noisy, BARS)
     loose = {"rms_late": 0.02, "peak_u": 5.0}
     win_default_loose = stiffness_window(fmu, DEFAULT, ks, noisy, loose)
-    conservative = {**DEFAULT, "omega0": 20.0, "gammaBar": 100.0, "normalized": False}
+    win_eso = stiffness_window(fmu, ESO, ks, noisy, BARS)
+    win_eso_loose = stiffness_window(fmu, ESO, ks, noisy, loose)
+    conservative = {**ESO, "omega0": 20.0, "gammaBar": 100.0, "normalized": False}
     win_cons = stiffness_window(fmu, conservative, ks, noisy, BARS)
     win_cons_loose = stiffness_window(fmu, conservative, ks, noisy, loose)
 
@@ -197,7 +203,8 @@ def run(fmu_dir: Path, results: Path) -> str:
         "16-bit angles + σv = 1e-2 rad/s; adaptive EFM; tracking 0.5 sin t, 30 s):\n\n"
         "| design | within the accuracy bars (RMS 5-30 s ≤ 1e-3, 0-30 s ≤ 2e-3, peak ≤ 5, chatter ≤ 0.15) | tracking (RMS 5-30 s ≤ 0.02, peak ≤ 5) |\n"
         "|---|---|---|\n"
-        f"| ESO, ω0 40, normalised γ̄ 300 (default) | {w(win_default)} | {w(win_default_loose)} |\n"
+        f"| encoders + identified k, ω0 40, γ̄ 300 (default) | {w(win_default)} | {w(win_default_loose)} |\n"
+        f"| ESO, ω0 40, normalised γ̄ 300 (previous default) | {w(win_eso)} | {w(win_eso_loose)} |\n"
         f"| ESO, ω0 20, γ̄ 100 (conservative) | {w(win_cons)} | {w(win_cons_loose)} |\n"
     )
     plots(fmu, results)

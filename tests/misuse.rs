@@ -268,7 +268,16 @@ fn tuning_refused(iface: &Interface, value: impl Fn(&str) -> f64) -> bool {
             value("M0"),
             value("Mamp"),
         );
-        i <= 0.0 || j <= 0.0 || k < 0.0 || l < 0.0 || m0 < 0.0 || mamp.abs() > m0
+        let (b1, b2, tc, vc) = (
+            value("bLink"),
+            value("bMotor"),
+            value("tauCoulomb"),
+            value("coulombVelocity"),
+        );
+        // FlexibleJointParams::validate: signs, then the friction rate the integrator accepts
+        let rate = (b1 / i).max((b2 + tc / vc) / j);
+        let friction = b1 < 0.0 || b2 < 0.0 || tc < 0.0 || vc <= 0.0 || rate > 1e5 || rate.is_nan();
+        i <= 0.0 || j <= 0.0 || k < 0.0 || l < 0.0 || m0 < 0.0 || mamp.abs() > m0 || friction
     };
     let controller = iface.by_name("uMax").is_some()
         && (value("uMax") <= 0.0 || value("gammaBar") < 0.0 || value("sigma") < 0.0);

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="FlexibleJoint" instantiationToken="{e56870d9-1742-f582-bb2b-a9922d7d8ca4}" description="Single-link flexible-joint arm, Eq. (27), with time-varying link mass; torque held over each communication step, RK4" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="FlexibleJoint" instantiationToken="{3a598b8a-cf6c-ff4e-e089-aefcb1f9a05f}" description="Single-link flexible-joint arm, Eq. (27), with time-varying link mass; torque held over each communication step, RK4" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
   <ModelExchange modelIdentifier="FlexibleJoint" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" needsCompletedIntegratorStep="false" providesEvaluateDiscreteStates="false"/>
   <CoSimulation modelIdentifier="FlexibleJoint" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
@@ -17,6 +17,9 @@
     </Unit>
     <Unit name="N.m/rad">
       <BaseUnit kg="1" m="2" s="-2" rad="-1"/>
+    </Unit>
+    <Unit name="N.m.s/rad">
+      <BaseUnit kg="1" m="2" s="-1" rad="-1"/>
     </Unit>
     <Unit name="kg">
       <BaseUnit kg="1"/>
@@ -79,6 +82,10 @@
     <Float64 name="der(x)" valueReference="24" description="[1] derivative of the link angle (rad/s); [2] link acceleration (rad/s2); [3] derivative of the motor angle (rad/s); [4] motor acceleration (rad/s2)" causality="local" variability="continuous" initial="calculated" derivative="1">
       <Dimension start="4"/>
     </Float64>
+    <Float64 name="bLink" valueReference="28" description="viscous friction on the link: torque -bLink x2" causality="parameter" variability="tunable" initial="exact" unit="N.m.s/rad" start="0" min="0"/>
+    <Float64 name="bMotor" valueReference="29" description="viscous friction on the motor: torque -bMotor x4" causality="parameter" variability="tunable" initial="exact" unit="N.m.s/rad" start="0" min="0"/>
+    <Float64 name="tauCoulomb" valueReference="30" description="Coulomb friction on the motor, smooth: torque -tauCoulomb tanh(x4 / coulombVelocity)" causality="parameter" variability="tunable" initial="exact" unit="N.m" start="0" min="0"/>
+    <Float64 name="coulombVelocity" valueReference="31" description="velocity scale of the smooth Coulomb friction (the tanh reaches 76 % of tauCoulomb at this speed)" causality="parameter" variability="tunable" initial="exact" unit="rad/s" start="0.01" min="0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="1" dependencies="1"/>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="FlexibleJointMrac" instantiationToken="{5f2b9342-2ba8-7ddc-02e8-ef43cb681089}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="FlexibleJointMrac" instantiationToken="{91eed1d4-f51f-0604-2e41-8ad5bf1e2815}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="FlexibleJointMrac" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -22,6 +22,9 @@
     </Unit>
     <Unit name="N.m/rad">
       <BaseUnit kg="1" m="2" s="-2" rad="-1"/>
+    </Unit>
+    <Unit name="N.m.s/rad">
+      <BaseUnit kg="1" m="2" s="-1" rad="-1"/>
     </Unit>
     <Unit name="kg">
       <BaseUnit kg="1"/>
@@ -55,6 +58,7 @@
     <EnumerationType name="Estimator">
       <Item name="ESO" value="1" description="extended-state observer fed by the measured link angle (robust to sensor noise)"/>
       <Item name="differences" value="2" description="backward differences of the measured link velocity (exact sensors only)"/>
+      <Item name="encoders" value="3" description="observers on both sides of the joint fed by both encoders (and the tachometers when useTachometers), stiffness identified online, lumped terms compensated"/>
     </EnumerationType>
     <EnumerationType name="VelocitySensor">
       <Item name="tachometer" value="1" description="true velocity plus white Gaussian noise of standard deviation velocityNoise"/>
@@ -125,7 +129,7 @@
     <Float64 name="qdFreq" valueReference="57" description="angular frequency of the sine" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="1"/>
     <Float64 name="qdRiseTime" valueReference="58" description="duration of the smooth step's rise" causality="parameter" variability="fixed" initial="exact" unit="s" start="2" min="0"/>
     <Float64 name="controlPeriod" valueReference="59" description="fixed sample period of the internal controller, whatever the communication step" causality="parameter" variability="fixed" initial="exact" unit="s" start="0.001" min="0" max="0.002"/>
-    <Enumeration name="estimator" valueReference="1002" description="source of the link acceleration and jerk: 1 = extended-state observer on the measured link angle, 2 = backward differences of the measured link velocity" causality="parameter" variability="fixed" initial="exact" declaredType="Estimator" start="1"/>
+    <Enumeration name="estimator" valueReference="1002" description="source of the link acceleration and jerk: 1 = extended-state observer on the measured link angle, 2 = backward differences of the measured link velocity, 3 = observers on both encoders with the stiffness identified online (default)" causality="parameter" variability="fixed" initial="exact" declaredType="Estimator" start="3"/>
     <Float64 name="esoBandwidth" valueReference="60" description="ESO bandwidth: its error poles sit near this value (faster tracks the disturbance better and passes more encoder noise)" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="150" min="0" max="600"/>
     <Float64 name="esoStiffness" valueReference="61" description="upper bound of the true joint stiffness; the ESO input gain is esoStiffness/(Ihat Jhat) and must not underestimate the true one" causality="parameter" variability="fixed" initial="exact" unit="N.m/rad" start="40" min="0"/>
     <Boolean name="disturbanceCompensation" valueReference="2003" description="subtract the ESO's lumped-disturbance estimate fHat/b0 from the torque" causality="parameter" variability="tunable" initial="exact" start="false"/>
@@ -147,6 +151,21 @@
     <Float64 name="maxAbsError" valueReference="75" description="max abs(x[1] - qd) over the controller samples" causality="output" variability="continuous" initial="calculated" unit="rad"/>
     <Float64 name="peakTorque" valueReference="76" description="max abs(u) over the initial torque and the torque of every controller sample" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
     <Float64 name="torqueChangeStd" valueReference="77" description="population standard deviation of the per-sample torque change u(t_n) - u(t_n-1), from the initial torque on (0 before the first sample)" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
+    <Float64 name="bLink" valueReference="78" description="viscous friction on the link: torque -bLink x2" causality="parameter" variability="tunable" initial="exact" unit="N.m.s/rad" start="0" min="0"/>
+    <Float64 name="bMotor" valueReference="79" description="viscous friction on the motor: torque -bMotor x4" causality="parameter" variability="tunable" initial="exact" unit="N.m.s/rad" start="0" min="0"/>
+    <Float64 name="tauCoulomb" valueReference="80" description="Coulomb friction on the motor, smooth: torque -tauCoulomb tanh(x4 / coulombVelocity)" causality="parameter" variability="tunable" initial="exact" unit="N.m" start="0" min="0"/>
+    <Float64 name="coulombVelocity" valueReference="81" description="velocity scale of the smooth Coulomb friction (the tanh reaches 76 % of tauCoulomb at this speed)" causality="parameter" variability="tunable" initial="exact" unit="rad/s" start="0.01" min="0"/>
+    <Float64 name="observerBandwidth" valueReference="82" description="bandwidth of the two joint-side observers of estimator 3: faster follows the lumped terms better and passes more encoder noise into the torque" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="120" min="0" max="600"/>
+    <Float64 name="tachometerNoise" valueReference="83" description="standard deviation of the tachometer noise per sample, used when useTachometers (0 = exact)" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="0.01" min="0"/>
+    <Float64 name="angleNoise" valueReference="84" description="standard deviation of the angle measurements (2.77e-5 rad: the quantisation of a 16-bit encoder); only its ratio to tachometerNoise matters" causality="parameter" variability="fixed" initial="exact" unit="rad" start="0.0000277" min="0"/>
+    <Float64 name="kMin" valueReference="85" description="lower physical bound of the joint stiffness: the identified kEstimate stays in [kMin, kMax]" causality="parameter" variability="fixed" initial="exact" unit="N.m/rad" start="5" min="0"/>
+    <Float64 name="kMax" valueReference="86" description="upper physical bound of the joint stiffness" causality="parameter" variability="fixed" initial="exact" unit="N.m/rad" start="120" min="0"/>
+    <Float64 name="identificationBandwidth" valueReference="87" description="bandwidth of the identifier's regressor filter lambda^2/(s + lambda)^2" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="20" min="0" max="200"/>
+    <Float64 name="identificationMemory" valueReference="88" description="forgetting time constant of the stiffness identifier (recursive least squares)" causality="parameter" variability="fixed" initial="exact" unit="s" start="2" min="0"/>
+    <Float64 name="startupTime" valueReference="89" description="the reference starts at the measured link angle and blends into qd along a smooth step over this time (0 = start on qd)" causality="parameter" variability="fixed" initial="exact" unit="s" start="1" min="0"/>
+    <Boolean name="useTachometers" valueReference="2004" description="fuse the measured velocities x[2], x[4] into the observers with tachometerNoise (default: not trusted, velocities from the encoders)" causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <Boolean name="identifyStiffness" valueReference="2005" description="identify the joint stiffness online from the motor side (with adaptive; estimator 3)" causality="parameter" variability="fixed" initial="exact" start="true"/>
+    <Float64 name="kEstimate" valueReference="90" description="identified joint stiffness (khat until identified; khat with estimators 1, 2)" causality="output" variability="continuous" initial="calculated" unit="N.m/rad"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="0" dependencies=""/>
@@ -166,6 +185,7 @@
     <Output valueReference="75" dependencies=""/>
     <Output valueReference="76" dependencies=""/>
     <Output valueReference="77" dependencies=""/>
+    <Output valueReference="90" dependencies=""/>
     <InitialUnknown valueReference="0"/>
     <InitialUnknown valueReference="4"/>
     <InitialUnknown valueReference="5"/>
@@ -183,5 +203,6 @@
     <InitialUnknown valueReference="75"/>
     <InitialUnknown valueReference="76"/>
     <InitialUnknown valueReference="77"/>
+    <InitialUnknown valueReference="90"/>
   </ModelStructure>
 </fmiModelDescription>

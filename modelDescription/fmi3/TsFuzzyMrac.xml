@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="TsFuzzyMrac" instantiationToken="{993e69cc-45f0-63cb-fca6-d212aecfcc5f}" description="Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data at controlPeriod: one sample per period, longer steps refused, shorter steps hold the torque" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="TsFuzzyMrac" instantiationToken="{252b618e-e1f8-3a51-e497-ed82d8acdd95}" description="Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data at controlPeriod: one sample per period, longer steps refused, shorter steps hold the torque" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="TsFuzzyMrac" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -50,6 +50,7 @@
     <EnumerationType name="Estimator">
       <Item name="ESO" value="1" description="extended-state observer fed by the measured link angle (robust to sensor noise)"/>
       <Item name="differences" value="2" description="backward differences of the measured link velocity (exact sensors only)"/>
+      <Item name="encoders" value="3" description="observers on both sides of the joint fed by both encoders (and the tachometers when useTachometers), stiffness identified online, lumped terms compensated"/>
     </EnumerationType>
   </TypeDefinitions>
   <LogCategories>
@@ -102,7 +103,7 @@
     <Float64 name="Omega" valueReference="44" description="EFM sector half-width: alpha = sin(Omega)/Omega, must lie in (0, pi)" causality="parameter" variability="fixed" initial="exact" unit="rad" start="2.85" min="0" max="3.141592653589793"/>
     <Float64 name="uMax" valueReference="45" description="torque limit: u is clamped to [-uMax, uMax]" causality="parameter" variability="tunable" initial="exact" unit="N.m" start="10" min="0"/>
     <Boolean name="referenceFromPlant" valueReference="2002" description="start the reference model at the measured [x1, x2, 0, 0] instead of at [qd, qd_d1, qd_d2, qd_d3], so e(0) = 0 and the reference model itself carries the arm to qd" causality="parameter" variability="fixed" initial="exact" start="false"/>
-    <Enumeration name="estimator" valueReference="1001" description="source of the link acceleration and jerk: 1 = extended-state observer on the measured link angle, 2 = backward differences of the measured link velocity" causality="parameter" variability="fixed" initial="exact" declaredType="Estimator" start="1"/>
+    <Enumeration name="estimator" valueReference="1001" description="source of the link acceleration and jerk: 1 = extended-state observer on the measured link angle, 2 = backward differences of the measured link velocity, 3 = observers on both encoders with the stiffness identified online (default)" causality="parameter" variability="fixed" initial="exact" declaredType="Estimator" start="3"/>
     <Float64 name="esoBandwidth" valueReference="46" description="ESO bandwidth: its error poles sit near this value (faster tracks the disturbance better and passes more encoder noise)" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="150" min="0" max="600"/>
     <Float64 name="esoStiffness" valueReference="47" description="upper bound of the true joint stiffness; the ESO input gain is esoStiffness/(Ihat Jhat) and must not underestimate the true one" causality="parameter" variability="fixed" initial="exact" unit="N.m/rad" start="40" min="0"/>
     <Boolean name="disturbanceCompensation" valueReference="2003" description="subtract the ESO's lumped-disturbance estimate fHat/b0 from the torque" causality="parameter" variability="tunable" initial="exact" start="false"/>
@@ -111,6 +112,17 @@
     </Float64>
     <Float64 name="fHat" valueReference="52" description="ESO estimate of the lumped disturbance in the link jerk's derivative (0 with differences)" causality="output" variability="continuous" initial="calculated" unit="rad/s4"/>
     <Float64 name="controlPeriod" valueReference="53" description="sample period the controller is designed for; a communication step longer than it is refused, shorter steps hold the torque between samples" causality="parameter" variability="fixed" initial="exact" unit="s" start="0.001" min="0" max="0.002"/>
+    <Float64 name="observerBandwidth" valueReference="54" description="bandwidth of the two joint-side observers of estimator 3: faster follows the lumped terms better and passes more encoder noise into the torque" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="120" min="0" max="600"/>
+    <Float64 name="tachometerNoise" valueReference="55" description="standard deviation of the tachometer noise per sample, used when useTachometers (0 = exact)" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="0.01" min="0"/>
+    <Float64 name="angleNoise" valueReference="56" description="standard deviation of the angle measurements (2.77e-5 rad: the quantisation of a 16-bit encoder); only its ratio to tachometerNoise matters" causality="parameter" variability="fixed" initial="exact" unit="rad" start="0.0000277" min="0"/>
+    <Float64 name="kMin" valueReference="57" description="lower physical bound of the joint stiffness: the identified kEstimate stays in [kMin, kMax]" causality="parameter" variability="fixed" initial="exact" unit="N.m/rad" start="5" min="0"/>
+    <Float64 name="kMax" valueReference="58" description="upper physical bound of the joint stiffness" causality="parameter" variability="fixed" initial="exact" unit="N.m/rad" start="120" min="0"/>
+    <Float64 name="identificationBandwidth" valueReference="59" description="bandwidth of the identifier's regressor filter lambda^2/(s + lambda)^2" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="20" min="0" max="200"/>
+    <Float64 name="identificationMemory" valueReference="60" description="forgetting time constant of the stiffness identifier (recursive least squares)" causality="parameter" variability="fixed" initial="exact" unit="s" start="2" min="0"/>
+    <Float64 name="startupTime" valueReference="61" description="the reference starts at the measured link angle and blends into qd along a smooth step over this time (0 = start on qd)" causality="parameter" variability="fixed" initial="exact" unit="s" start="1" min="0"/>
+    <Boolean name="useTachometers" valueReference="2004" description="fuse the measured velocities x[2], x[4] into the observers with tachometerNoise (default: not trusted, velocities from the encoders)" causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <Boolean name="identifyStiffness" valueReference="2005" description="identify the joint stiffness online from the motor side (with adaptive; estimator 3)" causality="parameter" variability="fixed" initial="exact" start="true"/>
+    <Float64 name="kEstimate" valueReference="62" description="identified joint stiffness (khat until identified; khat with estimators 1, 2)" causality="output" variability="continuous" initial="calculated" unit="N.m/rad"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="9" dependencies=""/>
@@ -121,6 +133,7 @@
     <Output valueReference="28" dependencies=""/>
     <Output valueReference="48" dependencies=""/>
     <Output valueReference="52" dependencies=""/>
+    <Output valueReference="62" dependencies=""/>
     <InitialUnknown valueReference="9"/>
     <InitialUnknown valueReference="10"/>
     <InitialUnknown valueReference="14"/>
@@ -129,5 +142,6 @@
     <InitialUnknown valueReference="28"/>
     <InitialUnknown valueReference="48"/>
     <InitialUnknown valueReference="52"/>
+    <InitialUnknown valueReference="62"/>
   </ModelStructure>
 </fmiModelDescription>

@@ -4,7 +4,8 @@
 
 use crate::fmi::declaration::Decl;
 use crate::models::declarations::{
-    CONTROLLER_PARAMETERS as P, ESTIMATOR_PARAMETERS as E, SAMPLE_PERIOD as S,
+    CONTROLLER_PARAMETERS as P, ESTIMATOR_PARAMETERS as E, ROBUST_PARAMETERS as R,
+    SAMPLE_PERIOD as S,
 };
 
 /// Which Takagi–Sugeno rule base approximates the gravity term sin(x1).
@@ -24,6 +25,9 @@ pub enum Estimator {
     /// Backward differences of the sampled link velocity (the original formulation; exact
     /// sensors only).
     Differences,
+    /// Observers on both sides of the joint, fed by both encoders (the deflection q2 − q1 is
+    /// measured) and, when declared, the tachometers; the stiffness is identified online.
+    Encoders,
 }
 
 impl Estimator {
@@ -32,6 +36,7 @@ impl Estimator {
         match item {
             1 => Some(Estimator::Eso),
             2 => Some(Estimator::Differences),
+            3 => Some(Estimator::Encoders),
             _ => None,
         }
     }
@@ -117,6 +122,26 @@ pub struct ControllerConfig {
     /// Start the reference model at the measured [x1, x2, 0, 0] (e(0) = 0) instead of on the
     /// trajectory.
     pub reference_from_plant: bool,
+    /// Bandwidth (rad/s) of the encoder estimator's two side observers.
+    pub observer_bandwidth: f64,
+    /// Encoder estimator: fuse the tachometers (with `tachometer_noise`) into the observers.
+    pub use_tachometers: bool,
+    /// Standard deviation (rad/s) of the tachometer noise per sample; 0 = exact.
+    pub tachometer_noise: f64,
+    /// Standard deviation (rad) of the angle measurements (encoder quantisation).
+    pub angle_noise: f64,
+    /// Identify the stiffness online (encoder estimator; only when `adaptive`).
+    pub identify_stiffness: bool,
+    /// Physical bounds of the stiffness (N·m/rad): the projection interval of k̂.
+    pub k_min: f64,
+    pub k_max: f64,
+    /// Bandwidth λ (rad/s) of the identifier's regressor filter λ²/(s + λ)².
+    pub identification_bandwidth: f64,
+    /// Forgetting time constant (s) of the identifier.
+    pub identification_memory: f64,
+    /// Time (s) over which the reference starts from the measured link angle and blends into
+    /// the trajectory (0 = start on the trajectory).
+    pub startup_time: f64,
 }
 
 impl Default for ControllerConfig {
@@ -140,6 +165,16 @@ impl Default for ControllerConfig {
             disturbance_compensation: E.compensation.bool_start(),
             sample_period: S.period.real_start(),
             reference_from_plant: P.reference_from_plant.bool_start(),
+            observer_bandwidth: R.bandwidth.real_start(),
+            use_tachometers: R.use_tachometers.bool_start(),
+            tachometer_noise: R.tachometer_noise.real_start(),
+            angle_noise: R.angle_noise.real_start(),
+            identify_stiffness: R.identify.bool_start(),
+            k_min: R.k_min.real_start(),
+            k_max: R.k_max.real_start(),
+            identification_bandwidth: R.id_bandwidth.real_start(),
+            identification_memory: R.id_memory.real_start(),
+            startup_time: R.startup_time.real_start(),
         }
     }
 }
@@ -168,7 +203,21 @@ impl ControllerConfig {
             (E.bandwidth, self.eso_bandwidth),
             (E.stiffness, self.eso_stiffness),
             (S.period, self.sample_period),
+            (R.bandwidth, self.observer_bandwidth),
+            (R.tachometer_noise, self.tachometer_noise),
+            (R.angle_noise, self.angle_noise),
+            (R.k_min, self.k_min),
+            (R.k_max, self.k_max),
+            (R.id_bandwidth, self.identification_bandwidth),
+            (R.id_memory, self.identification_memory),
+            (R.startup_time, self.startup_time),
         ])?;
+        if self.k_min >= self.k_max {
+            return Err(format!(
+                "kMin = {} must be below kMax = {}: they bound the identified stiffness",
+                self.k_min, self.k_max
+            ));
+        }
         self.check_sampling()
     }
 
@@ -181,7 +230,7 @@ impl ControllerConfig {
             return Ok(());
         }
         let rule = match self.estimator {
-            Estimator::Eso => format!(
+            Estimator::Eso | Estimator::Encoders => format!(
                 "omega0 h <= {MAX_OMEGA0_PERIOD_ESO}, esoBandwidth h <= {MAX_BANDWIDTH_PERIOD_ESO}"
             ),
             Estimator::Differences => format!("omega0 h <= {MAX_OMEGA0_PERIOD_DIFFERENCES}"),
@@ -194,7 +243,7 @@ impl ControllerConfig {
     /// Longest sample period the design tolerates.
     pub fn max_sample_period(&self) -> f64 {
         match self.estimator {
-            Estimator::Eso => (MAX_OMEGA0_PERIOD_ESO / self.omega0)
+            Estimator::Eso | Estimator::Encoders => (MAX_OMEGA0_PERIOD_ESO / self.omega0)
                 .min(MAX_BANDWIDTH_PERIOD_ESO / self.eso_bandwidth),
             Estimator::Differences => MAX_OMEGA0_PERIOD_DIFFERENCES / self.omega0,
         }
@@ -320,6 +369,38 @@ mod tests {
         for (cfg, name) in cases {
             let err = cfg.validate().expect_err(name);
             assert!(err.starts_with(name), "{err} should name {name}");
+        }
+    }
+}
+
+#[cfg(test)]
+mod robust_tests {
+    use super::*;
+    use crate::control::Controller;
+
+    #[test]
+    fn crossed_stiffness_bounds_name_both() {
+        let cfg = ControllerConfig {
+            k_min: 50.0,
+            k_max: 40.0,
+            ..Default::default()
+        };
+        let err = cfg.validate().expect_err("kMin > kMax");
+        assert!(err.contains("kMin") && err.contains("kMax"), "{err}");
+    }
+
+    #[test]
+    fn an_unsampleable_nominal_mode_names_every_parameter_in_it() {
+        let cfg = ControllerConfig {
+            nominal: NominalPlant {
+                length: 1e9,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let err = Controller::new(cfg).expect_err("Lhat = 1e9");
+        for name in ["Ihat", "Jhat", "khat", "Mhat", "ghat", "Lhat"] {
+            assert!(err.contains(name), "{err} should name {name}");
         }
     }
 }

@@ -7,9 +7,12 @@ use super::config::{ControllerConfig, Estimator};
 use super::differentiator::link_coordinates;
 use super::estimator::{Eso, EsoDesign};
 use super::fuzzy::RuleBase;
+use super::joint_observer::{SideDesign, SideObserver};
 use super::lyapunov::{scaled_solution, unit_solution, Mat4};
 use super::reference::{advance_foh, companion_coefficients, reference_input};
 use super::state::ControllerState;
+use super::stiffness_id::StiffnessId;
+use super::trajectory::Trajectory;
 use super::MAX_RULES;
 
 /// Outputs of one controller step, all at the sample instant.
@@ -25,6 +28,8 @@ pub struct ControllerOutput {
     pub z: [f64; 4],
     /// Lumped-disturbance estimate f̂ of the ESO (0 with the differencing estimator).
     pub f_hat: f64,
+    /// Stiffness estimate in use (N·m/rad): identified with the encoder estimator, else k̂.
+    pub k_estimate: f64,
 }
 
 /// Adaptive TS-fuzzy model-reference controller.
@@ -44,6 +49,12 @@ pub struct Controller {
     eso_input_gain: f64,
     k0: [[f64; 4]; MAX_RULES],
     l0: [f64; MAX_RULES],
+    /// Encoder estimator: the two sides of the joint and the stiffness identifier.
+    link_obs: SideObserver,
+    motor_obs: SideObserver,
+    identifier: StiffnessId,
+    /// Per rule g_j·M̂ĝL̂/Î, the gravity rate of the rule rows.
+    rule_gravity: [f64; MAX_RULES],
     /// Mutable state; public so the FMI layer can snapshot it.
     pub state: ControllerState,
 }
@@ -68,8 +79,25 @@ impl Controller {
         let law = AdaptiveLaw::new(config.gamma_bar, w, b_hat, config.sigma, config.normalized)
             .with_rules(rules.n_rules());
         let (eso, eso_input_gain) = build_observer(&config, &rules)?;
+        let (link_obs, motor_obs) = build_side_observers(&config)?;
+        let n = &config.nominal;
+        let identifier = StiffnessId::new(
+            config.identification_bandwidth,
+            config.identification_memory,
+            config.sample_period,
+            (config.k_min, config.k_max),
+            n.rotor_inertia,
+        );
+        let mut rule_gravity = [0.0; MAX_RULES];
+        for (g, s) in rule_gravity.iter_mut().zip(rules.slopes()) {
+            *g = s * n.gravity_rate();
+        }
         let state = ControllerState::initial(k0, l0);
         Ok(Self {
+            link_obs,
+            motor_obs,
+            identifier,
+            rule_gravity,
             config,
             rules,
             c,
@@ -99,7 +127,17 @@ impl Controller {
             && config.eso_bandwidth == c.eso_bandwidth
             && config.eso_stiffness == c.eso_stiffness
             && config.sample_period == c.sample_period
-            && config.reference_from_plant == c.reference_from_plant;
+            && config.reference_from_plant == c.reference_from_plant
+            && config.observer_bandwidth == c.observer_bandwidth
+            && config.use_tachometers == c.use_tachometers
+            && config.tachometer_noise == c.tachometer_noise
+            && config.angle_noise == c.angle_noise
+            && config.identify_stiffness == c.identify_stiffness
+            && config.k_min == c.k_min
+            && config.k_max == c.k_max
+            && config.identification_bandwidth == c.identification_bandwidth
+            && config.identification_memory == c.identification_memory
+            && config.startup_time == c.startup_time;
         if !same_design {
             return Err(
                 "only adaptive, gammaBar, sigma, normalized, uMax and disturbanceCompensation can change during a run"
@@ -187,14 +225,28 @@ impl Controller {
     /// The first sample after `reset` primes the estimator and the reference model from x and qd.
     pub fn step(&mut self, x: &[f64; 4], qd: &[f64; 5], h: f64) -> ControllerOutput {
         let st = self.state;
-        let r = reference_input(&self.c, qd);
-        let m = self.rules.weights(x[0]);
         let mut next = st;
+        if !st.started {
+            next.run_time = 0.0;
+            next.blend_offset = if self.config.startup_time > 0.0 {
+                x[0] - qd[0]
+            } else {
+                0.0
+            };
+        } else {
+            next.run_time = st.run_time + h;
+        }
+        let qd = self.blended(qd, next.blend_offset, next.run_time);
+        let r = reference_input(&self.c, &qd);
+        let m = self.rules.weights(x[0]);
         let z = if !st.started {
-            next.xm = self.initial_reference(x, qd);
+            next.xm = self.initial_reference(x, &qd);
             next.xi = [x[0], x[1], 0.0, 0.0, 0.0, 0.0];
             next.started = true;
-            [x[0], x[1], 0.0, 0.0]
+            match self.config.estimator {
+                Estimator::Encoders => self.prime_encoders(&mut next, x),
+                _ => [x[0], x[1], 0.0, 0.0],
+            }
         } else {
             next.xm = advance_foh(&self.c, &st.xm, st.r_prev, r, h);
             match self.config.estimator {
@@ -203,11 +255,20 @@ impl Controller {
                     [x[0], next.xi[1], next.xi[2], next.xi[3]]
                 }
                 Estimator::Differences => link_coordinates(x, st.x2_prev, st.z3_prev, h),
+                Estimator::Encoders => self.encoder_coordinates(&st, &mut next, x),
             }
         };
         let f_hat = match self.config.estimator {
             Estimator::Eso => next.xi[4],
             Estimator::Differences => 0.0,
+            // q⁗1 carries (k/J)·d1 + d̈1 + (k/I)·d2 beyond the rule rows (docs/formulation.md §7b).
+            Estimator::Encoders => {
+                // Only the link side: the motor-side term d2 carries the rotor-inertia error as
+                // a fraction of u itself, and compensating it closes a loop around the spring
+                // mode that loses the arm when J > Ĵ (docs/formulation.md §7b).
+                let n = &self.config.nominal;
+                next.id.k_hat * next.link[2] / n.rotor_inertia + next.link[4]
+            }
         };
         let e = [
             z[0] - next.xm[0],
@@ -216,9 +277,33 @@ impl Controller {
             z[3] - next.xm[3],
         ];
         let n = self.rules.n_rules();
-        let mut u_free = pdc_torque(&m, &st.k, &st.l, &z, r, n);
-        if self.config.disturbance_compensation {
-            u_free -= f_hat / self.eso_input_gain;
+        // With an identified stiffness the gains move with the matching gains of k̂; the direct
+        // adaptation acts on top of them and leaks toward them.
+        let (km, lm) = if self.identifying() && st.started {
+            let (km_new, lm_new) = self.matching_for(next.id.k_hat);
+            let (km_old, lm_old) = self.matching_for(st.id.k_hat);
+            for j in 0..n {
+                for i in 0..4 {
+                    next.k[j][i] += km_new[j][i] - km_old[j][i];
+                }
+                next.l[j] += lm_new[j] - lm_old[j];
+            }
+            (km_new, lm_new)
+        } else if self.identifying() {
+            self.matching_for(next.id.k_hat)
+        } else {
+            (self.k0, self.l0)
+        };
+        let mut u_free = pdc_torque(&m, &next.k, &next.l, &z, r, n);
+        // The encoder estimator's design includes the compensation of its lumped terms.
+        if self.config.disturbance_compensation || self.config.estimator == Estimator::Encoders {
+            u_free -= match self.config.estimator {
+                Estimator::Encoders => f_hat / self.input_gain_for(next.id.k_hat),
+                _ => f_hat / self.eso_input_gain,
+            };
+        }
+        if self.config.estimator == Estimator::Encoders {
+            u_free += self.sector_error_torque(x[0], &m);
         }
         let u_max = self.config.u_max;
         let u = u_free.clamp(-u_max, u_max);
@@ -226,9 +311,7 @@ impl Controller {
         // Anti-windup: a clamped sample says nothing about the gains' fitness.
         if self.config.adaptive && u_free.abs() <= u_max {
             let s: f64 = (0..4).map(|i| self.pb[i] * e[i]).sum();
-            let d = self
-                .law
-                .rates(&m, s, &z, r, &st.k, &st.l, &self.k0, &self.l0);
+            let d = self.law.rates(&m, s, &z, r, &next.k, &next.l, &km, &lm);
             for j in 0..n {
                 for i in 0..4 {
                     next.k[j][i] += h * d.k[j][i];
@@ -248,7 +331,165 @@ impl Controller {
             v: self.tracking_energy(&e),
             z,
             f_hat,
+            k_estimate: if self.config.estimator == Estimator::Encoders {
+                next.id.k_hat
+            } else {
+                self.config.nominal.stiffness
+            },
         }
+    }
+
+    /// The stiffness estimate in use (the designer's k̂ when nothing is identified).
+    pub fn stiffness_estimate(&self) -> f64 {
+        if self.config.estimator == Estimator::Encoders && self.state.started {
+            self.state.id.k_hat
+        } else {
+            self.config.nominal.stiffness
+        }
+    }
+
+    fn identifying(&self) -> bool {
+        self.config.estimator == Estimator::Encoders
+            && self.config.identify_stiffness
+            && self.config.adaptive
+    }
+
+    /// The trajectory the reference model follows: qd plus the start-up offset, removed along
+    /// the C⁴ smooth step over `startup_time`, so a start far from qd asks for a gentle motion.
+    #[inline]
+    fn blended(&self, qd: &[f64; 5], offset: f64, t: f64) -> [f64; 5] {
+        if offset == 0.0 {
+            return *qd;
+        }
+        let s = Trajectory::SmoothStep {
+            amp: 1.0,
+            duration: self.config.startup_time,
+        }
+        .sample(t);
+        [
+            qd[0] + offset * (1.0 - s[0]),
+            qd[1] - offset * s[1],
+            qd[2] - offset * s[2],
+            qd[3] - offset * s[3],
+            qd[4] - offset * s[4],
+        ]
+    }
+
+    /// M̂ĝL̂·(sin q1 − Σ m_j g_j q1): the nominal gravity torque the rule rows miss (0 for the
+    /// EFM on its sector; the LFM's linearisation error, affine term included). It enters q⁗1
+    /// as −b·Δτ, matched, so the torque adds it back.
+    #[inline]
+    fn sector_error_torque(&self, q1: f64, m: &[f64; MAX_RULES]) -> f64 {
+        let n = &self.config.nominal;
+        let mut rule = 0.0;
+        for (w, g) in m.iter().zip(self.rule_gravity).take(self.rules.n_rules()) {
+            rule += w * g;
+        }
+        // rule_gravity holds g_j M̂ĝL̂/Î
+        n.mass * n.gravity * n.length * q1.sin() - rule * n.link_inertia * q1
+    }
+
+    /// b̂ = k/(ÎĴ) for a stiffness k.
+    #[inline]
+    fn input_gain_for(&self, k: f64) -> f64 {
+        let n = &self.config.nominal;
+        k / (n.link_inertia * n.rotor_inertia)
+    }
+
+    /// Matching gains K_j = (a_j(k) + c)/b(k), L_j = 1/b(k) of the rule rows with stiffness k.
+    #[inline]
+    fn matching_for(&self, k: f64) -> ([[f64; 4]; MAX_RULES], [f64; MAX_RULES]) {
+        let n = &self.config.nominal;
+        let b = self.input_gain_for(k);
+        let (ki, kj) = (k / n.link_inertia, k / n.rotor_inertia);
+        let mut km = [[0.0; 4]; MAX_RULES];
+        let mut lm = [0.0; MAX_RULES];
+        for j in 0..self.rules.n_rules() {
+            let a = rule_row(self.rule_gravity[j], ki, kj);
+            for i in 0..4 {
+                km[j][i] = (a[i] + self.c[i]) / b;
+            }
+            lm[j] = 1.0 / b;
+        }
+        (km, lm)
+    }
+
+    /// First sample of the encoder estimator: the arm is taken at rest in its measured pose
+    /// (z3 = z4 = 0: the lumped link term cancels the known one), the identifier's filters at
+    /// rest at the measured values.
+    fn prime_encoders(&self, next: &mut ControllerState, x: &[f64; 4]) -> [f64; 4] {
+        let n = &self.config.nominal;
+        let k = self
+            .config
+            .nominal
+            .stiffness
+            .clamp(self.config.k_min, self.config.k_max);
+        let delta = x[2] - x[0];
+        let beta = (k * delta - n.mass * n.gravity * n.length * x[0].sin()) / n.link_inertia;
+        next.link = [x[0], x[1], -beta, 0.0, 0.0];
+        next.motor = [x[2], x[3], 0.0, 0.0, 0.0];
+        next.id = self.identifier.start(k, x[2], delta, k * delta);
+        next.beta_prev = 0.0;
+        next.delta_prev = delta;
+        next.q2_prev = x[2];
+        if self.identifying() {
+            // the gains start at the matching gains of the (clipped) designer's k̂
+            let (km, lm) = self.matching_for(k);
+            let (k0, l0) = (self.k0, self.l0);
+            for j in 0..self.rules.n_rules() {
+                for i in 0..4 {
+                    next.k[j][i] += km[j][i] - k0[j][i];
+                }
+                next.l[j] += lm[j] - l0[j];
+            }
+        }
+        [x[0], x[1], 0.0, 0.0]
+    }
+
+    /// Encoder estimator, one sample: both observers with the known spring torque k̂δ, the
+    /// identifier, then z = [q1, q̇1, β + d1, (k̂δ̇ − M̂ĝL̂ cos q1 q̇1)/Î + ḋ1].
+    #[inline]
+    fn encoder_coordinates(
+        &self,
+        st: &ControllerState,
+        next: &mut ControllerState,
+        x: &[f64; 4],
+    ) -> [f64; 4] {
+        let n = &self.config.nominal;
+        let k = st.id.k_hat;
+        let delta = x[2] - x[0];
+        let (s1, c1) = x[0].sin_cos();
+        let mgl = n.mass * n.gravity * n.length;
+        let inv_i = 1.0 / n.link_inertia;
+        let beta = (k * delta - mgl * s1) * inv_i;
+        let beta_mean = if st.run_time == 0.0 && st.beta_prev == 0.0 {
+            beta
+        } else {
+            0.5 * (st.beta_prev + beta)
+        };
+        next.link = self.link_obs.update(&st.link, beta_mean, x[0], x[1]);
+        let delta_mean = 0.5 * (st.delta_prev + delta);
+        let alpha = (st.u_prev - k * delta_mean) / n.rotor_inertia;
+        next.motor = self.motor_obs.update(&st.motor, alpha, x[2], x[3]);
+        if self.identifying() {
+            next.id = self.identifier.update(
+                &st.id,
+                0.5 * (st.q2_prev + x[2]),
+                delta_mean,
+                st.u_prev,
+                x[2],
+            );
+        }
+        next.beta_prev = beta;
+        next.delta_prev = delta;
+        next.q2_prev = x[2];
+        let (l, mo) = (&next.link, &next.motor);
+        [
+            x[0],
+            l[1],
+            beta + l[2],
+            (k * (mo[1] - l[1]) - mgl * c1 * l[1]) * inv_i + l[3],
+        ]
     }
 }
 
@@ -290,7 +531,7 @@ fn build_observer(config: &ControllerConfig, rules: &RuleBase) -> Result<(Eso, f
     let limit = MAX_MODE_PERIOD / config.sample_period;
     if fastest.is_nan() || fastest > limit {
         return Err(format!(
-            "Ihat, Jhat, khat give a nominal spring mode of about {fastest:.4e} rad/s, faster than controlPeriod = {} s can sample (limit {limit:.4e} rad/s)",
+            "Ihat, Jhat, khat, Mhat, ghat, Lhat give a nominal spring mode of about {fastest:.4e} rad/s, faster than controlPeriod = {} s can sample (limit {limit:.4e} rad/s)",
             config.sample_period
         ));
     }
@@ -303,6 +544,18 @@ fn build_observer(config: &ControllerConfig, rules: &RuleBase) -> Result<(Eso, f
         rules: rules.n_rules(),
     })?;
     Ok((eso, b0))
+}
+
+/// The two side observers of the encoder estimator (built whatever the choice, so a design
+/// error surfaces at initialization).
+fn build_side_observers(config: &ControllerConfig) -> Result<(SideObserver, SideObserver), String> {
+    let design = SideDesign {
+        period: config.sample_period,
+        bandwidth: config.observer_bandwidth,
+        angle_noise: config.angle_noise,
+        velocity_noise: config.use_tachometers.then_some(config.tachometer_noise),
+    };
+    Ok((SideObserver::new(&design)?, SideObserver::new(&design)?))
 }
 
 /// u = Σ m_j(−K_j·z + L_j r) over the first `rules` rules, before saturation.

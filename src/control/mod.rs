@@ -7,9 +7,11 @@ pub mod controller;
 pub mod differentiator;
 pub mod estimator;
 pub mod fuzzy;
+pub mod joint_observer;
 pub mod lyapunov;
 pub mod reference;
 pub mod state;
+pub mod stiffness_id;
 pub mod trajectory;
 
 #[cfg(test)]

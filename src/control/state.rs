@@ -1,6 +1,8 @@
 //! The controller's mutable state and its flat f64 layout, so the FMI layer can snapshot and
 //! serialise it without knowing the fields.
 
+use super::joint_observer::N as SIDE;
+use super::stiffness_id::StiffnessIdState;
 use super::MAX_RULES;
 
 /// Everything `Controller::step` changes: adaptive gains, reference-model state and the memory
@@ -23,6 +25,22 @@ pub struct ControllerState {
     pub u_prev: f64,
     /// Reference input r at the previous sample (first-order hold of the reference model).
     pub r_prev: f64,
+    /// Link-side observer [q1, q̇1, d1, ḋ1, d̈1] of the encoder estimator.
+    pub link: [f64; SIDE],
+    /// Motor-side observer [q2, q̇2, d2, ḋ2, d̈2] of the encoder estimator.
+    pub motor: [f64; SIDE],
+    /// Stiffness identifier: filters, k̂ and its covariance.
+    pub id: StiffnessIdState,
+    /// Known link acceleration β at the previous sample (interval mean of the observer input).
+    pub beta_prev: f64,
+    /// Measured deflection q2 − q1 at the previous sample.
+    pub delta_prev: f64,
+    /// Measured motor angle at the previous sample.
+    pub q2_prev: f64,
+    /// Offset y1(0) − qd(0) that the start-up blend removes smoothly.
+    pub blend_offset: f64,
+    /// Time since the first sample of the run (s).
+    pub run_time: f64,
     /// Whether the first sample has been taken (it primes the estimator and the reference model).
     pub started: bool,
 }
@@ -40,13 +58,22 @@ impl ControllerState {
             xi: [0.0; 6],
             u_prev: 0.0,
             r_prev: 0.0,
+            link: [0.0; SIDE],
+            motor: [0.0; SIDE],
+            id: StiffnessIdState::default(),
+            beta_prev: 0.0,
+            delta_prev: 0.0,
+            q2_prev: 0.0,
+            blend_offset: 0.0,
+            run_time: 0.0,
             started: false,
         }
     }
 
     /// Number of f64 in the flat layout: k (row-major), l, xm, x2_prev, z3_prev, xi, u_prev,
-    /// r_prev, started (0 or 1).
-    pub const LEN: usize = 4 * MAX_RULES + MAX_RULES + 4 + 2 + 6 + 3;
+    /// r_prev, link, motor, identifier filters, k̂, its covariance, beta_prev, delta_prev,
+    /// q2_prev, blend_offset, run_time, started (0 or 1).
+    pub const LEN: usize = 4 * MAX_RULES + MAX_RULES + 4 + 2 + 6 + 2 + 2 * SIDE + 8 + 5 + 1;
 
     /// Write the flat layout into `out[..LEN]`. Panics if `out.len() < LEN` (a caller bug).
     pub fn write_to(&self, out: &mut [f64]) {
@@ -64,6 +91,16 @@ impl ControllerState {
         self.xi.iter().for_each(|&v| put(v));
         put(self.u_prev);
         put(self.r_prev);
+        self.link.iter().for_each(|&v| put(v));
+        self.motor.iter().for_each(|&v| put(v));
+        self.id.filters.iter().flatten().for_each(|&v| put(v));
+        put(self.id.k_hat);
+        put(self.id.p);
+        put(self.beta_prev);
+        put(self.delta_prev);
+        put(self.q2_prev);
+        put(self.blend_offset);
+        put(self.run_time);
         put(if self.started { 1.0 } else { 0.0 });
     }
 
@@ -99,6 +136,19 @@ impl ControllerState {
         xi.iter_mut().for_each(|v| *v = next());
         let u_prev = next();
         let r_prev = next();
+        let mut link = [0.0; SIDE];
+        link.iter_mut().for_each(|v| *v = next());
+        let mut motor = [0.0; SIDE];
+        motor.iter_mut().for_each(|v| *v = next());
+        let mut id = StiffnessIdState::default();
+        id.filters.iter_mut().flatten().for_each(|v| *v = next());
+        id.k_hat = next();
+        id.p = next();
+        let beta_prev = next();
+        let delta_prev = next();
+        let q2_prev = next();
+        let blend_offset = next();
+        let run_time = next();
         let started = next() == 1.0;
         Self {
             k,
@@ -109,6 +159,14 @@ impl ControllerState {
             xi,
             u_prev,
             r_prev,
+            link,
+            motor,
+            id,
+            beta_prev,
+            delta_prev,
+            q2_prev,
+            blend_offset,
+            run_time,
             started,
         }
     }

@@ -84,8 +84,10 @@ fn initial_gains_match_every_nominal_rule_to_the_reference_model() {
 
 #[test]
 fn fixed_gains_stay_fixed_and_reference_model_follows_the_trajectory() {
+    // Without the start-up blend (startup_time = 0) the reference model starts on qd.
     let cfg = ControllerConfig {
         adaptive: false,
+        startup_time: 0.0,
         ..Default::default()
     };
     let mut ctl = Controller::new(cfg).expect("valid");

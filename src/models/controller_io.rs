@@ -2,8 +2,8 @@
 //! the controller FMU and the closed-loop FMU so both expose the controller identically.
 
 use super::declarations::{
-    ControllerOutputVars, ControllerParameterVars, EstimatorOutputVars, EstimatorVars, ESTIMATOR,
-    FUZZY_MODEL, GAIN_ROWS,
+    ControllerOutputVars, ControllerParameterVars, EstimatorOutputVars, EstimatorVars,
+    IdentificationOutputVars, RobustVars, ESTIMATOR, FUZZY_MODEL, GAIN_ROWS,
 };
 use crate::control::{
     Controller, ControllerConfig, ControllerOutput, ControllerState, Estimator, FuzzyModel,
@@ -18,6 +18,8 @@ pub struct ControllerVars {
     pub estimator: EstimatorVars,
     pub out: ControllerOutputVars,
     pub estimate: EstimatorOutputVars,
+    pub robust: RobustVars,
+    pub identified: IdentificationOutputVars,
 }
 
 /// The configuration from the parameters; `period` is the model's control period.
@@ -26,7 +28,7 @@ pub fn read_config(
     c: &ControllerVars,
     period: f64,
 ) -> Result<ControllerConfig, String> {
-    let (p, e) = (&c.par, &c.estimator);
+    let (p, e, rb) = (&c.par, &c.estimator, &c.robust);
     let item = v.integer(p.fuzzy_model);
     let fuzzy_model = FuzzyModel::from_item(item)
         .ok_or_else(|| FUZZY_MODEL.refusal("parameter fuzzyModel", item))?;
@@ -57,6 +59,16 @@ pub fn read_config(
         disturbance_compensation: v.boolean(e.compensation),
         sample_period: period,
         reference_from_plant: v.boolean(p.reference_from_plant),
+        observer_bandwidth: v.real(rb.bandwidth),
+        use_tachometers: v.boolean(rb.use_tachometers),
+        tachometer_noise: v.real(rb.tachometer_noise),
+        angle_noise: v.real(rb.angle_noise),
+        identify_stiffness: v.boolean(rb.identify),
+        k_min: v.real(rb.k_min),
+        k_max: v.real(rb.k_max),
+        identification_bandwidth: v.real(rb.id_bandwidth),
+        identification_memory: v.real(rb.id_memory),
+        startup_time: v.real(rb.startup_time),
     };
     config.validate()?;
     Ok(config)
@@ -82,6 +94,9 @@ pub fn state_is_finite(s: &ControllerState) -> bool {
         && s.z3_prev.is_finite()
         && s.u_prev.is_finite()
         && s.r_prev.is_finite()
+        && s.link.iter().chain(&s.motor).all(|x| x.is_finite())
+        && s.id.k_hat.is_finite()
+        && s.id.p.is_finite()
 }
 
 /// True if every value `write_outputs` would expose is finite.
@@ -90,6 +105,7 @@ pub fn output_is_finite(out: &ControllerOutput) -> bool {
         && out.e1.is_finite()
         && out.v.is_finite()
         && out.f_hat.is_finite()
+        && out.k_estimate.is_finite()
         && out.z.iter().all(|z| z.is_finite())
 }
 
@@ -116,6 +132,7 @@ pub fn write_outputs(
         v.set_real(*r, z);
     }
     v.set_real(c.estimate.f, out.f_hat);
+    v.set_real(c.identified.k_estimate, out.k_estimate);
 }
 
 /// Outputs before the first sample: zero torque, the gains, and the reference model and
@@ -134,6 +151,7 @@ pub fn initial_output(
         v: c.tracking_energy(&e),
         z: [x[0], x[1], 0.0, 0.0],
         f_hat: 0.0,
+        k_estimate: c.stiffness_estimate(),
     };
     (s, out)
 }

@@ -25,6 +25,7 @@ pub const UNITS: &[UnitDef] = &[
     UnitDef::new("rad/s4", [0, 0, -4, 1]),
     UnitDef::new("N.m", [1, 2, -2, 0]),
     UnitDef::new("N.m/rad", [1, 2, -2, -1]),
+    UnitDef::new("N.m.s/rad", [1, 2, -1, -1]),
     UnitDef::new("kg", [1, 0, 0, 0]),
     UnitDef::new("kg.m2", [1, 2, 0, 0]),
     UnitDef::new("m", [0, 1, 0, 0]),
@@ -83,6 +84,10 @@ pub const ESTIMATOR: EnumType = EnumType {
         (
             "differences",
             "backward differences of the measured link velocity (exact sensors only)",
+        ),
+        (
+            "encoders",
+            "observers on both sides of the joint fed by both encoders (and the tachometers when useTachometers), stiffness identified online, lumped terms compensated",
         ),
     ],
 };
@@ -307,14 +312,62 @@ declare_block! {
 declare_block! {
     /// The controller's estimator of the link-side coordinates and its design.
     pub struct EstimatorVars, EstimatorDecls = ESTIMATOR_PARAMETERS {
-        kind: IntVar = [Decl::enumeration("estimator", 0, &ESTIMATOR, 1)
-            .doc("source of the link acceleration and jerk: 1 = extended-state observer on the measured link angle, 2 = backward differences of the measured link velocity")],
+        kind: IntVar = [Decl::enumeration("estimator", 0, &ESTIMATOR, 3)
+            .doc("source of the link acceleration and jerk: 1 = extended-state observer on the measured link angle, 2 = backward differences of the measured link velocity, 3 = observers on both encoders with the stiffness identified online (default)")],
         bandwidth: RealVar = [Decl::parameter("esoBandwidth", 0, 150.0).unit("rad/s").above(0.0).at_most(600.0)
             .doc("ESO bandwidth: its error poles sit near this value (faster tracks the disturbance better and passes more encoder noise)")],
         stiffness: RealVar = [Decl::parameter("esoStiffness", 1, 40.0).unit("N.m/rad").above(0.0)
             .doc("upper bound of the true joint stiffness; the ESO input gain is esoStiffness/(Ihat Jhat) and must not underestimate the true one")],
         compensation: BoolVar = [Decl::boolean("disturbanceCompensation", 0, false).tunable()
             .doc("subtract the ESO's lumped-disturbance estimate fHat/b0 from the torque")],
+    }
+}
+
+declare_block! {
+    /// Friction of the arm (defaults 0: the frictionless arm of the paper).
+    pub struct PlantFrictionVars, PlantFrictionDecls = PLANT_FRICTION {
+        link_damping: RealVar = [Decl::parameter("bLink", 0, 0.0).tunable().unit("N.m.s/rad").at_least(0.0)
+            .doc("viscous friction on the link: torque -bLink x2")],
+        motor_damping: RealVar = [Decl::parameter("bMotor", 1, 0.0).tunable().unit("N.m.s/rad").at_least(0.0)
+            .doc("viscous friction on the motor: torque -bMotor x4")],
+        coulomb: RealVar = [Decl::parameter("tauCoulomb", 2, 0.0).tunable().unit("N.m").at_least(0.0)
+            .doc("Coulomb friction on the motor, smooth: torque -tauCoulomb tanh(x4 / coulombVelocity)")],
+        coulomb_velocity: RealVar = [Decl::parameter("coulombVelocity", 3, 0.01).tunable().unit("rad/s").above(0.0)
+            .doc("velocity scale of the smooth Coulomb friction (the tanh reaches 76 % of tauCoulomb at this speed)")],
+    }
+}
+
+declare_block! {
+    /// The encoder estimator and the stiffness identifier (estimator = 3).
+    pub struct RobustVars, RobustDecls = ROBUST_PARAMETERS {
+        bandwidth: RealVar = [Decl::parameter("observerBandwidth", 0, 120.0).unit("rad/s").above(0.0).at_most(600.0)
+            .doc("bandwidth of the two joint-side observers of estimator 3: faster follows the lumped terms better and passes more encoder noise into the torque")],
+        tachometer_noise: RealVar = [Decl::parameter("tachometerNoise", 1, 1e-2).unit("rad/s").at_least(0.0)
+            .doc("standard deviation of the tachometer noise per sample, used when useTachometers (0 = exact)")],
+        angle_noise: RealVar = [Decl::parameter("angleNoise", 2, 2.77e-5).unit("rad").above(0.0)
+            .doc("standard deviation of the angle measurements (2.77e-5 rad: the quantisation of a 16-bit encoder); only its ratio to tachometerNoise matters")],
+        k_min: RealVar = [Decl::parameter("kMin", 3, 5.0).unit("N.m/rad").above(0.0)
+            .doc("lower physical bound of the joint stiffness: the identified kEstimate stays in [kMin, kMax]")],
+        k_max: RealVar = [Decl::parameter("kMax", 4, 120.0).unit("N.m/rad").above(0.0)
+            .doc("upper physical bound of the joint stiffness")],
+        id_bandwidth: RealVar = [Decl::parameter("identificationBandwidth", 5, 20.0).unit("rad/s").above(0.0).at_most(200.0)
+            .doc("bandwidth of the identifier's regressor filter lambda^2/(s + lambda)^2")],
+        id_memory: RealVar = [Decl::parameter("identificationMemory", 6, 2.0).unit("s").above(0.0)
+            .doc("forgetting time constant of the stiffness identifier (recursive least squares)")],
+        startup_time: RealVar = [Decl::parameter("startupTime", 7, 1.0).unit("s").at_least(0.0)
+            .doc("the reference starts at the measured link angle and blends into qd along a smooth step over this time (0 = start on qd)")],
+        use_tachometers: BoolVar = [Decl::boolean("useTachometers", 0, false)
+            .doc("fuse the measured velocities x[2], x[4] into the observers with tachometerNoise (default: not trusted, velocities from the encoders)")],
+        identify: BoolVar = [Decl::boolean("identifyStiffness", 1, true)
+            .doc("identify the joint stiffness online from the motor side (with adaptive; estimator 3)")],
+    }
+}
+
+declare_block! {
+    /// What the controller identified.
+    pub struct IdentificationOutputVars, IdentificationOutputDecls = IDENTIFICATION_OUTPUTS {
+        k_estimate: RealVar = [Decl::output("kEstimate", 0).unit("N.m/rad")
+            .doc("identified joint stiffness (khat until identified; khat with estimators 1, 2)")],
     }
 }
 
@@ -371,6 +424,7 @@ declare_model! {
         sensors: SensorVars = at(19, 0, 0),
         measured: SensorOutputVars = at(20, 0, 0),
         der: PlantDerivativeVars = at(24, 0, 0),
+        friction: PlantFrictionVars = at(28, 0, 0),
     }
 }
 
@@ -384,6 +438,8 @@ declare_model! {
         estimator: EstimatorVars = at(46, 1, 3),
         estimate: EstimatorOutputVars = at(48, 0, 0),
         sampling: SamplePeriodVars = at(53, 0, 0),
+        robust: RobustVars = at(54, 0, 4),
+        identified: IdentificationOutputVars = at(62, 0, 0),
     }
 }
 
@@ -403,6 +459,9 @@ declare_model! {
         sensors: SensorVars = at(67, 3, 0),
         measured: SensorOutputVars = at(68, 0, 0),
         metrics: RunMetricVars = at(72, 0, 0),
+        friction: PlantFrictionVars = at(78, 0, 0),
+        robust: RobustVars = at(82, 0, 4),
+        identified: IdentificationOutputVars = at(90, 0, 0),
     }
 }
 

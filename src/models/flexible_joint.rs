@@ -5,12 +5,14 @@
 //! continuous states, with derivatives der(x[i])), u and M(t) are continuous in time, and the
 //! sampled sensor outputs y keep their initial values (the sensors are a Co-Simulation feature).
 
-use super::declarations::{FlexibleJointVars, PlantPhysicsVars, PlantStartVars, PLANT_START};
+use super::declarations::{
+    FlexibleJointVars, PlantFrictionVars, PlantPhysicsVars, PlantStartVars, PLANT_START,
+};
 use super::sensor_io::{read_sensors, write_measured};
 use crate::engine::model::{Model, StepError};
 use crate::engine::values::Values;
 use crate::plant::sensor::{SensorConfig, Sensors, STATE_LEN as SENSOR_LEN};
-use crate::plant::{advance, substep_count, FlexibleJointParams};
+use crate::plant::{advance, effective_max_step, substep_count, FlexibleJointParams};
 
 /// More internal steps than this in one communication step is a master's mistake, not a request.
 pub const MAX_SUBSTEPS_PER_STEP: u64 = 1_000_000;
@@ -44,6 +46,7 @@ impl FlexibleJointModel {
 pub fn read_plant_parameters(
     v: &Values,
     par: &PlantPhysicsVars,
+    friction: &PlantFrictionVars,
     start: &PlantStartVars,
 ) -> Result<(FlexibleJointParams, f64, [f64; 4]), String> {
     let params = FlexibleJointParams {
@@ -55,6 +58,10 @@ pub fn read_plant_parameters(
         mass_mean: v.real(par.m0),
         mass_amplitude: v.real(par.mamp),
         mass_frequency: v.real(par.mfreq),
+        link_damping: v.real(friction.link_damping),
+        motor_damping: v.real(friction.motor_damping),
+        coulomb_torque: v.real(friction.coulomb),
+        coulomb_velocity: v.real(friction.coulomb_velocity),
     };
     params.validate()?;
     let max_step = v.real(start.max_internal_step);
@@ -87,7 +94,7 @@ impl FlexibleJointModel {
 impl Model for FlexibleJointModel {
     fn initialize(&mut self, v: &mut Values, start_time: f64) -> Result<(), String> {
         let (params, max_step, x0) =
-            read_plant_parameters(v, &self.vars.physics, &self.vars.start)?;
+            read_plant_parameters(v, &self.vars.physics, &self.vars.friction, &self.vars.start)?;
         let mut sensors = read_sensors(v, &self.vars.sensors)?;
         let y = sensors.start(&x0);
         self.params = params;
@@ -110,7 +117,7 @@ impl Model for FlexibleJointModel {
     }
 
     fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), StepError> {
-        check_substeps(h, self.max_step)?;
+        check_substeps(h, effective_max_step(&self.params, self.max_step))?;
         let x = self.vars.out.x.map(|r| v.real(r));
         let next = advance(&self.params, t, &x, v.real(self.vars.u.u), h, self.max_step);
         if next.iter().any(|c| !c.is_finite()) {
@@ -130,7 +137,8 @@ impl Model for FlexibleJointModel {
     }
 
     fn parameters_changed(&mut self, v: &mut Values) -> Result<(), String> {
-        self.params = read_plant_parameters(v, &self.vars.physics, &self.vars.start)?.0;
+        self.params =
+            read_plant_parameters(v, &self.vars.physics, &self.vars.friction, &self.vars.start)?.0;
         Ok(())
     }
 
@@ -160,8 +168,12 @@ impl Model for FlexibleJointModel {
             .try_into()
             .map_err(|_| format!("plant state has {} words, expected {SENSOR_LEN}", buf.len()))?;
         if initialized {
-            let (params, max_step, _) =
-                read_plant_parameters(v, &self.vars.physics, &self.vars.start)?;
+            let (params, max_step, _) = read_plant_parameters(
+                v,
+                &self.vars.physics,
+                &self.vars.friction,
+                &self.vars.start,
+            )?;
             let mut sensors = read_sensors(v, &self.vars.sensors)?;
             sensors.restore(words)?;
             self.params = params;

@@ -103,6 +103,8 @@ impl FlexibleJointMracModel {
                 estimator: vars.estimator,
                 out: vars.controller_out,
                 estimate: vars.estimate,
+                robust: vars.robust,
+                identified: vars.identified,
             },
             vars,
             running: None,
@@ -110,7 +112,8 @@ impl FlexibleJointMracModel {
     }
 
     fn build(&self, v: &Values, start_time: f64) -> Result<Running, String> {
-        let (plant, max_step, x0) = read_plant_parameters(v, &self.vars.physics, &self.vars.start)?;
+        let (plant, max_step, x0) =
+            read_plant_parameters(v, &self.vars.physics, &self.vars.friction, &self.vars.start)?;
         let (trajectory, period) = read_trajectory(v, &self.vars)?;
         let controller = controller_io::build(v, &self.io, period)?;
         let mut sensors = read_sensors(v, &self.vars.sensors)?;
@@ -184,7 +187,7 @@ impl Model for FlexibleJointMracModel {
         let Some(r) = self.running.as_mut() else {
             return Err(StepError::Error("closed loop not initialized".into()));
         };
-        check_substeps(h, r.max_step)?;
+        check_substeps(h, crate::plant::effective_max_step(&r.plant, r.max_step))?;
         check_samples(h, r.period)?;
         let end = t + h;
         let tol = GRID_TOLERANCE * r.period;
@@ -249,7 +252,8 @@ impl Model for FlexibleJointMracModel {
     }
 
     fn parameters_changed(&mut self, v: &mut Values) -> Result<(), String> {
-        let plant = read_plant_parameters(v, &self.vars.physics, &self.vars.start)?.0;
+        let plant =
+            read_plant_parameters(v, &self.vars.physics, &self.vars.friction, &self.vars.start)?.0;
         let period = v.real(self.vars.trajectory.control_period);
         let config = controller_io::read_config(v, &self.io, period)?;
         if let Some(r) = self.running.as_mut() {

@@ -51,6 +51,8 @@ impl TsFuzzyMracModel {
                 estimator: vars.estimator,
                 out: vars.out,
                 estimate: vars.estimate,
+                robust: vars.robust,
+                identified: vars.identified,
             },
             vars,
             running: None,

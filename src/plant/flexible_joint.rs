@@ -3,7 +3,10 @@
 //! Defaults and ranges come from the FMU's declarations (`crate::models::declarations`).
 
 use crate::fmi::declaration::Decl;
-use crate::models::declarations::PLANT_PHYSICS as P;
+use crate::models::declarations::{PLANT_FRICTION as F, PLANT_PHYSICS as P};
+
+/// Largest friction rate (1/s) accepted: the RK4 path then needs sub-steps of at least 0.5 µs.
+pub const MAX_FRICTION_RATE: f64 = 1e5;
 
 /// Physical parameters of the arm. Units: kg·m², m, m/s², N·m/rad, kg, rad/s.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -24,6 +27,14 @@ pub struct FlexibleJointParams {
     pub mass_amplitude: f64,
     /// Angular frequency of the link-mass variation.
     pub mass_frequency: f64,
+    /// Viscous friction on the link b1 (N·m·s/rad).
+    pub link_damping: f64,
+    /// Viscous friction on the motor b2 (N·m·s/rad).
+    pub motor_damping: f64,
+    /// Smooth Coulomb friction on the motor τc (N·m): −τc·tanh(q̇2/vc).
+    pub coulomb_torque: f64,
+    /// Velocity scale vc of the smooth Coulomb friction (rad/s).
+    pub coulomb_velocity: f64,
 }
 
 impl Default for FlexibleJointParams {
@@ -38,6 +49,10 @@ impl Default for FlexibleJointParams {
             mass_mean: P.m0.real_start(),
             mass_amplitude: P.mamp.real_start(),
             mass_frequency: P.mfreq.real_start(),
+            link_damping: F.link_damping.real_start(),
+            motor_damping: F.motor_damping.real_start(),
+            coulomb_torque: F.coulomb.real_start(),
+            coulomb_velocity: F.coulomb_velocity.real_start(),
         }
     }
 }
@@ -56,7 +71,18 @@ impl FlexibleJointParams {
             (P.m0, self.mass_mean),
             (P.mamp, self.mass_amplitude),
             (P.mfreq, self.mass_frequency),
+            (F.link_damping, self.link_damping),
+            (F.motor_damping, self.motor_damping),
+            (F.coulomb, self.coulomb_torque),
+            (F.coulomb_velocity, self.coulomb_velocity),
         ])?;
+        if self.friction_rate() > MAX_FRICTION_RATE {
+            return Err(format!(
+                "bLink = {}, I = {}, bMotor = {}, tauCoulomb = {}, coulombVelocity = {}, J = {} make the friction act at {:.3e} 1/s, faster than {MAX_FRICTION_RATE:e} 1/s the integrator accepts",
+                self.link_damping, self.link_inertia, self.motor_damping, self.coulomb_torque,
+                self.coulomb_velocity, self.rotor_inertia, self.friction_rate()
+            ));
+        }
         if self.mass_amplitude.abs() > self.mass_mean {
             return Err(format!(
                 "|Mamp| = {} exceeds M0 = {}: the link mass would become negative",
@@ -85,12 +111,38 @@ impl FlexibleJointParams {
     pub fn derivatives_with_mass(&self, mass: f64, x: &[f64; 4], u: f64) -> [f64; 4] {
         let gravity_torque = mass * self.gravity * self.length * x[0].sin();
         let spring_torque = self.stiffness * (x[0] - x[2]);
+        if !self.has_friction() {
+            return [
+                x[1],
+                (-gravity_torque - spring_torque) / self.link_inertia,
+                x[3],
+                (spring_torque + u) / self.rotor_inertia,
+            ];
+        }
+        let link_friction = self.link_damping * x[1];
+        let motor_friction =
+            self.motor_damping * x[3] + self.coulomb_torque * (x[3] / self.coulomb_velocity).tanh();
         [
             x[1],
-            (-gravity_torque - spring_torque) / self.link_inertia,
+            (-gravity_torque - spring_torque - link_friction) / self.link_inertia,
             x[3],
-            (spring_torque + u) / self.rotor_inertia,
+            (spring_torque + u - motor_friction) / self.rotor_inertia,
         ]
+    }
+
+    /// Fastest rate (1/s) the friction adds to the velocity equations: b1/I, (b2 + τc/vc)/J.
+    #[inline]
+    pub fn friction_rate(&self) -> f64 {
+        let motor =
+            (self.motor_damping + self.coulomb_torque / self.coulomb_velocity) / self.rotor_inertia;
+        (self.link_damping / self.link_inertia).max(motor)
+    }
+
+    /// Whether any friction parameter is non-zero (the frictionless arm keeps its exact-flow
+    /// integrator and its results bit for bit).
+    #[inline]
+    pub fn has_friction(&self) -> bool {
+        self.link_damping != 0.0 || self.motor_damping != 0.0 || self.coulomb_torque != 0.0
     }
 
     /// Total mechanical energy (link and rotor kinetic, spring, gravity with zero at the hanging

@@ -17,6 +17,9 @@ use std::cell::Cell;
 /// classical RK4 is used.
 const STIFF_THRESHOLD: f64 = 1e-6;
 
+/// Largest (sub-step)·(friction rate) of the RK4 path with friction.
+const FRICTION_STEP_RATE: f64 = 0.05;
+
 /// Number of equal internal steps, each no longer than `max_step`, that tile `h` exactly.
 /// The small tolerance keeps h = n·max_step (up to rounding) at n steps instead of n + 1.
 #[inline]
@@ -90,6 +93,18 @@ impl MassClock {
     }
 }
 
+/// The longest sub-step for these parameters: `max_step`, or shorter with friction, whose smooth
+/// Coulomb term is stiff near zero speed (rate τc/(vc·J)): RK4 then stays well inside its accuracy
+/// region, dt·rate ≤ 0.05, whatever maxInternalStep allows.
+#[inline]
+pub fn effective_max_step(p: &FlexibleJointParams, max_step: f64) -> f64 {
+    if p.has_friction() {
+        max_step.min(FRICTION_STEP_RATE / p.friction_rate())
+    } else {
+        max_step
+    }
+}
+
 /// Advance the state from t over h with torque u held, in `substep_count(h, max_step)` equal
 /// sub-steps. No allocation; the flow constants are computed once per call.
 pub fn advance(
@@ -100,13 +115,14 @@ pub fn advance(
     h: f64,
     max_step: f64,
 ) -> [f64; 4] {
-    let n = substep_count(h, max_step);
+    let n = substep_count(h, effective_max_step(p, max_step));
     let dt = h / n as f64;
     let pre = precomputed(p, dt);
     let mut clock = MassClock::new(p, t, dt, pre.mass_half);
     match &pre.flow {
-        Some(flow) => flow.advance(&mut clock, x, u, n),
-        None => advance_rk4(p, &mut clock, x, u, n),
+        // Friction is not part of the exact spring flow: classical RK4 on the full right-hand side.
+        Some(flow) if !p.has_friction() => flow.advance(&mut clock, x, u, n),
+        _ => advance_rk4(p, &mut clock, x, u, n),
     }
 }
 

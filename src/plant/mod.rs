@@ -6,4 +6,4 @@ pub mod integrator;
 pub mod sensor;
 
 pub use flexible_joint::FlexibleJointParams;
-pub use integrator::{advance, substep_count};
+pub use integrator::{advance, effective_max_step, substep_count};

@@ -273,7 +273,9 @@ def test_python_plant_has_flexible_joint_interface(py_plant_fmu, fmus):
                     "velocitySensor", "velocityNoise", "noiseSeed"}
     # ... and the state derivatives of its Model Exchange interface
     derivatives = {f"der(x[{i}])" for i in range(1, 5)}
-    assert set(ours) - set(theirs) == sensor_model | derivatives
+    # ... and friction (default 0, so the frictionless third-party plant is the same arm)
+    friction = {"bLink", "bMotor", "tauCoulomb", "coulombVelocity"}
+    assert set(ours) - set(theirs) == sensor_model | derivatives | friction
     assert set(theirs) <= set(ours)
     for name, w in theirs.items():
         v = ours[name]

@@ -165,3 +165,51 @@ def test_variable_communication_steps(fj, slaves_module):
     sol = solve_ivp(rhs, (0.0, t[-1]), PLANT_X0, method="DOP853", rtol=1e-11, atol=1e-12, t_eval=t)
     err = np.max(np.abs(np.array(x1) - sol.y[0]))
     assert err <= 1e-6, f"max |x1 - x1_ref| = {err:.3e} with irregular steps"
+
+
+# ---------------------------------------------------------------------------------------------
+# Friction (issue 17): viscous on both sides, smooth Coulomb on the motor, against the same scipy
+# reference with the friction terms written here from their documented definition.
+
+FRICTION = {"bLink": 0.02, "bMotor": 0.01, "tauCoulomb": 0.05, "coulombVelocity": 0.01}
+
+
+def friction_reference(u_of_t, n=N, h=H, p=PLANT, f=FRICTION, x0=PLANT_X0):
+    I, J, L, g, k = p["I"], p["J"], p["L"], p["g"], p["k"]
+    M0, Mamp, Mfreq = p["M0"], p["Mamp"], p["Mfreq"]
+    b1, b2, tc, vc = f["bLink"], f["bMotor"], f["tauCoulomb"], f["coulombVelocity"]
+
+    def rhs(t, x, u):
+        x1, x2, x3, x4 = x
+        spring = k * (x1 - x3)
+        m = M0 + Mamp * math.sin(Mfreq * t)
+        return [x2, (-m * g * L * math.sin(x1) - spring - b1 * x2) / I, x4,
+                (spring + u - b2 * x4 - tc * math.tanh(x4 / vc)) / J]
+
+    xs = np.empty((n + 1, 4))
+    xs[0] = x0
+    x = np.array(x0, dtype=float)
+    for i in range(n):
+        t0 = i * h
+        sol = solve_ivp(rhs, (t0, t0 + h), x, method="DOP853", rtol=1e-10, atol=1e-12,
+                        args=(u_of_t(t0),))
+        assert sol.success, sol.message
+        x = sol.y[:, -1]
+        xs[i + 1] = x
+    return xs
+
+
+def test_friction_matches_reference(fj):
+    """Co-Simulation of the arm with friction (RK4 on the full right-hand side, 1 ms) against
+    DOP853 at rtol 1e-10: the friction must be there (the frictionless reference differs by far
+    more than the tolerance) and right."""
+    n = 2000
+    res = fmpy.simulate_fmu(str(fj.path), stop_time=n * H, output_interval=H,
+                            start_values=FRICTION, output=["x[1]", "x[2]", "x[3]", "x[4]"])
+    ref = friction_reference(zero_torque, n=n)
+    free = reference(zero_torque, n=n)
+    for j in range(4):
+        got = res[f"x[{j + 1}]"]
+        err = np.max(np.abs(got - ref[:, j]))
+        assert err <= 2e-6 * max(1.0, np.max(np.abs(ref[:, j]))), f"x[{j + 1}]: {err:.3e}"
+    assert np.max(np.abs(ref[:, 1] - free[:, 1])) > 1e-3, "friction changes the motion"

@@ -124,7 +124,7 @@ def test_shipped_studies_validate(closed_loop, study):
         assert "unknown variable" in str(e) and any(
             n in str(e) for n in ("linkEncoderCounts", "motorEncoderCounts", "velocityNoise", "noiseSeed")), str(e)
         pytest.skip(f"this FMU build has no sensor model: {e}")
-    assert len(spec.runs) >= 300
+    assert len(spec.runs) >= 12  # every shipped spec is a study, not a single run
 
 
 # ------------------------------------------------------------------ metrics

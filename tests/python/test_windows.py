@@ -9,8 +9,9 @@ numbers as the Linux binaries.
    runs each FMU's default experiment — FMI 2.0 and 3.0 Co-Simulation, and Model Exchange where
    the archive offers it, integrated by the master — once on the Linux .so and once on the .dll
    under Wine: every output agrees within 1e-12 of its scale (max |value| of that output) at
-   every communication point; one output, the reference-model jerk of the closed loop, within
-   3e-11 (TOL_OF says why). Inputs are those of the FMU's reference input file
+   every communication point; the reference-model jerk and the estimator outputs of the closed
+   loop within 3e-11 / 1e-11, and the controller replayed on interpolated inputs within 1e-6
+   (TOL_OF says why). Inputs are those of the FMU's reference input file
    (documentation/reference/<id>_in.csv), linearly interpolated, the same bits for both runs.
 
 Wine 8 lacks bcryptprimitives.dll, which Rust's standard library imports (ProcessPrng; Windows 10
@@ -51,6 +52,22 @@ TOL = 1e-12  # relative to the scale of each output
 # 4 omega0^4 = 1.0e7 (omega0 = 40 rad/s) to ~6e-10 in r, which reaches xm[4] divided by ~omega0:
 # up to ~1.4e-11 = 2.8e-11 of its scale 0.5; measured 8.7e-12 of its scale.
 TOL_OF = {("FlexibleJointMrac", "xm[4]"): 3e-11}
+# The default controller (estimator 3) differentiates nothing but runs observers with three extended
+# states (gains up to ~observerBandwidth^4) on the measured angles: in the closed loop the same
+# last-bit differences of sin/cos reach the estimated jerk and the lumped terms at up to 5e-12 of
+# their scale (measured 1.0e-11 / 1.91 for x[4], 4.6e-11 / 15.8 for zHat[3]).
+TOL_OF.update({("FlexibleJointMrac", n): 1e-11
+               for n in ("x[4]", "y[4]", "u", "zHat[3]", "zHat[4]", "fHat")})
+# The controller alone replays the closed loop's states from the 10 ms rows of its _in.csv,
+# linearly interpolated: the motor angle it is fed was not caused by the torque it computes, so
+# its stiffness identifier runs to the projection bound kMax and its internal loop (u -> motor
+# observer, identifier -> gains -> u) carries the platform's last-bit differences of sin/exp up to
+# 8e-8 of an output's scale (zHat[4]; kEstimate 1.5e-9). The closed loop above, where the data are
+# consistent, stays at 5e-12.
+TOL_OF.update({("TsFuzzyMrac", n): 1e-6
+               for n in ("u", "xm[4]", "V", "zHat[2]", "zHat[3]", "zHat[4]", "fHat", "kEstimate")
+               + tuple(f"K[{j},{i}]" for j in (1, 2, 3) for i in (1, 2, 3, 4))
+               + tuple(f"Lg[{j}]" for j in (1, 2, 3))})
 FOLDERS = {"2.0": ("linux64", "win64"), "3.0": ("x86_64-linux", "x86_64-windows")}
 # Windows system libraries a DLL may import: all ship with Windows 10 (api-ms-win-* are the
 # API sets of the Universal C Runtime and of the core system; bcryptprimitives: ProcessPrng).

@@ -1,0 +1,234 @@
+//! Design probe (development tool, no FMI): the sampled controller against the true arm with
+//! 16-bit encoders and 1e-2 rad/s tachometer noise (`exact`, `diff`, `vn=` change that), in Rust
+//! alone, over a list of true stiffness values. Prints RMS 5–30 s, RMS 0–30 s, peak |u| and the std
+//! of the per-sample torque change; `reg` adds regulation from π/6. The figures of record come from
+//! the FMUs (studies/, tests/python/test_robust.py); this is for trying a design change in seconds.
+//!
+//! `cargo run --release --example design_probe -- [eso|enc] [lfm] [fixed] [tach|tachexact] [noid]
+//!  [khat=..] [wo=..] [gb=..] [w0=..] [sg=..] [I=..] [J=..] [M0=..] [Mamp=..] [Mfreq=..] [b1=..]
+//!  [b2=..] [fc=..] [k=.. ...] [reg]`
+use tsfuzzy_fmu::control::{Controller, ControllerConfig, FuzzyModel, Trajectory};
+use tsfuzzy_fmu::plant::sensor::{SensorConfig, Sensors, VelocitySensor};
+use tsfuzzy_fmu::plant::{advance, FlexibleJointParams};
+
+const H: f64 = 1e-3;
+
+struct Metrics {
+    rms: f64,
+    rms_late: f64,
+    peak_u: f64,
+    du_std: f64,
+    lost: bool,
+}
+
+fn run(
+    cfg: ControllerConfig,
+    p: FlexibleJointParams,
+    s: SensorConfig,
+    traj: Trajectory,
+    q0: f64,
+    t_end: f64,
+) -> Metrics {
+    let mut ctl = Controller::new(cfg).expect("config");
+    let mut sens = Sensors::new(s);
+    let mut x = [q0, 0.0, p.rest_motor_angle(q0), 0.0];
+    let n = (t_end / H).round() as usize;
+    let (mut ss, mut ssl, mut nl, mut peak) = (0.0, 0.0, 0usize, 0.0f64);
+    let (mut du1, mut du2, mut ndu, mut u_prev) = (0.0, 0.0, 0usize, None::<f64>);
+    let mut lost = false;
+    for i in 0..n {
+        let t = i as f64 * H;
+        let qd = traj.sample(t);
+        let y = if i == 0 {
+            sens.start(&x)
+        } else {
+            sens.measure(&x, H)
+        };
+        let out = ctl.step(&y, &qd, H);
+        let e = x[0] - qd[0];
+        ss += e * e;
+        if t >= 5.0 {
+            ssl += e * e;
+            nl += 1;
+        }
+        peak = peak.max(out.u.abs());
+        if let Some(up) = u_prev {
+            let d = out.u - up;
+            du1 += d;
+            du2 += d * d;
+            ndu += 1;
+        }
+        u_prev = Some(out.u);
+        x = advance(&p, t, &x, out.u, H, 1e-3);
+        if !x.iter().all(|v| v.is_finite() && v.abs() < 1e3) {
+            lost = true;
+            break;
+        }
+    }
+    let mean = du1 / ndu.max(1) as f64;
+    Metrics {
+        rms: (ss / n as f64).sqrt(),
+        rms_late: (ssl / nl.max(1) as f64).sqrt(),
+        peak_u: peak,
+        du_std: (du2 / ndu.max(1) as f64 - mean * mean).max(0.0).sqrt(),
+        lost,
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let has = |a: &str| args.iter().any(|x| x == a);
+    let mut cfg = ControllerConfig::default();
+    if has("enc") {
+        cfg.estimator = tsfuzzy_fmu::control::Estimator::Encoders;
+    }
+    if has("noid") {
+        cfg.identify_stiffness = false;
+    }
+    if has("dc") {
+        cfg.disturbance_compensation = true;
+    }
+    if has("tach") {
+        cfg.use_tachometers = true;
+    }
+    for a in &args {
+        if let Some(v) = a.strip_prefix("khat=") {
+            cfg.nominal.stiffness = v.parse().unwrap();
+        }
+        if let Some(v) = a.strip_prefix("wo=") {
+            cfg.observer_bandwidth = v.parse().unwrap();
+        }
+        if let Some(v) = a.strip_prefix("gb=") {
+            cfg.gamma_bar = v.parse().unwrap();
+        }
+        if let Some(v) = a.strip_prefix("w0=") {
+            cfg.omega0 = v.parse().unwrap();
+        }
+        if let Some(v) = a.strip_prefix("sg=") {
+            cfg.sigma = v.parse().unwrap();
+        }
+    }
+    if has("eso") {
+        cfg.estimator = tsfuzzy_fmu::control::Estimator::Eso;
+    }
+    if has("lfm") {
+        cfg.fuzzy_model = FuzzyModel::Lfm;
+    }
+    if has("fixed") {
+        cfg.adaptive = false;
+    }
+    let noise: f64 = args
+        .iter()
+        .find_map(|a| a.strip_prefix("vn="))
+        .map(|v| v.parse().unwrap())
+        .unwrap_or(1e-2);
+    if has("tachexact") {
+        cfg.use_tachometers = true;
+        cfg.tachometer_noise = 0.0;
+    }
+    let sensors = if has("diff") {
+        SensorConfig {
+            link_counts: 65536,
+            motor_counts: 65536,
+            velocity: VelocitySensor::EncoderDifference,
+            velocity_noise: 0.0,
+            seed: 1,
+        }
+    } else if has("exact") {
+        SensorConfig::default()
+    } else {
+        SensorConfig {
+            link_counts: 65536,
+            motor_counts: 65536,
+            velocity: VelocitySensor::Tachometer,
+            velocity_noise: noise,
+            seed: 1,
+        }
+    };
+    let ks: Vec<f64> = args
+        .iter()
+        .filter_map(|a| a.strip_prefix("k="))
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let ks = if ks.is_empty() {
+        vec![
+            10.0, 14.0, 18.0, 22.0, 28.0, 31.0, 36.0, 42.0, 50.0, 56.0, 80.0,
+        ]
+    } else {
+        ks
+    };
+    println!(
+        "{:>6} {:>10} {:>10} {:>8} {:>8}",
+        "k", "rms5-30", "rms0-30", "peak_u", "du_std"
+    );
+    for k in ks {
+        let mut p = FlexibleJointParams {
+            stiffness: k,
+            ..Default::default()
+        };
+        for a in &args {
+            let f = |pre: &str| a.strip_prefix(pre).map(|v| v.parse::<f64>().unwrap());
+            if let Some(v) = f("I=") {
+                p.link_inertia = v;
+            }
+            if let Some(v) = f("J=") {
+                p.rotor_inertia = v;
+            }
+            if let Some(v) = f("M0=") {
+                p.mass_mean = v;
+            }
+            if let Some(v) = f("Mamp=") {
+                p.mass_amplitude = v;
+            }
+            if let Some(v) = f("Mfreq=") {
+                p.mass_frequency = v;
+            }
+            if let Some(v) = f("b1=") {
+                p.link_damping = v;
+            }
+            if let Some(v) = f("b2=") {
+                p.motor_damping = v;
+            }
+            if let Some(v) = f("fc=") {
+                p.coulomb_torque = v;
+            }
+        }
+        let m = run(
+            cfg,
+            p,
+            sensors,
+            Trajectory::Sine {
+                amp: 0.5,
+                freq: 1.0,
+            },
+            0.0,
+            30.0,
+        );
+        println!(
+            "{k:>6} {:>10.3e} {:>10.3e} {:>8.3} {:>8.4}{}",
+            m.rms_late,
+            m.rms,
+            m.peak_u,
+            m.du_std,
+            if m.lost { " LOST" } else { "" }
+        );
+    }
+    if has("reg") {
+        let p = FlexibleJointParams::default();
+        let m = run(
+            ControllerConfig {
+                reference_from_plant: false,
+                ..cfg
+            },
+            p,
+            sensors,
+            Trajectory::Regulation,
+            std::f64::consts::PI / 6.0,
+            10.0,
+        );
+        println!(
+            "regulation from pi/6: peak_u {:.3} rms {:.3e} late {:.3e}",
+            m.peak_u, m.rms, m.rms_late
+        );
+    }
+}

@@ -1,0 +1,231 @@
+//! Observers that use both encoders (docs/formulation.md §7b). The spring deflection δ = q2 − q1
+//! is measured, so the spring torque k̂·δ is a *known input* of each side of the joint, not a
+//! coupling through unknown states:
+//!
+//! ```text
+//! link:  q̈1 = β + d1,   β = (k̂ δ − M̂ĝL̂ sin q1)/Î      (d1: mass variation, friction, k̂ error)
+//! motor: q̈2 = α + d2,   α = (u − k̂ δ)/Ĵ               (d2: friction, Ĵ and k̂ error)
+//! ```
+//!
+//! Each side is a chain of integrators [q, q̇, d, ḋ] driven by its known input, whatever k̂ is: the
+//! discrete matrices and the Kalman gains do not depend on the plant, are computed once, and an
+//! identified stiffness only rescales an input. The lumped terms d1, d2 are extended states
+//! (ḋ modelled as integrated white noise), as in an ESO.
+
+use nalgebra::{SMatrix, SVector};
+
+/// States per side: angle, velocity, lumped acceleration disturbance and its rate.
+pub const N: usize = 5;
+type Mat = SMatrix<f64, N, N>;
+
+/// Design inputs of one side.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SideDesign {
+    /// Sample period h (s).
+    pub period: f64,
+    /// Bandwidth ωo (rad/s): with the angle alone the error poles sit near ωo.
+    pub bandwidth: f64,
+    /// Standard deviation of the angle measurement (rad); only its ratio to `velocity_noise`
+    /// matters.
+    pub angle_noise: f64,
+    /// Standard deviation of the velocity measurement (rad/s), or None when it is not used.
+    pub velocity_noise: Option<f64>,
+}
+
+/// One side's discrete observer: ξ⁻ = Φξ + Γa (a the mean known acceleration over the
+/// interval), ξ = ξ⁻ + M (y − Cξ⁻) with y = [q] or [q, q̇].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SideObserver {
+    phi: [[f64; N]; N],
+    gamma: [f64; N],
+    /// Gain on the angle innovation.
+    gain_q: [f64; N],
+    /// Gain on the velocity innovation (zeros when the velocity is not measured).
+    gain_v: [f64; N],
+    uses_velocity: bool,
+}
+
+impl SideObserver {
+    /// Discretise the chain at h and solve the steady-state Kalman gain.
+    pub fn new(d: &SideDesign) -> Result<Self, String> {
+        let (h, w) = (d.period, d.bandwidth);
+        if !(h > 0.0 && w > 0.0 && d.angle_noise > 0.0) {
+            return Err("observer design needs period, bandwidth and angle noise > 0".into());
+        }
+        // Time-scaled coordinates ξ̃_i = ξ_i / ωo^i keep every matrix O(1).
+        let scale = |i: usize| w.powi(-(i as i32));
+        let mut at = Mat::zeros();
+        for i in 0..N - 1 {
+            at[(i, i + 1)] = w;
+        }
+        let mut bt = SVector::<f64, N>::zeros();
+        bt[1] = scale(1);
+        // Process noise on ḋ's derivative, density q = ωo^(2N)·R·h (R the angle variance):
+        // places the angle-only error poles near ωo (Butterworth pattern).
+        let r_q = d.angle_noise * d.angle_noise;
+        let q = w.powi(2 * N as i32) * r_q * h * scale(N - 1) * scale(N - 1);
+
+        let mut aug = SMatrix::<f64, { N + 1 }, { N + 1 }>::zeros();
+        aug.fixed_view_mut::<N, N>(0, 0).copy_from(&(at * h));
+        aug.fixed_view_mut::<N, 1>(0, N).copy_from(&(bt * h));
+        let e = aug.exp();
+        let phi: Mat = e.fixed_view::<N, N>(0, 0).into_owned();
+        let gam: SVector<f64, N> = e.fixed_view::<N, 1>(0, N).into_owned();
+
+        let mut vl = SMatrix::<f64, { 2 * N }, { 2 * N }>::zeros();
+        vl.fixed_view_mut::<N, N>(0, 0).copy_from(&(-at * h));
+        vl[(N - 1, 2 * N - 1)] = q * h;
+        vl.fixed_view_mut::<N, N>(N, N)
+            .copy_from(&(at.transpose() * h));
+        let ev = vl.exp();
+        let qd_raw: Mat = phi * ev.fixed_view::<N, N>(0, N).into_owned();
+        let qd = (qd_raw + qd_raw.transpose()) * 0.5;
+
+        let mut out = SideObserver {
+            phi: [[0.0; N]; N],
+            gamma: [0.0; N],
+            gain_q: [0.0; N],
+            gain_v: [0.0; N],
+            uses_velocity: d.velocity_noise.is_some(),
+        };
+        // Measurement rows in scaled coordinates: q = ξ̃1, q̇ = ωo ξ̃2.
+        let (gq, gv) = match d.velocity_noise {
+            None => {
+                let mut c = SMatrix::<f64, 1, N>::zeros();
+                c[0] = 1.0;
+                let r = SMatrix::<f64, 1, 1>::new(r_q);
+                let m = kalman_gain(&phi, &qd, &c, &r)?;
+                (m.column(0).into_owned(), SVector::<f64, N>::zeros())
+            }
+            Some(sv) => {
+                // An exact tachometer is trusted to the angle noise per radian of a period.
+                let sv = sv.max(1e-3 * d.angle_noise / h);
+                let mut c = SMatrix::<f64, 2, N>::zeros();
+                c[(0, 0)] = 1.0;
+                c[(1, 1)] = w;
+                let r = SMatrix::<f64, 2, 2>::new(r_q, 0.0, 0.0, sv * sv);
+                let m = kalman_gain(&phi, &qd, &c, &r)?;
+                (m.column(0).into_owned(), m.column(1).into_owned())
+            }
+        };
+        for i in 0..N {
+            for k in 0..N {
+                out.phi[i][k] = phi[(i, k)] / scale(i) * scale(k);
+            }
+            out.gamma[i] = gam[i] / scale(i);
+            out.gain_q[i] = gq[i] / scale(i);
+            out.gain_v[i] = gv[i] / scale(i);
+        }
+        Ok(out)
+    }
+
+    /// One sample: predict with the known acceleration `a` over the interval, correct with the
+    /// measured angle `q` and (when used) velocity `v`.
+    #[inline]
+    pub fn update(&self, xi: &[f64; N], a: f64, q: f64, v: f64) -> [f64; N] {
+        let mut pred = [0.0; N];
+        for ((p, row), g) in pred.iter_mut().zip(&self.phi).zip(&self.gamma) {
+            *p = g * a + row.iter().zip(xi).map(|(r, x)| r * x).sum::<f64>();
+        }
+        let iq = q - pred[0];
+        let iv = if self.uses_velocity { v - pred[1] } else { 0.0 };
+        let mut out = pred;
+        for ((o, gq), gv) in out.iter_mut().zip(&self.gain_q).zip(&self.gain_v) {
+            *o += gq * iq + gv * iv;
+        }
+        out
+    }
+}
+
+/// Doubling steps allowed (quadratic convergence; a dozen suffice for sane designs).
+const MAX_DOUBLING_STEPS: usize = 100;
+
+/// Current-estimator Kalman gain M = PCᵀ(CPCᵀ + R)⁻¹ for ξ' = Φξ + w (cov Qd), y = Cξ + v
+/// (cov R), P the predictor covariance of the filter Riccati equation, solved by the
+/// structure-preserving doubling algorithm.
+fn kalman_gain<const P: usize>(
+    phi: &Mat,
+    qd: &Mat,
+    c: &SMatrix<f64, P, N>,
+    r: &SMatrix<f64, P, P>,
+) -> Result<SMatrix<f64, N, P>, String> {
+    let r_inv = r
+        .try_inverse()
+        .ok_or("observer design: singular measurement covariance")?;
+    let mut a = phi.transpose();
+    let mut g = c.transpose() * r_inv * c;
+    let mut h = *qd;
+    for _ in 0..MAX_DOUBLING_STEPS {
+        let w = (Mat::identity() + g * h)
+            .try_inverse()
+            .ok_or("observer Riccati equation: singular doubling step")?;
+        let a_next = a * w * a;
+        let g_next = g + a * w * g * a.transpose();
+        let h_next = h + a.transpose() * h * w * a;
+        let change = (h_next - h).norm();
+        a = a_next;
+        g = (g_next + g_next.transpose()) * 0.5;
+        h = (h_next + h_next.transpose()) * 0.5;
+        if !h.iter().all(|x| x.is_finite()) {
+            break;
+        }
+        if change <= 1e-13 * h.norm() {
+            let s = c * h * c.transpose() + r;
+            let s_inv = s
+                .try_inverse()
+                .ok_or("observer design: singular innovation covariance")?;
+            return Ok(h * c.transpose() * s_inv);
+        }
+    }
+    Err(
+        "observer Riccati equation did not converge: check esoBandwidth against controlPeriod"
+            .into(),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn design(velocity_noise: Option<f64>) -> SideDesign {
+        SideDesign {
+            period: 1e-3,
+            bandwidth: 150.0,
+            angle_noise: 2.8e-5,
+            velocity_noise,
+        }
+    }
+
+    /// A known input plus an unknown acceleration that is a cubic in time: the chain with a
+    /// double-integrator disturbance model reproduces q̇ and d of the analytic solution.
+    #[test]
+    fn recovers_velocity_and_the_unknown_acceleration() {
+        for vn in [None, Some(1e-2)] {
+            let obs = SideObserver::new(&design(vn)).unwrap();
+            let h = 1e-3;
+            let a = 2.0; // known acceleration
+            let d = |t: f64| 3.0 * t; // unknown acceleration, linear in t
+            let q = |t: f64| 0.5 * a * t * t + 0.5 * t * t * t; // ∫∫(a + 3t)
+            let v = |t: f64| a * t + 1.5 * t * t;
+            let mut xi = [0.0; N];
+            let mut t = 0.0;
+            for _ in 0..3000 {
+                t += h;
+                xi = obs.update(&xi, a, q(t), v(t));
+            }
+            assert!(
+                (xi[1] - v(t)).abs() < 1e-6 * v(t),
+                "{vn:?}: v {} vs {}",
+                xi[1],
+                v(t)
+            );
+            assert!(
+                (xi[2] - d(t)).abs() < 1e-4 * d(t),
+                "{vn:?}: d {} vs {}",
+                xi[2],
+                d(t)
+            );
+            assert!((xi[3] - 3.0).abs() < 1e-3, "{vn:?}: d' {}", xi[3]);
+        }
+    }
+}
