@@ -129,7 +129,10 @@ def test_sweep_fast_path_equals_the_record_path(closed_loop):
         assert (a["metrics_from"], b["metrics_from"]) == ("fmu", "record")
         assert (a["status"], a["samples"], a["diverged"]) == (b["status"], b["samples"], b["diverged"])
         for c in COLUMNS:
-            assert abs(a[c] - b[c]) <= 1e-12 * abs(b[c]), (a["run"], c, a[c], b[c])
+            # relative 1e-12, and never below the rounding of the angles themselves: each error
+            # sample is a difference of two ~0.5 rad numbers (1e-16 rad), which the default
+            # controller's 4e-6 rad RMS on an exact plant does not dwarf
+            assert abs(a[c] - b[c]) <= 1e-12 * abs(b[c]) + 1e-16, (a["run"], c, a[c], b[c])
     assert any(r["diverged"] for r in fast) and not all(r["diverged"] for r in fast)
 
 

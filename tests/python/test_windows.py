@@ -57,7 +57,8 @@ TOL_OF = {("FlexibleJointMrac", "xm[4]"): 3e-11}
 # last-bit differences of sin/cos reach the estimated jerk and the lumped terms at up to 5e-12 of
 # their scale (measured 1.0e-11 / 1.91 for x[4], 4.6e-11 / 15.8 for zHat[3]).
 TOL_OF.update({("FlexibleJointMrac", n): 1e-11
-               for n in ("x[4]", "y[4]", "u", "zHat[3]", "zHat[4]", "fHat")})
+               for n in ("x[4]", "y[4]", "u", "zHat[3]", "zHat[4]", "fHat", "rmsError", "rmsErrorLate",
+                         "maxAbsError", "peakTorque", "torqueChangeStd")})
 # The controller alone replays the closed loop's states from the 10 ms rows of its _in.csv,
 # linearly interpolated: the motor angle it is fed was not caused by the torque it computes, so
 # its stiffness identifier runs to the projection bound kMax and its internal loop (u -> motor
