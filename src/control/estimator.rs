@@ -12,6 +12,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
+use super::riccati::kalman_gain;
 use super::MAX_RULES;
 
 /// Number of observer states.
@@ -154,7 +155,12 @@ fn design_rule(d: &EsoDesign, a: &[f64; 4]) -> Result<RuleObserver, String> {
     let qd_raw: Mat = phi * ev.fixed_view::<N, N>(0, N).into_owned();
     let qd = (qd_raw + qd_raw.transpose()) * 0.5;
 
-    let gain_scaled = kalman_gain(&phi, &qd, 1.0)?;
+    let mut c = SMatrix::<f64, 1, N>::zeros();
+    c[0] = 1.0;
+    let r = SMatrix::<f64, 1, 1>::new(1.0);
+    let gain_scaled: Vec6 = kalman_gain(&phi, &qd, &c, &r, "observer")?
+        .column(0)
+        .into_owned();
 
     // Back to physical units: Φ = T⁻¹Φ̃T, Γ = T⁻¹Γ̃, M = T⁻¹M̃ (T = diag(scale)).
     let mut out = RuleObserver {
@@ -170,42 +176,6 @@ fn design_rule(d: &EsoDesign, a: &[f64; 4]) -> Result<RuleObserver, String> {
         out.gain[i] = gain_scaled[i] / scale(i);
     }
     Ok(out)
-}
-
-/// Doubling steps allowed: the doubling converges quadratically (the default design needs about a
-/// dozen), so hitting this means the design has no stabilising solution.
-const MAX_DOUBLING_STEPS: usize = 100;
-
-/// Steady-state gain of the current-estimator Kalman filter for ξ_{k+1} = Φξ_k + w_k (cov Qd),
-/// y_k = ξ_k1 + v_k (var R). The predictor covariance P solves the filter Riccati equation, the
-/// dual of the control one with A = Φᵀ, B = Cᵀ; it is found by the structure-preserving doubling
-/// algorithm, which converges quadratically where the plain Riccati recursion would crawl (a slow
-/// observer on the undamped spring mode needs 10⁵ and more recursion steps).
-fn kalman_gain(phi: &Mat, qd: &Mat, r: f64) -> Result<Vec6, String> {
-    let mut a = phi.transpose();
-    let mut g = Mat::zeros();
-    g[(0, 0)] = 1.0 / r;
-    let mut h = *qd;
-    for _ in 0..MAX_DOUBLING_STEPS {
-        let w = (Mat::identity() + g * h)
-            .try_inverse()
-            .ok_or("observer Riccati equation: singular doubling step")?;
-        let a_next = a * w * a;
-        let g_next = g + a * w * g * a.transpose();
-        let h_next = h + a.transpose() * h * w * a;
-        let change = (h_next - h).norm();
-        a = a_next;
-        g = (g_next + g_next.transpose()) * 0.5;
-        h = (h_next + h_next.transpose()) * 0.5;
-        if !h.iter().all(|x| x.is_finite()) {
-            break;
-        }
-        if change <= 1e-13 * h.norm() {
-            let gain: Vec6 = h.column(0) / (h[(0, 0)] + r);
-            return Ok(gain);
-        }
-    }
-    Err("observer Riccati equation did not converge: check esoBandwidth against controlPeriod and the nominal plant".into())
 }
 
 #[cfg(test)]

@@ -14,6 +14,8 @@
 
 use nalgebra::{SMatrix, SVector};
 
+use super::riccati::kalman_gain;
+
 /// States per side: angle, velocity, lumped acceleration disturbance and its rate.
 pub const N: usize = 5;
 type Mat = SMatrix<f64, N, N>;
@@ -94,7 +96,7 @@ impl SideObserver {
                 let mut c = SMatrix::<f64, 1, N>::zeros();
                 c[0] = 1.0;
                 let r = SMatrix::<f64, 1, 1>::new(r_q);
-                let m = kalman_gain(&phi, &qd, &c, &r)?;
+                let m = kalman_gain(&phi, &qd, &c, &r, "joint observer")?;
                 (m.column(0).into_owned(), SVector::<f64, N>::zeros())
             }
             Some(sv) => {
@@ -104,7 +106,7 @@ impl SideObserver {
                 c[(0, 0)] = 1.0;
                 c[(1, 1)] = w;
                 let r = SMatrix::<f64, 2, 2>::new(r_q, 0.0, 0.0, sv * sv);
-                let m = kalman_gain(&phi, &qd, &c, &r)?;
+                let m = kalman_gain(&phi, &qd, &c, &r, "joint observer")?;
                 (m.column(0).into_owned(), m.column(1).into_owned())
             }
         };
@@ -135,52 +137,6 @@ impl SideObserver {
         }
         out
     }
-}
-
-/// Doubling steps allowed (quadratic convergence; a dozen suffice for sane designs).
-const MAX_DOUBLING_STEPS: usize = 100;
-
-/// Current-estimator Kalman gain M = PCᵀ(CPCᵀ + R)⁻¹ for ξ' = Φξ + w (cov Qd), y = Cξ + v
-/// (cov R), P the predictor covariance of the filter Riccati equation, solved by the
-/// structure-preserving doubling algorithm.
-fn kalman_gain<const P: usize>(
-    phi: &Mat,
-    qd: &Mat,
-    c: &SMatrix<f64, P, N>,
-    r: &SMatrix<f64, P, P>,
-) -> Result<SMatrix<f64, N, P>, String> {
-    let r_inv = r
-        .try_inverse()
-        .ok_or("observer design: singular measurement covariance")?;
-    let mut a = phi.transpose();
-    let mut g = c.transpose() * r_inv * c;
-    let mut h = *qd;
-    for _ in 0..MAX_DOUBLING_STEPS {
-        let w = (Mat::identity() + g * h)
-            .try_inverse()
-            .ok_or("observer Riccati equation: singular doubling step")?;
-        let a_next = a * w * a;
-        let g_next = g + a * w * g * a.transpose();
-        let h_next = h + a.transpose() * h * w * a;
-        let change = (h_next - h).norm();
-        a = a_next;
-        g = (g_next + g_next.transpose()) * 0.5;
-        h = (h_next + h_next.transpose()) * 0.5;
-        if !h.iter().all(|x| x.is_finite()) {
-            break;
-        }
-        if change <= 1e-13 * h.norm() {
-            let s = c * h * c.transpose() + r;
-            let s_inv = s
-                .try_inverse()
-                .ok_or("observer design: singular innovation covariance")?;
-            return Ok(h * c.transpose() * s_inv);
-        }
-    }
-    Err(
-        "observer Riccati equation did not converge: check esoBandwidth against controlPeriod"
-            .into(),
-    )
 }
 
 #[cfg(test)]

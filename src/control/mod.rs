@@ -10,6 +10,7 @@ pub mod fuzzy;
 pub mod joint_observer;
 pub mod lyapunov;
 pub mod reference;
+pub mod riccati;
 pub mod state;
 pub mod stiffness_id;
 pub mod trajectory;
