@@ -1,5 +1,5 @@
 //! Adaptive Takagi-Sugeno fuzzy model-reference control of a flexible-joint arm, shipped as
-//! FMI 2.0 Co-Simulation FMUs. See README.md for the architecture.
+//! FMI 2.0 Co-Simulation FMUs. See docs/architecture.md for the architecture.
 
 #![deny(unsafe_op_in_unsafe_fn)]
 

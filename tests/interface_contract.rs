@@ -1,7 +1,7 @@
 //! What masters and readers rely on, checked against the declarations:
 //! - every value reference in `tests/data/value_references.tsv` (today's interface) keeps its
 //!   name, type, causality and unit (new variables are fine, changed ones are not);
-//! - the README's "FMU interfaces" tables are the generator's output
+//! - the "FMU interfaces" tables of docs/interfaces.md are the generator's output
 //!   (`cargo run --bin interface_tables`);
 //! - the layers import one way: `src/fmi` (declarations) and `src/engine` name neither standard's
 //!   binding, `src/fmi2` and `src/fmi3` name nothing of each other, and no FMI layer names a
@@ -46,11 +46,9 @@ fn value_references_of_existing_variables_never_change() {
 
 #[test]
 fn readme_interface_tables_are_generated() {
-    let readme = repo("README.md");
-    let start = readme.find("## FMU interfaces").expect("README section");
-    let section = &readme[start..];
-    let section = &section[..section[3..].find("\n## ").map_or(section.len(), |i| i + 4)];
-    let tables = &section[section.find("#### ").expect("a model heading")..];
+    // The tables moved from the README to docs/interfaces.md (issue 18); the README links there.
+    let doc = repo("docs/interfaces.md");
+    let tables = &doc[doc.find("#### ").expect("a model heading")..];
     let generated = documentation::readme_tables();
     let stale = tables
         .trim_end()
@@ -60,7 +58,7 @@ fn readme_interface_tables_are_generated() {
         .find(|(_, (a, b))| a != b);
     assert!(
         stale.is_none() && tables.trim_end().lines().count() == generated.trim_end().lines().count(),
-        "README.md is stale (first difference at table line {:?}): paste the output of `cargo run --bin interface_tables`",
+        "docs/interfaces.md is stale (first difference at table line {:?}): paste the output of `cargo run --bin interface_tables`",
         stale
     );
 }

@@ -1,5 +1,5 @@
-//! Prints every FMU's variable table as Markdown: the README's "FMU interfaces" section below
-//! its introduction (`tests/readme_tables.rs` checks the README against this output).
+//! Prints every FMU's variable table as Markdown: the tables of `docs/interfaces.md` below
+//! its introduction (`tests/interface_contract.rs` checks that file against this output).
 
 use tsfuzzy_fmu::models::documentation;
 

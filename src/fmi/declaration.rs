@@ -1,7 +1,7 @@
 //! Variables declared once, as `const` data: name, value reference, causality, variability,
 //! initial, type, unit, description, start and range. Everything else derives from these
 //! declarations: the XML, the value-reference dispatch, start values, parameter validation,
-//! the Rust defaults of `control/` and `plant/`, the documentation and the README tables.
+//! the Rust defaults of `control/` and `plant/`, the documentation and the tables of docs/interfaces.md.
 //!
 //! A declaration's value reference is relative to the *block* it belongs to (a group of
 //! variables that several models share, e.g. the plant parameters); a model places each block

@@ -50,7 +50,7 @@ pub fn index_html(iface: &Interface, guid: &str) -> String {
     )
 }
 
-/// The variable table as Markdown, for the README (`cargo run --bin interface_tables`).
+/// The variable table as Markdown, for docs/interfaces.md (`cargo run --bin interface_tables`).
 pub fn markdown_table(iface: &Interface) -> String {
     let mut s = String::from(
         "| name | causality | type | start | range | unit | description |\n|---|---|---|---|---|---|---|\n",
@@ -70,7 +70,7 @@ pub fn markdown_table(iface: &Interface) -> String {
     s
 }
 
-/// Every shipped model's heading, description and variable table, as in the README.
+/// Every shipped model's heading, description and variable table, as in docs/interfaces.md.
 pub fn readme_tables() -> String {
     let mut s = String::new();
     for m in super::declarations::ALL {
