@@ -12,7 +12,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use super::riccati::kalman_gain;
+use super::riccati::{discretize, kalman_gain};
 use super::MAX_RULES;
 
 /// Number of observer states.
@@ -137,23 +137,7 @@ fn design_rule(d: &EsoDesign, a: &[f64; 4]) -> Result<RuleObserver, String> {
     // Noise w on ξ̇6 with density q = ωo¹²·R·h (R = 1): in scaled units q̃ = q·T6².
     let q = w.powi(12) * h * scale(5) * scale(5);
 
-    // Zero-order hold: exp([[A, B], [0, 0]] h).
-    let mut aug = SMatrix::<f64, 7, 7>::zeros();
-    aug.fixed_view_mut::<N, N>(0, 0).copy_from(&(at * h));
-    aug.fixed_view_mut::<N, 1>(0, N).copy_from(&(bt * h));
-    let e = aug.exp();
-    let phi: Mat = e.fixed_view::<N, N>(0, 0).into_owned();
-    let gam: Vec6 = e.fixed_view::<N, 1>(0, N).into_owned();
-
-    // Van Loan: exp([[−A, GqGᵀ], [0, Aᵀ]] h) gives Qd = Φ·E12.
-    let mut vl = SMatrix::<f64, 12, 12>::zeros();
-    vl.fixed_view_mut::<N, N>(0, 0).copy_from(&(-at * h));
-    vl[(N - 1, 2 * N - 1)] = q * h;
-    vl.fixed_view_mut::<N, N>(N, N)
-        .copy_from(&(at.transpose() * h));
-    let ev = vl.exp();
-    let qd_raw: Mat = phi * ev.fixed_view::<N, N>(0, N).into_owned();
-    let qd = (qd_raw + qd_raw.transpose()) * 0.5;
+    let (phi, gam, qd) = discretize::<N, 7, 12>(&at, &bt, q, h);
 
     let mut c = SMatrix::<f64, 1, N>::zeros();
     c[0] = 1.0;

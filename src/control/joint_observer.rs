@@ -7,16 +7,16 @@
 //! motor: q̈2 = α + d2,   α = (u − k̂ δ)/Ĵ               (d2: friction, Ĵ and k̂ error)
 //! ```
 //!
-//! Each side is a chain of integrators [q, q̇, d, ḋ] driven by its known input, whatever k̂ is: the
-//! discrete matrices and the Kalman gains do not depend on the plant, are computed once, and an
+//! Each side is a chain of integrators [q, q̇, d, ḋ, d̈] driven by its known input, whatever k̂ is:
+//! the discrete matrices and the Kalman gains do not depend on the plant, are computed once, and an
 //! identified stiffness only rescales an input. The lumped terms d1, d2 are extended states
-//! (ḋ modelled as integrated white noise), as in an ESO.
+//! (d̈ modelled as integrated white noise), as in an ESO.
 
 use nalgebra::{SMatrix, SVector};
 
-use super::riccati::kalman_gain;
+use super::riccati::{discretize, kalman_gain};
 
-/// States per side: angle, velocity, lumped acceleration disturbance and its rate.
+/// States per side: angle, velocity, lumped acceleration disturbance and its two rates.
 pub const N: usize = 5;
 type Mat = SMatrix<f64, N, N>;
 
@@ -67,21 +67,7 @@ impl SideObserver {
         let r_q = d.angle_noise * d.angle_noise;
         let q = w.powi(2 * N as i32) * r_q * h * scale(N - 1) * scale(N - 1);
 
-        let mut aug = SMatrix::<f64, { N + 1 }, { N + 1 }>::zeros();
-        aug.fixed_view_mut::<N, N>(0, 0).copy_from(&(at * h));
-        aug.fixed_view_mut::<N, 1>(0, N).copy_from(&(bt * h));
-        let e = aug.exp();
-        let phi: Mat = e.fixed_view::<N, N>(0, 0).into_owned();
-        let gam: SVector<f64, N> = e.fixed_view::<N, 1>(0, N).into_owned();
-
-        let mut vl = SMatrix::<f64, { 2 * N }, { 2 * N }>::zeros();
-        vl.fixed_view_mut::<N, N>(0, 0).copy_from(&(-at * h));
-        vl[(N - 1, 2 * N - 1)] = q * h;
-        vl.fixed_view_mut::<N, N>(N, N)
-            .copy_from(&(at.transpose() * h));
-        let ev = vl.exp();
-        let qd_raw: Mat = phi * ev.fixed_view::<N, N>(0, N).into_owned();
-        let qd = (qd_raw + qd_raw.transpose()) * 0.5;
+        let (phi, gam, qd) = discretize::<N, { N + 1 }, { 2 * N }>(&at, &bt, q, h);
 
         let mut out = SideObserver {
             phi: [[0.0; N]; N],
