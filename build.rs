@@ -11,6 +11,18 @@
 #[allow(dead_code)]
 #[path = "src/models/declarations.rs"]
 mod declarations;
+// The domain's parameter constants, which the declarations publish.
+#[allow(dead_code)]
+#[path = "src/param.rs"]
+mod param;
+#[path = "src/control"]
+mod control {
+    pub mod defaults;
+}
+#[path = "src/plant"]
+mod plant {
+    pub mod defaults;
+}
 #[allow(dead_code, unused_imports)]
 #[path = "src/fmi/mod.rs"]
 mod fmi;
@@ -39,6 +51,9 @@ fn main() {
         "src/fmi3/value_references.rs",
         "src/fmi3/variables.rs",
         "src/models/declarations.rs",
+        "src/param.rs",
+        "src/control/defaults.rs",
+        "src/plant/defaults.rs",
         "build.rs",
     ] {
         println!("cargo:rerun-if-changed={f}");

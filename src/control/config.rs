@@ -1,12 +1,10 @@
-//! Controller parameters, their defaults and their validation. Defaults and ranges come from the
-//! FMU's variable declarations (`crate::models::declarations`), so each is written once; the
-//! messages name the parameter by its FMU variable name so the FMI layer can pass them on.
+//! Controller parameters, their defaults and their validation. Defaults and ranges are the
+//! constants of [`super::defaults`], each written once (the FMU declarations publish the same
+//! constants); the messages name the parameter by its FMU variable name so the FMI layer can pass
+//! them on.
 
-use crate::fmi::declaration::Decl;
-use crate::models::declarations::{
-    CONTROLLER_PARAMETERS as P, ESTIMATOR_PARAMETERS as E, ROBUST_PARAMETERS as R,
-    SAMPLE_PERIOD as S,
-};
+use super::defaults as d;
+use crate::param::Param;
 
 /// Which Takagi–Sugeno rule base approximates the gravity term sin(x1).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -63,12 +61,12 @@ impl Default for NominalPlant {
     /// The paper's nominal values: k̂ = 28 against a true k = 31, M̂ = M0.
     fn default() -> Self {
         Self {
-            link_inertia: P.ihat.real_start(),
-            rotor_inertia: P.jhat.real_start(),
-            length: P.lhat.real_start(),
-            gravity: P.ghat.real_start(),
-            mass: P.mhat.real_start(),
-            stiffness: P.khat.real_start(),
+            link_inertia: d::IHAT.default,
+            rotor_inertia: d::JHAT.default,
+            length: d::LHAT.default,
+            gravity: d::GHAT.default,
+            mass: d::MHAT.default,
+            stiffness: d::KHAT.default,
         }
     }
 }
@@ -148,33 +146,32 @@ impl Default for ControllerConfig {
     /// The default design of docs/formulation.md (ESO, ω0 = 40, normalised law).
     fn default() -> Self {
         Self {
-            fuzzy_model: FuzzyModel::from_item(P.fuzzy_model.int_start())
-                .unwrap_or(FuzzyModel::Efm),
-            adaptive: P.adaptive.bool_start(),
-            omega0: P.omega0.real_start(),
-            gamma_bar: P.gamma_bar.real_start(),
-            sigma: P.sigma.real_start(),
-            normalized: P.normalized.bool_start(),
-            q1_diag: P.q1.map(|d| d.real_start()),
+            fuzzy_model: FuzzyModel::from_item(d::FUZZY_MODEL.default).unwrap_or(FuzzyModel::Efm),
+            adaptive: d::ADAPTIVE.default,
+            omega0: d::OMEGA0.default,
+            gamma_bar: d::GAMMA_BAR.default,
+            sigma: d::SIGMA.default,
+            normalized: d::NORMALIZED.default,
+            q1_diag: d::Q1.map(|p| p.default),
             nominal: NominalPlant::default(),
-            omega_sector: P.omega_sector.real_start(),
-            u_max: P.u_max.real_start(),
-            estimator: Estimator::from_item(E.kind.int_start()).unwrap_or(Estimator::Eso),
-            eso_bandwidth: E.bandwidth.real_start(),
-            eso_stiffness: E.stiffness.real_start(),
-            disturbance_compensation: E.compensation.bool_start(),
-            sample_period: S.period.real_start(),
-            reference_from_plant: P.reference_from_plant.bool_start(),
-            observer_bandwidth: R.bandwidth.real_start(),
-            use_tachometers: R.use_tachometers.bool_start(),
-            tachometer_noise: R.tachometer_noise.real_start(),
-            angle_noise: R.angle_noise.real_start(),
-            identify_stiffness: R.identify.bool_start(),
-            k_min: R.k_min.real_start(),
-            k_max: R.k_max.real_start(),
-            identification_bandwidth: R.id_bandwidth.real_start(),
-            identification_memory: R.id_memory.real_start(),
-            startup_time: R.startup_time.real_start(),
+            omega_sector: d::OMEGA_SECTOR.default,
+            u_max: d::U_MAX.default,
+            estimator: Estimator::from_item(d::ESTIMATOR.default).unwrap_or(Estimator::Eso),
+            eso_bandwidth: d::ESO_BANDWIDTH.default,
+            eso_stiffness: d::ESO_STIFFNESS.default,
+            disturbance_compensation: d::DISTURBANCE_COMPENSATION.default,
+            sample_period: d::CONTROL_PERIOD.default,
+            reference_from_plant: d::REFERENCE_FROM_PLANT.default,
+            observer_bandwidth: d::OBSERVER_BANDWIDTH.default,
+            use_tachometers: d::USE_TACHOMETERS.default,
+            tachometer_noise: d::TACHOMETER_NOISE.default,
+            angle_noise: d::ANGLE_NOISE.default,
+            identify_stiffness: d::IDENTIFY_STIFFNESS.default,
+            k_min: d::K_MIN.default,
+            k_max: d::K_MAX.default,
+            identification_bandwidth: d::IDENTIFICATION_BANDWIDTH.default,
+            identification_memory: d::IDENTIFICATION_MEMORY.default,
+            startup_time: d::STARTUP_TIME.default,
         }
     }
 }
@@ -184,33 +181,33 @@ impl ControllerConfig {
     /// message starts with the FMU parameter name.
     pub fn validate(&self) -> Result<(), String> {
         let (n, q) = (&self.nominal, &self.q1_diag);
-        Decl::check_all(&[
-            (P.omega0, self.omega0),
-            (P.gamma_bar, self.gamma_bar),
-            (P.sigma, self.sigma),
-            (P.omega_sector, self.omega_sector),
-            (P.u_max, self.u_max),
-            (P.ihat, n.link_inertia),
-            (P.jhat, n.rotor_inertia),
-            (P.lhat, n.length),
-            (P.ghat, n.gravity),
-            (P.mhat, n.mass),
-            (P.khat, n.stiffness),
-            (P.q1[0], q[0]),
-            (P.q1[1], q[1]),
-            (P.q1[2], q[2]),
-            (P.q1[3], q[3]),
-            (E.bandwidth, self.eso_bandwidth),
-            (E.stiffness, self.eso_stiffness),
-            (S.period, self.sample_period),
-            (R.bandwidth, self.observer_bandwidth),
-            (R.tachometer_noise, self.tachometer_noise),
-            (R.angle_noise, self.angle_noise),
-            (R.k_min, self.k_min),
-            (R.k_max, self.k_max),
-            (R.id_bandwidth, self.identification_bandwidth),
-            (R.id_memory, self.identification_memory),
-            (R.startup_time, self.startup_time),
+        Param::check_all(&[
+            (d::OMEGA0, self.omega0),
+            (d::GAMMA_BAR, self.gamma_bar),
+            (d::SIGMA, self.sigma),
+            (d::OMEGA_SECTOR, self.omega_sector),
+            (d::U_MAX, self.u_max),
+            (d::IHAT, n.link_inertia),
+            (d::JHAT, n.rotor_inertia),
+            (d::LHAT, n.length),
+            (d::GHAT, n.gravity),
+            (d::MHAT, n.mass),
+            (d::KHAT, n.stiffness),
+            (d::Q1[0], q[0]),
+            (d::Q1[1], q[1]),
+            (d::Q1[2], q[2]),
+            (d::Q1[3], q[3]),
+            (d::ESO_BANDWIDTH, self.eso_bandwidth),
+            (d::ESO_STIFFNESS, self.eso_stiffness),
+            (d::CONTROL_PERIOD, self.sample_period),
+            (d::OBSERVER_BANDWIDTH, self.observer_bandwidth),
+            (d::TACHOMETER_NOISE, self.tachometer_noise),
+            (d::ANGLE_NOISE, self.angle_noise),
+            (d::K_MIN, self.k_min),
+            (d::K_MAX, self.k_max),
+            (d::IDENTIFICATION_BANDWIDTH, self.identification_bandwidth),
+            (d::IDENTIFICATION_MEMORY, self.identification_memory),
+            (d::STARTUP_TIME, self.startup_time),
         ])?;
         if self.k_min >= self.k_max {
             return Err(format!(

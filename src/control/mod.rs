@@ -4,6 +4,7 @@
 pub mod adaptation;
 pub mod config;
 pub mod controller;
+pub mod defaults;
 pub mod differentiator;
 pub mod estimator;
 pub mod fuzzy;

@@ -1,7 +1,9 @@
 //! Variables declared once, as `const` data: name, value reference, causality, variability,
 //! initial, type, unit, description, start and range. Everything else derives from these
 //! declarations: the XML, the value-reference dispatch, start values, parameter validation,
-//! the Rust defaults of `control/` and `plant/`, the documentation and the tables of docs/interfaces.md.
+//! the documentation and the tables of docs/interfaces.md. The domain's parameters (`control/`,
+//! `plant/`) bring their name, default and range as a `crate::param::Param` (`Decl::real_param` and
+//! siblings), so those numbers are written once, in the domain.
 //!
 //! A declaration's value reference is relative to the *block* it belongs to (a group of
 //! variables that several models share, e.g. the plant parameters); a model places each block
@@ -10,13 +12,8 @@
 
 use super::vocabulary::{BaseType, Causality, EnumType, Initial, VarType, Variability};
 
-/// One end of a declared range; `exclusive` refuses the end value itself (the XML's min/max is
-/// inclusive, so it states the closed hull of the range).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Bound {
-    pub value: f64,
-    pub exclusive: bool,
-}
+pub use crate::param::Bound;
+use crate::param::{Param, Range};
 
 /// A scalar, or an array declared by one template (`{1}`, `{2}` in the description stand for
 /// the 1-based indices); elements take consecutive value references in row-major order.
@@ -137,6 +134,43 @@ impl Decl {
         Self::new(name, vr, VarType::Enumeration(ty), Causality::Parameter).start(start as f64)
     }
 
+    /// A fixed Real parameter with the name, default and range the domain owns.
+    pub const fn real_param(p: Param<f64>, vr: u32) -> Self {
+        Self::parameter(p.name, vr, p.default).range(p.range)
+    }
+
+    /// A fixed Boolean parameter with the name and default the domain owns.
+    pub const fn bool_param(p: Param<bool>, vr: u32) -> Self {
+        Self::boolean(p.name, vr, p.default)
+    }
+
+    /// A fixed Integer parameter with the name, default and range the domain owns.
+    pub const fn int_param(p: Param<i32>, vr: u32) -> Self {
+        Self::integer(p.name, vr, p.default).range(p.range)
+    }
+
+    /// A fixed enumeration parameter with the name and default item the domain owns.
+    pub const fn enum_param(p: Param<i32>, vr: u32, ty: &'static EnumType) -> Self {
+        Self::enumeration(p.name, vr, ty, p.default).range(p.range)
+    }
+
+    /// Values must lie in `range` (its ends and reason replace any declared before).
+    pub const fn range(mut self, range: Range) -> Self {
+        self.min = range.min;
+        self.max = range.max;
+        self.reason = range.reason;
+        self
+    }
+
+    /// The declared range.
+    pub const fn declared_range(&self) -> Range {
+        Range {
+            min: self.min,
+            max: self.max,
+            reason: self.reason,
+        }
+    }
+
     const fn start(mut self, start: f64) -> Self {
         self.start = Some(start);
         self
@@ -159,45 +193,33 @@ impl Decl {
     }
 
     /// Values must be > `min`.
-    pub const fn above(mut self, min: f64) -> Self {
-        self.min = Some(Bound {
-            value: min,
-            exclusive: true,
-        });
-        self
+    pub const fn above(self, min: f64) -> Self {
+        let r = self.declared_range().above(min);
+        self.range(r)
     }
 
     /// Values must be >= `min`.
-    pub const fn at_least(mut self, min: f64) -> Self {
-        self.min = Some(Bound {
-            value: min,
-            exclusive: false,
-        });
-        self
+    pub const fn at_least(self, min: f64) -> Self {
+        let r = self.declared_range().at_least(min);
+        self.range(r)
     }
 
     /// Values must be < `max`.
-    pub const fn below(mut self, max: f64) -> Self {
-        self.max = Some(Bound {
-            value: max,
-            exclusive: true,
-        });
-        self
+    pub const fn below(self, max: f64) -> Self {
+        let r = self.declared_range().below(max);
+        self.range(r)
     }
 
     /// Values must be <= `max`.
-    pub const fn at_most(mut self, max: f64) -> Self {
-        self.max = Some(Bound {
-            value: max,
-            exclusive: false,
-        });
-        self
+    pub const fn at_most(self, max: f64) -> Self {
+        let r = self.declared_range().at_most(max);
+        self.range(r)
     }
 
     /// Why the range holds, appended to the message that refuses a value.
-    pub const fn because(mut self, reason: &'static str) -> Self {
-        self.reason = reason;
-        self
+    pub const fn because(self, reason: &'static str) -> Self {
+        let r = self.declared_range().because(reason);
+        self.range(r)
     }
 
     /// The interval of the model's periodic input clock (a Real parameter, one per model).
@@ -237,50 +259,12 @@ impl Decl {
     /// Refuse a value outside the declared range (and any non-finite Real), naming the
     /// variable first so the FMI layer can pass the message straight to the user.
     pub fn check(&self, v: f64) -> Result<(), String> {
-        let name = self.name;
-        if !v.is_finite() {
-            return Err(format!("{name} = {v} is not finite"));
-        }
-        let low_ok = self
-            .min
-            .is_none_or(|b| v > b.value || (!b.exclusive && v == b.value));
-        let high_ok = self
-            .max
-            .is_none_or(|b| v < b.value || (!b.exclusive && v == b.value));
-        if low_ok && high_ok {
-            return Ok(());
-        }
-        let verb = if self.min.is_some() && self.max.is_some() {
-            "lie in"
-        } else {
-            "be"
-        };
-        let range = self.range_text();
-        Err(format!("{name} = {v} must {verb} {range}{}", self.reason))
+        self.declared_range().check(self.name, v)
     }
 
     /// The declared range as a reader writes it: "> 0", ">= 0", "(0, 3.14)", or "" if none.
     pub fn range_text(&self) -> String {
-        let open = |b: Bound, o, c| if b.exclusive { o } else { c };
-        match (self.min, self.max) {
-            (Some(lo), None) => format!("{} {}", open(lo, ">", ">="), lo.value),
-            (None, Some(hi)) => format!("{} {}", open(hi, "<", "<="), hi.value),
-            (Some(lo), Some(hi)) => {
-                format!(
-                    "{}{}, {}{}",
-                    open(lo, "(", "["),
-                    lo.value,
-                    hi.value,
-                    open(hi, ")", "]")
-                )
-            }
-            (None, None) => String::new(),
-        }
-    }
-
-    /// `check` for each (declaration, value) pair; the first refusal is the answer.
-    pub fn check_all(pairs: &[(Decl, f64)]) -> Result<(), String> {
-        pairs.iter().try_for_each(|(d, v)| d.check(*v))
+        self.declared_range().text()
     }
 
     /// The scalar variables this declaration stands for: (name, value-reference offset,

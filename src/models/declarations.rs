@@ -2,16 +2,19 @@
 //! type, unit, description, start value and range. Masters and users' models connect to these
 //! names and value references: add variables, never rename or renumber them
 //! (`tests/data/value_references.tsv` holds them, `tests/interface_contract.rs` checks it).
-//! Dependency-free (only `crate::fmi`): `build.rs` includes this file to write the XML, and the
-//! defaults and validators of `control/` and `plant/` read their values from here.
+//! The names, defaults and ranges of the domain's parameters come from `control::defaults` and
+//! `plant::defaults` (each number written once, there); the rest is written here. Dependency-free
+//! (only `crate::fmi` and those two files): `build.rs` includes this file to write the XML.
 //!
 //! Value references are relative to their block; each model places its blocks at the bases
 //! written in its `declare_model!`. A new variable in a block takes the next free value
 //! reference of the block *in every model that places it* (the interface check refuses a
 //! collision at build time).
 
+use crate::control::defaults as ctl;
 use crate::fmi::declaration::{BoolVar, Decl, IntVar, RealVar};
 use crate::fmi::vocabulary::{EnumType, UnitDef};
+use crate::plant::defaults as arm;
 use crate::{declare_block, declare_model};
 
 const PI: f64 = std::f64::consts::PI;
@@ -98,21 +101,21 @@ pub const GAIN_ROWS: usize = 3;
 declare_block! {
     /// The plant's physical parameters (tunable).
     pub struct PlantPhysicsVars, PlantPhysicsDecls = PLANT_PHYSICS {
-        i: RealVar = [Decl::parameter("I", 0, 0.03).tunable().unit("kg.m2").above(0.0)
+        i: RealVar = [Decl::real_param(arm::LINK_INERTIA, 0).tunable().unit("kg.m2")
             .doc("link inertia about the joint axis")],
-        j: RealVar = [Decl::parameter("J", 1, 0.004).tunable().unit("kg.m2").above(0.0)
+        j: RealVar = [Decl::real_param(arm::ROTOR_INERTIA, 1).tunable().unit("kg.m2")
             .doc("rotor inertia")],
-        l: RealVar = [Decl::parameter("L", 2, 1.0).tunable().unit("m").at_least(0.0)
+        l: RealVar = [Decl::real_param(arm::LENGTH, 2).tunable().unit("m")
             .doc("distance from the joint axis to the link centre of mass")],
-        g: RealVar = [Decl::parameter("g", 3, 9.8).tunable().unit("m/s2")
+        g: RealVar = [Decl::real_param(arm::GRAVITY, 3).tunable().unit("m/s2")
             .doc("gravitational acceleration")],
-        k: RealVar = [Decl::parameter("k", 4, 31.0).tunable().unit("N.m/rad").at_least(0.0)
+        k: RealVar = [Decl::real_param(arm::STIFFNESS, 4).tunable().unit("N.m/rad")
             .doc("true joint stiffness")],
-        m0: RealVar = [Decl::parameter("M0", 5, 0.2687).tunable().unit("kg").at_least(0.0)
+        m0: RealVar = [Decl::real_param(arm::MASS_MEAN, 5).tunable().unit("kg")
             .doc("mean link mass")],
-        mamp: RealVar = [Decl::parameter("Mamp", 6, 0.15).tunable().unit("kg")
+        mamp: RealVar = [Decl::real_param(arm::MASS_AMPLITUDE, 6).tunable().unit("kg")
             .doc("amplitude of the link-mass variation M(t) = M0 + Mamp sin(Mfreq t)")],
-        mfreq: RealVar = [Decl::parameter("Mfreq", 7, 3.0 * PI).tunable().unit("rad/s")
+        mfreq: RealVar = [Decl::real_param(arm::MASS_FREQUENCY, 7).tunable().unit("rad/s")
             .doc("angular frequency of the link-mass variation")],
     }
 }
@@ -120,8 +123,8 @@ declare_block! {
 /// Default initial motor angle: the arm at rest at q = pi/6, the spring holding gravity with
 /// the default M0, g, L, k (docs/formulation.md D10): pi/6 + M0 g L sin(pi/6) / k.
 const X3_AT_REST: f64 = {
-    let p = PLANT_PHYSICS;
-    PI / 6.0 + p.m0.real_start() * p.g.real_start() * p.l.real_start() * 0.5 / p.k.real_start()
+    use arm::{GRAVITY, LENGTH, MASS_MEAN, STIFFNESS};
+    PI / 6.0 + MASS_MEAN.default * GRAVITY.default * LENGTH.default * 0.5 / STIFFNESS.default
 };
 
 declare_block! {
@@ -176,43 +179,42 @@ declare_block! {
 declare_block! {
     /// Every controller parameter.
     pub struct ControllerParameterVars, ControllerParameterDecls = CONTROLLER_PARAMETERS {
-        fuzzy_model: IntVar = [Decl::enumeration("fuzzyModel", 0, &FUZZY_MODEL, 1)
+        fuzzy_model: IntVar = [Decl::enum_param(ctl::FUZZY_MODEL, 0, &FUZZY_MODEL)
             .doc("TS rule base: 1 = EFM (exact sector, 2 rules), 2 = LFM (linearization, 3 rules)")],
-        adaptive: BoolVar = [Decl::boolean("adaptive", 0, true).tunable()
+        adaptive: BoolVar = [Decl::bool_param(ctl::ADAPTIVE, 0).tunable()
             .doc("adapt the PDC gains online; false = fixed nominal-gain PDC baseline")],
-        omega0: RealVar = [Decl::parameter("omega0", 0, 40.0).unit("rad/s").above(0.0).at_most(80.0)
+        omega0: RealVar = [Decl::real_param(ctl::OMEGA0, 0).unit("rad/s")
             .doc("reference-model speed: characteristic polynomial s^4 + 5w s^3 + 10w^2 s^2 + 10w^3 s + 4w^4 (w = 1 is the paper's Eq. 39)")],
-        gamma_bar: RealVar = [Decl::parameter("gammaBar", 1, 300.0).tunable().at_least(0.0)
+        gamma_bar: RealVar = [Decl::real_param(ctl::GAMMA_BAR, 1).tunable()
             .doc("normalised adaptation gain; the law uses gamma = gammaBar omega0^5 / bhat")],
-        sigma: RealVar = [Decl::parameter("sigma", 2, 0.1).tunable().unit("1/s").at_least(0.0)
+        sigma: RealVar = [Decl::real_param(ctl::SIGMA, 2).tunable().unit("1/s")
             .doc("sigma-modification rate pulling the gains toward their initial values")],
-        normalized: BoolVar = [Decl::boolean("normalized", 1, true).tunable()
+        normalized: BoolVar = [Decl::bool_param(ctl::NORMALIZED, 1).tunable()
             .doc("divide the adaptive law by 1 + z'Gphi z + gr r^2 (normalised gradient)")],
         q1: [RealVar; 4] as [Decl; 4] = [
-            Decl::parameter("Q1[1]", 3, 1.0).above(0.0)
+            Decl::real_param(ctl::Q1[0], 3)
                 .doc("Q1 diagonal entry 1 of the Lyapunov equation A1'P1 + P1A1 = -Q1 (omega0 = 1 model)"),
-            Decl::parameter("Q1[2]", 4, 1.0).above(0.0).doc("Q1 diagonal entry 2"),
-            Decl::parameter("Q1[3]", 5, 1.0).above(0.0).doc("Q1 diagonal entry 3"),
-            Decl::parameter("Q1[4]", 6, 1.0).above(0.0).doc("Q1 diagonal entry 4"),
+            Decl::real_param(ctl::Q1[1], 4).doc("Q1 diagonal entry 2"),
+            Decl::real_param(ctl::Q1[2], 5).doc("Q1 diagonal entry 3"),
+            Decl::real_param(ctl::Q1[3], 6).doc("Q1 diagonal entry 4"),
         ],
-        ihat: RealVar = [Decl::parameter("Ihat", 7, 0.03).unit("kg.m2").above(0.0)
+        ihat: RealVar = [Decl::real_param(ctl::IHAT, 7).unit("kg.m2")
             .doc("nominal link inertia for the initial gains")],
-        jhat: RealVar = [Decl::parameter("Jhat", 8, 0.004).unit("kg.m2").above(0.0)
+        jhat: RealVar = [Decl::real_param(ctl::JHAT, 8).unit("kg.m2")
             .doc("nominal rotor inertia for the initial gains")],
-        lhat: RealVar = [Decl::parameter("Lhat", 9, 1.0).unit("m").at_least(0.0)
+        lhat: RealVar = [Decl::real_param(ctl::LHAT, 9).unit("m")
             .doc("nominal centre-of-mass distance for the initial gains")],
-        ghat: RealVar = [Decl::parameter("ghat", 10, 9.8).unit("m/s2").at_least(0.0)
+        ghat: RealVar = [Decl::real_param(ctl::GHAT, 10).unit("m/s2")
             .doc("nominal gravity for the initial gains")],
-        mhat: RealVar = [Decl::parameter("Mhat", 11, 0.2687).unit("kg").at_least(0.0)
+        mhat: RealVar = [Decl::real_param(ctl::MHAT, 11).unit("kg")
             .doc("nominal link mass for the initial gains")],
-        khat: RealVar = [Decl::parameter("khat", 12, 28.0).unit("N.m/rad").above(0.0)
+        khat: RealVar = [Decl::real_param(ctl::KHAT, 12).unit("N.m/rad")
             .doc("nominal joint stiffness for the initial gains (the paper's k(0) = 28)")],
-        omega_sector: RealVar = [Decl::parameter("Omega", 13, 2.85).unit("rad").above(0.0).below(PI)
-            .because(": sin(x)/x must stay positive on the sector")
+        omega_sector: RealVar = [Decl::real_param(ctl::OMEGA_SECTOR, 13).unit("rad")
             .doc("EFM sector half-width: alpha = sin(Omega)/Omega, must lie in (0, pi)")],
-        u_max: RealVar = [Decl::parameter("uMax", 14, 10.0).tunable().unit("N.m").above(0.0)
+        u_max: RealVar = [Decl::real_param(ctl::U_MAX, 14).tunable().unit("N.m")
             .doc("torque limit: u is clamped to [-uMax, uMax]")],
-        reference_from_plant: BoolVar = [Decl::boolean("referenceFromPlant", 2, false)
+        reference_from_plant: BoolVar = [Decl::bool_param(ctl::REFERENCE_FROM_PLANT, 2)
             .doc("start the reference model at the measured [x1, x2, 0, 0] instead of at [qd, qd_d1, qd_d2, qd_d3], so e(0) = 0 and the reference model itself carries the arm to qd")],
     }
 }
@@ -276,7 +278,7 @@ declare_block! {
             .doc("angular frequency of the sine")],
         rise_time: RealVar = [Decl::parameter("qdRiseTime", 2, 2.0).unit("s").above(0.0)
             .doc("duration of the smooth step's rise")],
-        control_period: RealVar = [Decl::parameter("controlPeriod", 3, 1e-3).unit("s").above(0.0).at_most(2e-3)
+        control_period: RealVar = [Decl::real_param(ctl::CONTROL_PERIOD, 3).unit("s")
             .doc("fixed sample period of the internal controller, whatever the communication step")],
     }
 }
@@ -284,15 +286,15 @@ declare_block! {
 declare_block! {
     /// The plant's sensor model (defaults: exact sensors).
     pub struct SensorVars, SensorDecls = SENSOR_PARAMETERS {
-        link_counts: IntVar = [Decl::integer("linkEncoderCounts", 0, 0).at_least(0.0)
+        link_counts: IntVar = [Decl::int_param(arm::LINK_COUNTS, 0)
             .doc("link encoder counts per revolution: the measured link angle is rounded to 2 pi / counts (0 = exact)")],
-        motor_counts: IntVar = [Decl::integer("motorEncoderCounts", 1, 0).at_least(0.0)
+        motor_counts: IntVar = [Decl::int_param(arm::MOTOR_COUNTS, 1)
             .doc("motor encoder counts per revolution: the measured motor angle is rounded to 2 pi / counts (0 = exact)")],
-        velocity: IntVar = [Decl::enumeration("velocitySensor", 2, &VELOCITY_SENSOR, 1)
+        velocity: IntVar = [Decl::enum_param(arm::VELOCITY_SENSOR, 2, &VELOCITY_SENSOR)
             .doc("measured velocities: 1 = tachometer (true velocity + Gaussian noise velocityNoise), 2 = backward difference of the measured angles")],
-        seed: IntVar = [Decl::integer("noiseSeed", 3, 1).at_least(0.0)
+        seed: IntVar = [Decl::int_param(arm::NOISE_SEED, 3)
             .doc("seed of the sensor-noise generator (same seed, same noise)")],
-        noise: RealVar = [Decl::parameter("velocityNoise", 0, 0.0).unit("rad/s").at_least(0.0)
+        noise: RealVar = [Decl::real_param(arm::VELOCITY_NOISE, 0).unit("rad/s")
             .doc("standard deviation of the tachometer noise on both velocities, per sample")],
     }
 }
@@ -312,13 +314,13 @@ declare_block! {
 declare_block! {
     /// The controller's estimator of the link-side coordinates and its design.
     pub struct EstimatorVars, EstimatorDecls = ESTIMATOR_PARAMETERS {
-        kind: IntVar = [Decl::enumeration("estimator", 0, &ESTIMATOR, 3)
+        kind: IntVar = [Decl::enum_param(ctl::ESTIMATOR, 0, &ESTIMATOR)
             .doc("source of the link acceleration and jerk: 1 = extended-state observer on the measured link angle, 2 = backward differences of the measured link velocity, 3 = observers on both encoders with the stiffness identified online (default)")],
-        bandwidth: RealVar = [Decl::parameter("esoBandwidth", 0, 150.0).unit("rad/s").above(0.0).at_most(600.0)
+        bandwidth: RealVar = [Decl::real_param(ctl::ESO_BANDWIDTH, 0).unit("rad/s")
             .doc("ESO bandwidth: its error poles sit near this value (faster tracks the disturbance better and passes more encoder noise)")],
-        stiffness: RealVar = [Decl::parameter("esoStiffness", 1, 40.0).unit("N.m/rad").above(0.0)
+        stiffness: RealVar = [Decl::real_param(ctl::ESO_STIFFNESS, 1).unit("N.m/rad")
             .doc("upper bound of the true joint stiffness; the ESO input gain is esoStiffness/(Ihat Jhat) and must not underestimate the true one")],
-        compensation: BoolVar = [Decl::boolean("disturbanceCompensation", 0, false).tunable()
+        compensation: BoolVar = [Decl::bool_param(ctl::DISTURBANCE_COMPENSATION, 0).tunable()
             .doc("subtract the ESO's lumped-disturbance estimate fHat/b0 from the torque")],
     }
 }
@@ -326,13 +328,13 @@ declare_block! {
 declare_block! {
     /// Friction of the arm (defaults 0: the frictionless arm of the paper).
     pub struct PlantFrictionVars, PlantFrictionDecls = PLANT_FRICTION {
-        link_damping: RealVar = [Decl::parameter("bLink", 0, 0.0).tunable().unit("N.m.s/rad").at_least(0.0)
+        link_damping: RealVar = [Decl::real_param(arm::LINK_DAMPING, 0).tunable().unit("N.m.s/rad")
             .doc("viscous friction on the link: torque -bLink x2")],
-        motor_damping: RealVar = [Decl::parameter("bMotor", 1, 0.0).tunable().unit("N.m.s/rad").at_least(0.0)
+        motor_damping: RealVar = [Decl::real_param(arm::MOTOR_DAMPING, 1).tunable().unit("N.m.s/rad")
             .doc("viscous friction on the motor: torque -bMotor x4")],
-        coulomb: RealVar = [Decl::parameter("tauCoulomb", 2, 0.0).tunable().unit("N.m").at_least(0.0)
+        coulomb: RealVar = [Decl::real_param(arm::COULOMB_TORQUE, 2).tunable().unit("N.m")
             .doc("Coulomb friction on the motor, smooth: torque -tauCoulomb tanh(x4 / coulombVelocity)")],
-        coulomb_velocity: RealVar = [Decl::parameter("coulombVelocity", 3, 0.01).tunable().unit("rad/s").above(0.0)
+        coulomb_velocity: RealVar = [Decl::real_param(arm::COULOMB_VELOCITY, 3).tunable().unit("rad/s")
             .doc("velocity scale of the smooth Coulomb friction (the tanh reaches 76 % of tauCoulomb at this speed)")],
     }
 }
@@ -340,25 +342,25 @@ declare_block! {
 declare_block! {
     /// The encoder estimator and the stiffness identifier (estimator = 3).
     pub struct RobustVars, RobustDecls = ROBUST_PARAMETERS {
-        bandwidth: RealVar = [Decl::parameter("observerBandwidth", 0, 120.0).unit("rad/s").above(0.0).at_most(600.0)
+        bandwidth: RealVar = [Decl::real_param(ctl::OBSERVER_BANDWIDTH, 0).unit("rad/s")
             .doc("bandwidth of the two joint-side observers of estimator 3: faster follows the lumped terms better and passes more encoder noise into the torque")],
-        tachometer_noise: RealVar = [Decl::parameter("tachometerNoise", 1, 1e-2).unit("rad/s").at_least(0.0)
+        tachometer_noise: RealVar = [Decl::real_param(ctl::TACHOMETER_NOISE, 1).unit("rad/s")
             .doc("standard deviation of the tachometer noise per sample, used when useTachometers (0 = exact)")],
-        angle_noise: RealVar = [Decl::parameter("angleNoise", 2, 2.77e-5).unit("rad").above(0.0)
+        angle_noise: RealVar = [Decl::real_param(ctl::ANGLE_NOISE, 2).unit("rad")
             .doc("standard deviation of the angle measurements (2.77e-5 rad: the quantisation of a 16-bit encoder); only its ratio to tachometerNoise matters")],
-        k_min: RealVar = [Decl::parameter("kMin", 3, 5.0).unit("N.m/rad").above(0.0)
+        k_min: RealVar = [Decl::real_param(ctl::K_MIN, 3).unit("N.m/rad")
             .doc("lower physical bound of the joint stiffness: the identified kEstimate stays in [kMin, kMax]")],
-        k_max: RealVar = [Decl::parameter("kMax", 4, 120.0).unit("N.m/rad").above(0.0)
+        k_max: RealVar = [Decl::real_param(ctl::K_MAX, 4).unit("N.m/rad")
             .doc("upper physical bound of the joint stiffness")],
-        id_bandwidth: RealVar = [Decl::parameter("identificationBandwidth", 5, 20.0).unit("rad/s").above(0.0).at_most(200.0)
+        id_bandwidth: RealVar = [Decl::real_param(ctl::IDENTIFICATION_BANDWIDTH, 5).unit("rad/s")
             .doc("bandwidth of the identifier's regressor filter lambda^2/(s + lambda)^2")],
-        id_memory: RealVar = [Decl::parameter("identificationMemory", 6, 2.0).unit("s").above(0.0)
+        id_memory: RealVar = [Decl::real_param(ctl::IDENTIFICATION_MEMORY, 6).unit("s")
             .doc("forgetting time constant of the stiffness identifier (recursive least squares)")],
-        startup_time: RealVar = [Decl::parameter("startupTime", 7, 1.0).unit("s").at_least(0.0)
+        startup_time: RealVar = [Decl::real_param(ctl::STARTUP_TIME, 7).unit("s")
             .doc("the reference starts at the measured link angle and blends into qd along a smooth step over this time (0 = start on qd)")],
-        use_tachometers: BoolVar = [Decl::boolean("useTachometers", 0, false)
+        use_tachometers: BoolVar = [Decl::bool_param(ctl::USE_TACHOMETERS, 0)
             .doc("fuse the measured velocities x[2], x[4] into the observers with tachometerNoise (default: not trusted, velocities from the encoders)")],
-        identify: BoolVar = [Decl::boolean("identifyStiffness", 1, true)
+        identify: BoolVar = [Decl::bool_param(ctl::IDENTIFY_STIFFNESS, 1)
             .doc("identify the joint stiffness online from the motor side (with adaptive; estimator 3)")],
     }
 }
@@ -388,7 +390,7 @@ declare_block! {
 declare_block! {
     /// The controller FMU's sample period.
     pub struct SamplePeriodVars, SamplePeriodDecls = SAMPLE_PERIOD {
-        period: RealVar = [Decl::parameter("controlPeriod", 0, 1e-3).unit("s").above(0.0).at_most(2e-3)
+        period: RealVar = [Decl::real_param(ctl::CONTROL_PERIOD, 0).unit("s")
             .sample_period()
             .doc("sample period the controller is designed for; a communication step longer than it is refused, shorter steps hold the torque between samples")],
     }

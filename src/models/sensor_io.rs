@@ -1,15 +1,18 @@
 //! Reading the sensor model's parameters and writing the measured outputs: shared by the plant
 //! FMU and the closed-loop FMU so both measure identically.
 
-use super::declarations::{SensorOutputVars, SensorVars};
+use super::declarations::{SensorOutputVars, SensorVars, VELOCITY_SENSOR};
 use crate::engine::values::Values;
-use crate::plant::sensor::{SensorConfig, Sensors};
+use crate::plant::sensor::{SensorConfig, Sensors, VelocitySensor};
 
 pub fn read_sensors(v: &Values, s: &SensorVars) -> Result<Sensors, String> {
+    let item = v.integer(s.velocity);
+    let velocity = VelocitySensor::from_item(item)
+        .ok_or_else(|| VELOCITY_SENSOR.refusal("velocitySensor", item))?;
     let config = SensorConfig::from_parameters(
         v.integer(s.link_counts),
         v.integer(s.motor_counts),
-        v.integer(s.velocity),
+        velocity,
         v.real(s.noise),
         v.integer(s.seed),
     )?;

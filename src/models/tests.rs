@@ -1,5 +1,5 @@
-//! The declared defaults make sense as a whole (the Rust defaults of `control/` and `plant/` are
-//! read from the declarations, so they cannot disagree with the XML): they pass their own
+//! The declared defaults make sense as a whole (the declarations publish the defaults of
+//! `control/defaults.rs` and `plant/defaults.rs`, so they cannot disagree with the XML): they pass their own
 //! validation, and the default initial state is the arm at rest (docs/formulation.md D10).
 
 use super::declarations::PLANT_START;

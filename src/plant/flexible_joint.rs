@@ -1,9 +1,10 @@
 //! Dynamics of the flexible-joint arm. State x = [q1, q̇1, q2, q̇2] (link angle and velocity, motor
 //! angle and velocity); the link mass varies in time as M(t) = M0 + Mamp·sin(Mfreq·t).
-//! Defaults and ranges come from the FMU's declarations (`crate::models::declarations`).
+//! Defaults and ranges are the constants of [`super::defaults`] (the FMU declarations publish
+//! the same constants).
 
-use crate::fmi::declaration::Decl;
-use crate::models::declarations::{PLANT_FRICTION as F, PLANT_PHYSICS as P};
+use super::defaults as d;
+use crate::param::Param;
 
 /// Largest friction rate (1/s) accepted: the RK4 path then needs sub-steps of at least 0.5 µs.
 pub const MAX_FRICTION_RATE: f64 = 1e5;
@@ -41,18 +42,18 @@ impl Default for FlexibleJointParams {
     /// The paper's Eq. (42) with the time-varying mass of Section 4.
     fn default() -> Self {
         Self {
-            link_inertia: P.i.real_start(),
-            rotor_inertia: P.j.real_start(),
-            length: P.l.real_start(),
-            gravity: P.g.real_start(),
-            stiffness: P.k.real_start(),
-            mass_mean: P.m0.real_start(),
-            mass_amplitude: P.mamp.real_start(),
-            mass_frequency: P.mfreq.real_start(),
-            link_damping: F.link_damping.real_start(),
-            motor_damping: F.motor_damping.real_start(),
-            coulomb_torque: F.coulomb.real_start(),
-            coulomb_velocity: F.coulomb_velocity.real_start(),
+            link_inertia: d::LINK_INERTIA.default,
+            rotor_inertia: d::ROTOR_INERTIA.default,
+            length: d::LENGTH.default,
+            gravity: d::GRAVITY.default,
+            stiffness: d::STIFFNESS.default,
+            mass_mean: d::MASS_MEAN.default,
+            mass_amplitude: d::MASS_AMPLITUDE.default,
+            mass_frequency: d::MASS_FREQUENCY.default,
+            link_damping: d::LINK_DAMPING.default,
+            motor_damping: d::MOTOR_DAMPING.default,
+            coulomb_torque: d::COULOMB_TORQUE.default,
+            coulomb_velocity: d::COULOMB_VELOCITY.default,
         }
     }
 }
@@ -62,19 +63,19 @@ impl FlexibleJointParams {
     /// negative stiffness or mass) or not a number: each against its declared range, then the
     /// one condition that couples two parameters.
     pub fn validate(&self) -> Result<(), String> {
-        Decl::check_all(&[
-            (P.i, self.link_inertia),
-            (P.j, self.rotor_inertia),
-            (P.l, self.length),
-            (P.g, self.gravity),
-            (P.k, self.stiffness),
-            (P.m0, self.mass_mean),
-            (P.mamp, self.mass_amplitude),
-            (P.mfreq, self.mass_frequency),
-            (F.link_damping, self.link_damping),
-            (F.motor_damping, self.motor_damping),
-            (F.coulomb, self.coulomb_torque),
-            (F.coulomb_velocity, self.coulomb_velocity),
+        Param::check_all(&[
+            (d::LINK_INERTIA, self.link_inertia),
+            (d::ROTOR_INERTIA, self.rotor_inertia),
+            (d::LENGTH, self.length),
+            (d::GRAVITY, self.gravity),
+            (d::STIFFNESS, self.stiffness),
+            (d::MASS_MEAN, self.mass_mean),
+            (d::MASS_AMPLITUDE, self.mass_amplitude),
+            (d::MASS_FREQUENCY, self.mass_frequency),
+            (d::LINK_DAMPING, self.link_damping),
+            (d::MOTOR_DAMPING, self.motor_damping),
+            (d::COULOMB_TORQUE, self.coulomb_torque),
+            (d::COULOMB_VELOCITY, self.coulomb_velocity),
         ])?;
         if self.friction_rate() > MAX_FRICTION_RATE {
             return Err(format!(

@@ -1,6 +1,7 @@
 //! The single-link flexible-joint arm of the paper, Eq. (27) with docs/formulation.md D1 (k/J in row 4), and the
 //! fixed-step integrator that advances it over a communication step with the torque held.
 
+pub mod defaults;
 pub mod flexible_joint;
 pub mod integrator;
 pub mod sensor;

@@ -5,8 +5,7 @@
 
 use std::f64::consts::PI;
 
-use crate::fmi::declaration::Decl;
-use crate::models::declarations::{SENSOR_PARAMETERS as P, VELOCITY_SENSOR};
+use super::defaults as d;
 
 /// How the measured velocities are obtained.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -46,34 +45,31 @@ impl Default for SensorConfig {
     /// Exact sensors, from the declarations.
     fn default() -> Self {
         Self {
-            link_counts: P.link_counts.int_start() as u32,
-            motor_counts: P.motor_counts.int_start() as u32,
-            velocity: VelocitySensor::from_item(P.velocity.int_start())
+            link_counts: d::LINK_COUNTS.default as u32,
+            motor_counts: d::MOTOR_COUNTS.default as u32,
+            velocity: VelocitySensor::from_item(d::VELOCITY_SENSOR.default)
                 .unwrap_or(VelocitySensor::Tachometer),
-            velocity_noise: P.noise.real_start(),
-            seed: P.seed.int_start() as u64,
+            velocity_noise: d::VELOCITY_NOISE.default,
+            seed: d::NOISE_SEED.default as u64,
         }
     }
 }
 
 impl SensorConfig {
     /// The configuration from the FMU's integer codes and noise level, each checked against its
-    /// declared range.
+    /// range in [`super::defaults`] (the caller maps the `velocitySensor` item with
+    /// [`VelocitySensor::from_item`] and words its refusal with the enumeration's item names).
     pub fn from_parameters(
         link_counts: i32,
         motor_counts: i32,
-        velocity: i32,
+        velocity: VelocitySensor,
         velocity_noise: f64,
         seed: i32,
     ) -> Result<Self, String> {
-        Decl::check_all(&[
-            (P.link_counts, link_counts as f64),
-            (P.motor_counts, motor_counts as f64),
-            (P.seed, seed as f64),
-            (P.noise, velocity_noise),
-        ])?;
-        let velocity = VelocitySensor::from_item(velocity)
-            .ok_or_else(|| VELOCITY_SENSOR.refusal("velocitySensor", velocity))?;
+        d::LINK_COUNTS.check(link_counts)?;
+        d::MOTOR_COUNTS.check(motor_counts)?;
+        d::NOISE_SEED.check(seed)?;
+        d::VELOCITY_NOISE.check(velocity_noise)?;
         Ok(Self {
             link_counts: link_counts as u32,
             motor_counts: motor_counts as u32,
@@ -233,12 +229,15 @@ mod tests {
 
     #[test]
     fn parameters_are_checked_against_their_declarations() {
-        assert!(SensorConfig::from_parameters(65536, 0, 2, 0.01, 3).is_ok());
-        let err = SensorConfig::from_parameters(-1, 0, 1, 0.0, 1).unwrap_err();
+        let tacho = VelocitySensor::Tachometer;
+        let diff = VelocitySensor::EncoderDifference;
+        assert!(SensorConfig::from_parameters(65536, 0, diff, 0.01, 3).is_ok());
+        let err = SensorConfig::from_parameters(-1, 0, tacho, 0.0, 1).unwrap_err();
         assert!(err.starts_with("linkEncoderCounts"), "{err}");
-        let err = SensorConfig::from_parameters(0, 0, 3, 0.0, 1).unwrap_err();
-        assert!(err.starts_with("velocitySensor"), "{err}");
-        let err = SensorConfig::from_parameters(0, 0, 1, f64::NAN, 1).unwrap_err();
+        let err = SensorConfig::from_parameters(0, 0, tacho, 0.0, -2).unwrap_err();
+        assert!(err.starts_with("noiseSeed"), "{err}");
+        assert_eq!(VelocitySensor::from_item(3), None);
+        let err = SensorConfig::from_parameters(0, 0, tacho, f64::NAN, 1).unwrap_err();
         assert!(err.starts_with("velocityNoise"), "{err}");
         assert_eq!(
             SensorConfig::default().link_counts,
