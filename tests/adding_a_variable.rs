@@ -121,17 +121,26 @@ fn the_new_output_is_dispatched_by_its_value_reference() {
         false,
     );
     let mut inst = Instance::new(spec(), log);
-    assert_eq!(inst.setup_experiment(None, 0.0, None), Status::Ok);
-    assert_eq!(inst.enter_initialization_mode(), Status::Ok);
-    assert_eq!(inst.set_real(&[0], &[0.3]), Status::Ok); // x[1]: off the reference
-    assert_eq!(inst.exit_initialization_mode(), Status::Ok);
-    assert_eq!(inst.do_step(0.0, 1e-3), Status::Ok);
+    assert_eq!(
+        inst.setup_experiment("fmi2SetupExperiment", None, 0.0, None),
+        Status::Ok
+    );
+    assert_eq!(
+        inst.enter_initialization_mode("fmi2EnterInitializationMode"),
+        Status::Ok
+    );
+    assert_eq!(inst.set_real("fmi2SetReal", &[0], &[0.3]), Status::Ok); // x[1]: off the reference
+    assert_eq!(
+        inst.exit_initialization_mode("fmi2ExitInitializationMode"),
+        Status::Ok
+    );
+    assert_eq!(inst.do_step("fmi2DoStep", 0.0, 1e-3), Status::Ok);
     let mut out = [0.0; 2];
-    assert_eq!(inst.get_real(&[9, 63], &mut out), Status::Ok); // u, uAbs
+    assert_eq!(inst.get_real("fmi2GetReal", &[9, 63], &mut out), Status::Ok); // u, uAbs
     assert!(out[0] != 0.0, "the controller should act: u = {}", out[0]);
     assert_eq!(out[1], out[0].abs());
     assert_eq!(
-        inst.set_real(&[63], &[1.0]),
+        inst.set_real("fmi2SetReal", &[63], &[1.0]),
         Status::Error,
         "outputs are not settable"
     );

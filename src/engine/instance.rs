@@ -1,6 +1,7 @@
 //! One FMU instance: the state machine, the variable values, the model, and every operation a
 //! master can ask for, in safe Rust. The bindings turn C pointers into slices and call these
-//! methods; messages name the FMI 2.0 functions (the FMI 3.0 binding's sink renames them).
+//! methods, each with the name of the C function the master called (`function`), which every
+//! message of the call starts with: fmi2DoStep under FMI 2.0, fmi3DoStep under FMI 3.0.
 
 use super::logger::Log;
 use super::model::{Model, ModelSpec, StepError};
@@ -124,27 +125,28 @@ impl Instance {
     /// check naming the value refused.
     pub fn setup_experiment(
         &mut self,
+        function: &str,
         tolerance: Option<f64>,
         start: f64,
         stop: Option<f64>,
     ) -> Status {
-        if let Err(s) = self.guard(Call::SetupExperiment, "fmi2SetupExperiment") {
+        if let Err(s) = self.guard(Call::SetupExperiment, function) {
             return s;
         }
         if !start.is_finite() {
-            return self.fail(&format!(
-                "fmi2SetupExperiment: startTime = {start} is not finite"
-            ));
+            return self.fail(&format!("{function}: startTime = {start} is not finite"));
         }
         if let Some(stop) = stop {
             if !(stop.is_finite() && stop >= start) {
-                return self.fail(&format!("fmi2SetupExperiment: stopTime = {stop} must be finite and >= startTime = {start}"));
+                return self.fail(&format!(
+                    "{function}: stopTime = {stop} must be finite and >= startTime = {start}"
+                ));
             }
         }
         if let Some(tol) = tolerance {
             if !(tol.is_finite() && tol > 0.0) {
                 return self.fail(&format!(
-                    "fmi2SetupExperiment: tolerance = {tol} must be finite and > 0"
+                    "{function}: tolerance = {tol} must be finite and > 0"
                 ));
             }
         }
@@ -167,8 +169,7 @@ impl Instance {
     }
 
     /// fmi2EnterInitializationMode.
-    pub fn enter_initialization_mode(&mut self) -> Status {
-        let function = "fmi2EnterInitializationMode";
+    pub fn enter_initialization_mode(&mut self, function: &str) -> Status {
         self.transition(
             Call::EnterInitializationMode,
             function,
@@ -178,8 +179,8 @@ impl Instance {
 
     /// fmi2ExitInitializationMode: the model checks its parameters and precomputes; Co-Simulation
     /// then steps, Model Exchange enters event mode.
-    pub fn exit_initialization_mode(&mut self) -> Status {
-        if let Err(s) = self.guard(Call::ExitInitializationMode, "fmi2ExitInitializationMode") {
+    pub fn exit_initialization_mode(&mut self, function: &str) -> Status {
+        if let Err(s) = self.guard(Call::ExitInitializationMode, function) {
             return s;
         }
         match self.model.initialize(&mut self.values, self.start_time) {
@@ -193,18 +194,18 @@ impl Instance {
                 self.state = State::StepComplete;
                 Status::Ok
             }
-            Err(e) => self.fail(&format!("fmi2ExitInitializationMode: {e}")),
+            Err(e) => self.fail(&format!("{function}: {e}")),
         }
     }
 
     /// fmi2Terminate.
-    pub fn terminate(&mut self) -> Status {
-        self.transition(Call::Terminate, "fmi2Terminate", State::Terminated)
+    pub fn terminate(&mut self, function: &str) -> Status {
+        self.transition(Call::Terminate, function, State::Terminated)
     }
 
     /// fmi2Reset: back to the instantiated state with start values and a fresh model.
-    pub fn reset(&mut self) -> Status {
-        if let Err(s) = self.guard(Call::Reset, "fmi2Reset") {
+    pub fn reset(&mut self, function: &str) -> Status {
+        if let Err(s) = self.guard(Call::Reset, function) {
             return s;
         }
         self.state = State::Instantiated;
@@ -273,20 +274,20 @@ impl Instance {
     }
 
     /// fmi2GetReal: known references, readable state; calculated outputs refreshed first.
-    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
-        self.get(BaseType::Real, "fmi2GetReal", (vrs, out), |v, i| v.reals[i])
+    pub fn get_real(&mut self, function: &str, vrs: &[u32], out: &mut [f64]) -> Status {
+        self.get(BaseType::Real, function, (vrs, out), |v, i| v.reals[i])
     }
 
     /// fmi2GetInteger (enumerations too).
-    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
-        self.get(BaseType::Integer, "fmi2GetInteger", (vrs, out), |v, i| {
+    pub fn get_integer(&mut self, function: &str, vrs: &[u32], out: &mut [i32]) -> Status {
+        self.get(BaseType::Integer, function, (vrs, out), |v, i| {
             v.integers[i]
         })
     }
 
     /// Booleans cross the C ABI as fmi2Boolean (int): converted here so every path is guarded.
-    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
-        self.get(BaseType::Boolean, "fmi2GetBoolean", (vrs, out), |v, i| {
+    pub fn get_boolean(&mut self, function: &str, vrs: &[u32], out: &mut [i32]) -> Status {
+        self.get(BaseType::Boolean, function, (vrs, out), |v, i| {
             v.booleans[i] as i32
         })
     }
@@ -383,7 +384,7 @@ impl Instance {
     }
 
     /// fmi2SetReal: every value finite, every variable settable in this state, before any write.
-    pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Status {
+    pub fn set_real(&mut self, function: &str, vrs: &[u32], vals: &[f64]) -> Status {
         let finite = |inst: &Self, vr, v: f64| {
             if v.is_finite() {
                 return Ok(());
@@ -394,64 +395,58 @@ impl Instance {
             Err(format!("value {v} for {name} is not finite"))
         };
         let write = |values: &mut Values, i, v| values.reals[i] = v;
-        self.set(BaseType::Real, "fmi2SetReal", (vrs, vals), finite, write)
+        self.set(BaseType::Real, function, (vrs, vals), finite, write)
     }
 
     /// Enumerations are range-checked so a master cannot select rule base 7.
-    pub fn set_integer(&mut self, vrs: &[u32], vals: &[i32]) -> Status {
+    pub fn set_integer(&mut self, function: &str, vrs: &[u32], vals: &[i32]) -> Status {
         let item = |inst: &Self, vr, v| {
             inst.variable(BaseType::Integer, vr)
                 .map_or(Ok(()), |var| check_integer(var, v))
         };
         let write = |values: &mut Values, i, v| values.integers[i] = v;
-        self.set(
-            BaseType::Integer,
-            "fmi2SetInteger",
-            (vrs, vals),
-            item,
-            write,
-        )
+        self.set(BaseType::Integer, function, (vrs, vals), item, write)
     }
 
     /// fmi2SetBoolean.
-    pub fn set_boolean(&mut self, vrs: &[u32], vals: &[i32]) -> Status {
+    pub fn set_boolean(&mut self, function: &str, vrs: &[u32], vals: &[i32]) -> Status {
         let write = |values: &mut Values, i, v: i32| values.booleans[i] = v != 0;
         let any = |_: &Self, _, _| Ok(());
-        self.set(BaseType::Boolean, "fmi2SetBoolean", (vrs, vals), any, write)
+        self.set(BaseType::Boolean, function, (vrs, vals), any, write)
     }
 
     /// fmi2DoStep from communication point `t` (the FMU's time, within `TIME_TOLERANCE`) over `h`:
     /// the model's step, with every real value put back if it fails or computes a non-finite value
     /// (fmi2Discard naming the variable, the outputs valid at `t`).
-    pub fn do_step(&mut self, t: f64, h: f64) -> Status {
-        if let Err(s) = self.guard(Call::DoStep, "fmi2DoStep") {
+    pub fn do_step(&mut self, function: &str, t: f64, h: f64) -> Status {
+        if let Err(s) = self.guard(Call::DoStep, function) {
             return s;
         }
         if !t.is_finite() || !h.is_finite() {
             return self.fail(&format!(
-                "fmi2DoStep: communication point {t} or step size {h} is not finite"
+                "{function}: communication point {t} or step size {h} is not finite"
             ));
         }
         if h <= 0.0 {
-            return self.fail(&format!("fmi2DoStep: step size {h} must be > 0"));
+            return self.fail(&format!("{function}: step size {h} must be > 0"));
         }
         // The new time must exist and differ from the old one (else time would stop or be inf).
         if !(t + h).is_finite() || t + h <= t {
             return self.fail(&format!(
-                "fmi2DoStep: step size {h} at t = {t} gives no finite later time"
+                "{function}: step size {h} at t = {t} gives no finite later time"
             ));
         }
         let tol = TIME_TOLERANCE * self.time.abs().max(1.0);
         if (t - self.time).abs() > tol {
             return self.fail(&format!(
-                "fmi2DoStep: communication point {t} does not match the FMU's time {}",
+                "{function}: communication point {t} does not match the FMU's time {}",
                 self.time
             ));
         }
         if let Some(stop) = self.stop_time {
             if t + h > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
                 return self.fail(&format!(
-                    "fmi2DoStep: step to {} would pass stopTime {stop}",
+                    "{function}: step to {} would pass stopTime {stop}",
                     t + h
                 ));
             }
@@ -460,7 +455,7 @@ impl Instance {
         match self.model.do_step(&mut self.values, t, h) {
             Ok(()) => {
                 if let Some(vr) = self.values.reals.iter().position(|v| !v.is_finite()) {
-                    return self.discard_non_finite(vr, t, h);
+                    return self.discard_non_finite(function, vr, t, h);
                 }
                 self.time = t + h;
                 self.last_successful_time = self.time;
@@ -471,26 +466,26 @@ impl Instance {
                 last_successful_time,
             }) => {
                 self.log
-                    .log(Status::Discard, &format!("fmi2DoStep: {message}"));
+                    .log(Status::Discard, &format!("{function}: {message}"));
                 self.values.reals.clone_from(&self.step_backup);
                 self.last_successful_time = last_successful_time;
                 self.state = State::StepFailed;
                 Status::Discard
             }
-            Err(StepError::Error(message)) => self.fail(&format!("fmi2DoStep: {message}")),
+            Err(StepError::Error(message)) => self.fail(&format!("{function}: {message}")),
         }
     }
 
     /// A step that computed a non-finite value, whichever model and variable: nothing of it is
     /// exposed (every value goes back to the last successful step) and the master gets
     /// fmi2Discard with the variable's name, so divergence is never reported as fmi2OK.
-    fn discard_non_finite(&mut self, vr: usize, t: f64, h: f64) -> Status {
+    fn discard_non_finite(&mut self, function: &str, vr: usize, t: f64, h: f64) -> Status {
         let name = self
             .directory
             .lookup(self.iface, BaseType::Real, vr as u32)
             .map_or("a real variable", |v| v.name.as_str());
         let message = format!(
-            "fmi2DoStep: {name} = {} at t = {} is not finite: the model diverged; every output \
+            "{function}: {name} = {} at t = {} is not finite: the model diverged; every output \
              keeps its value at t = {t}",
             self.values.reals[vr],
             t + h
@@ -505,12 +500,12 @@ impl Instance {
     // ------------------------------------------------------------ Model Exchange
 
     /// fmi2SetTime (Model Exchange).
-    pub fn set_time(&mut self, t: f64) -> Status {
-        if let Err(s) = self.me_guard(Call::SetTime, "fmi2SetTime") {
+    pub fn set_time(&mut self, function: &str, t: f64) -> Status {
+        if let Err(s) = self.me_guard(Call::SetTime, function) {
             return s;
         }
         if !t.is_finite() {
-            return self.fail(&format!("fmi2SetTime: time {t} is not finite"));
+            return self.fail(&format!("{function}: time {t} is not finite"));
         }
         // No stopTime check: an integrator may evaluate the derivatives a little past it.
         self.time = t;
@@ -543,8 +538,7 @@ impl Instance {
     }
 
     /// fmi2SetContinuousStates: exactly the model's number of states, all finite.
-    pub fn set_continuous_states(&mut self, x: &[f64]) -> Status {
-        let function = "fmi2SetContinuousStates";
+    pub fn set_continuous_states(&mut self, function: &str, x: &[f64]) -> Status {
         if let Err(s) = self
             .me_guard(Call::SetContinuousStates, function)
             .and_then(|_| self.check_state_count(x.len(), function))
@@ -565,8 +559,7 @@ impl Instance {
     }
 
     /// fmi2GetContinuousStates.
-    pub fn get_continuous_states(&mut self, out: &mut [f64]) -> Status {
-        let function = "fmi2GetContinuousStates";
+    pub fn get_continuous_states(&mut self, function: &str, out: &mut [f64]) -> Status {
         if let Err(s) = self
             .me_guard(Call::GetContinuousStates, function)
             .and_then(|_| self.check_state_count(out.len(), function))
@@ -582,8 +575,7 @@ impl Instance {
 
     /// fmi2GetDerivatives at the time, states and inputs the master set; a non-finite derivative is
     /// an error naming it.
-    pub fn get_derivatives(&mut self, out: &mut [f64]) -> Status {
-        let function = "fmi2GetDerivatives";
+    pub fn get_derivatives(&mut self, function: &str, out: &mut [f64]) -> Status {
         if let Err(s) = self
             .me_guard(Call::GetDerivatives, function)
             .and_then(|_| self.check_state_count(out.len(), function))
@@ -614,8 +606,7 @@ impl Instance {
     }
 
     /// The model has no event indicators: only nz = 0 is accepted.
-    pub fn get_event_indicators(&mut self, n: usize) -> Status {
-        let function = "fmi2GetEventIndicators";
+    pub fn get_event_indicators(&mut self, function: &str, n: usize) -> Status {
         if let Err(s) = self.me_guard(Call::GetContinuousStates, function) {
             return s;
         }
@@ -628,8 +619,7 @@ impl Instance {
     }
 
     /// Nominal values: 1 for every state (angles and velocities of order 1).
-    pub fn get_nominals(&mut self, out: &mut [f64]) -> Status {
-        let function = "fmi2GetNominalsOfContinuousStates";
+    pub fn get_nominals(&mut self, function: &str, out: &mut [f64]) -> Status {
         if let Err(s) = self
             .me_guard(Call::GetNominals, function)
             .and_then(|_| self.check_state_count(out.len(), function))
@@ -641,8 +631,8 @@ impl Instance {
     }
 
     /// fmi2EnterEventMode.
-    pub fn enter_event_mode(&mut self) -> Status {
-        if let Err(s) = self.me_guard(Call::EnterEventMode, "fmi2EnterEventMode") {
+    pub fn enter_event_mode(&mut self, function: &str) -> Status {
+        if let Err(s) = self.me_guard(Call::EnterEventMode, function) {
             return s;
         }
         self.state = State::EventMode;
@@ -650,14 +640,13 @@ impl Instance {
     }
 
     /// No discrete states and no time events: the event iteration ends at once.
-    pub fn new_discrete_states(&mut self) -> Status {
-        self.me_guard(Call::NewDiscreteStates, "fmi2NewDiscreteStates")
+    pub fn new_discrete_states(&mut self, function: &str) -> Status {
+        self.me_guard(Call::NewDiscreteStates, function)
             .map_or_else(|s| s, |()| Status::Ok)
     }
 
     /// fmi2EnterContinuousTimeMode.
-    pub fn enter_continuous_time_mode(&mut self) -> Status {
-        let function = "fmi2EnterContinuousTimeMode";
+    pub fn enter_continuous_time_mode(&mut self, function: &str) -> Status {
         if let Err(s) = self.me_guard(Call::EnterContinuousTimeMode, function) {
             return s;
         }
@@ -666,8 +655,8 @@ impl Instance {
     }
 
     /// Nothing happens at an integrator step: no event, no request to terminate.
-    pub fn completed_integrator_step(&mut self) -> Status {
-        self.me_guard(Call::CompletedIntegratorStep, "fmi2CompletedIntegratorStep")
+    pub fn completed_integrator_step(&mut self, function: &str) -> Status {
+        self.me_guard(Call::CompletedIntegratorStep, function)
             .map_or_else(|s| s, |()| Status::Ok)
     }
 

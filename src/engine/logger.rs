@@ -47,8 +47,14 @@ impl Log {
         log
     }
 
-    /// fmi2SetDebugLogging: no categories means all of them.
-    pub fn set_categories(&mut self, on: bool, categories: &[&str]) -> Result<(), String> {
+    /// fmi2SetDebugLogging / fmi3SetDebugLogging (`function`, which a refusal names): no
+    /// categories means all of them.
+    pub fn set_categories(
+        &mut self,
+        function: &str,
+        on: bool,
+        categories: &[&str],
+    ) -> Result<(), String> {
         if categories.is_empty() {
             self.enabled = [on; N];
             return Ok(());
@@ -57,7 +63,7 @@ impl Log {
         let mut enabled = self.enabled;
         for name in categories {
             let category = LogCategory::by_name(name).ok_or_else(|| {
-                format!("fmi2SetDebugLogging: unknown log category \"{name}\"; nothing was changed")
+                format!("{function}: unknown log category \"{name}\"; nothing was changed")
             })?;
             if category == LogCategory::All {
                 enabled = [on; N];

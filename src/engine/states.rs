@@ -81,12 +81,17 @@ fn check(e: &Entry, owner: u64, model: &str) -> Result<(), Refusal> {
     }
 }
 
-/// Registers a new state of `owner`; refused (the snapshot is dropped) beyond the cap.
-pub fn insert(owner: u64, snapshot: Box<Snapshot>) -> Result<FmuState, String> {
+/// Registers a new state of `owner`; refused (the snapshot is dropped) beyond the cap, with a
+/// message that names the standard's function to free states with (`free_function`).
+pub fn insert(
+    owner: u64,
+    snapshot: Box<Snapshot>,
+    free_function: &str,
+) -> Result<FmuState, String> {
     let mut r = registry();
     let count = r.per_owner.get(&owner).copied().unwrap_or(0);
     if count >= MAX_PER_INSTANCE {
-        return Err(format!("this instance already holds {count} live FMU states (the limit); free some with fmi2FreeFMUstate"));
+        return Err(format!("this instance already holds {count} live FMU states (the limit); free some with {free_function}"));
     }
     r.next += 1;
     let token = TAG | r.next;

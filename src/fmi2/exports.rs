@@ -115,7 +115,10 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
                 .map(|&p| CStr::from_ptr(p).to_string_lossy().into_owned())
                 .collect();
             let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-            match inst.log.set_categories(logging_on != FMI2_FALSE, &refs) {
+            match inst
+                .log
+                .set_categories(function, logging_on != FMI2_FALSE, &refs)
+            {
                 Ok(()) => Status::Ok,
                 Err(e) => inst.fail(&e),
             }
@@ -171,7 +174,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     // SAFETY: the master's component; the other arguments are plain values.
     unsafe {
         with_instance(c, "fmi2SetupExperiment", |inst| {
-            inst.setup_experiment(tol, start_time, stop)
+            inst.setup_experiment("fmi2SetupExperiment", tol, start_time, stop)
         })
     }
 }
@@ -183,7 +186,8 @@ macro_rules! component_only {
         #[no_mangle]
         pub unsafe extern "C" fn $name(c: Fmi2Component) -> Status {
             // SAFETY: the master's component, checked by `with_instance`.
-            unsafe { with_instance(c, stringify!($name), $op) }
+            let function = stringify!($name);
+            unsafe { with_instance(c, function, |inst| $op(inst, function)) }
         }
     )*};
 }
@@ -194,8 +198,8 @@ component_only! {
     fmi2Terminate => Instance::terminate;
     fmi2Reset => Instance::reset;
     // fmi2DoStep never returns fmi2Pending, so there is never a step to cancel.
-    fmi2CancelStep => |inst: &mut Instance| {
-        inst.guard(Call::CancelStep, "fmi2CancelStep").map_or_else(|s| s, |()| Status::Ok)
+    fmi2CancelStep => |inst: &mut Instance, function| {
+        inst.guard(Call::CancelStep, function).map_or_else(|s| s, |()| Status::Ok)
     };
 }
 
@@ -208,7 +212,7 @@ pub unsafe extern "C" fn fmi2DoStep(
     _no_set_prior: Fmi2Boolean,
 ) -> Status {
     // SAFETY: the master's component; t and h are plain values.
-    unsafe { with_instance(c, "fmi2DoStep", |inst| inst.do_step(t, h)) }
+    unsafe { with_instance(c, "fmi2DoStep", |inst| inst.do_step("fmi2DoStep", t, h)) }
 }
 
 // ---------------------------------------------------------------- FMU state

@@ -52,7 +52,7 @@ pub unsafe fn get<T>(
     c: Fmi2Component,
     function: &'static str,
     (vr, n, value): (*const Fmi2ValueReference, usize, *mut T),
-    op: fn(&mut Instance, &[u32], &mut [T]) -> Status,
+    op: fn(&mut Instance, &str, &[u32], &mut [T]) -> Status,
 ) -> Status {
     // SAFETY: the caller (the export) passes the master's component and arrays of n elements.
     unsafe {
@@ -61,7 +61,7 @@ pub unsafe fn get<T>(
                 return too_large(inst, function, n);
             }
             match (slice(vr, n), slice_mut(value, n)) {
-                (Some(vr), Some(out)) => op(inst, vr, out),
+                (Some(vr), Some(out)) => op(inst, function, vr, out),
                 _ => null_array(inst, function),
             }
         })
@@ -76,7 +76,7 @@ pub unsafe fn set<T>(
     c: Fmi2Component,
     function: &'static str,
     (vr, n, value): (*const Fmi2ValueReference, usize, *const T),
-    op: fn(&mut Instance, &[u32], &[T]) -> Status,
+    op: fn(&mut Instance, &str, &[u32], &[T]) -> Status,
 ) -> Status {
     // SAFETY: the caller (the export) passes the master's component and arrays of n elements.
     unsafe {
@@ -85,7 +85,7 @@ pub unsafe fn set<T>(
                 return too_large(inst, function, n);
             }
             match (slice(vr, n), slice(value, n)) {
-                (Some(vr), Some(v)) => op(inst, vr, v),
+                (Some(vr), Some(v)) => op(inst, function, vr, v),
                 _ => null_array(inst, function),
             }
         })
@@ -184,7 +184,7 @@ pub unsafe fn register(
     out: *mut Fmi2FmuState,
     function: &str,
 ) -> Status {
-    match states::insert(inst.id, Box::new(snap)) {
+    match states::insert(inst.id, Box::new(snap), "fmi2FreeFMUstate") {
         Ok(token) => {
             // SAFETY: the caller's contract.
             unsafe { *out = token };

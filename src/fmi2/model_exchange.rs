@@ -30,7 +30,7 @@ pub struct EventInfo {
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetTime(c: Fmi2Component, time: Fmi2Real) -> Status {
     // SAFETY: the master's component, checked by `with_instance`; time is a plain value.
-    unsafe { with_instance(c, "fmi2SetTime", |inst| inst.set_time(time)) }
+    unsafe { with_instance(c, "fmi2SetTime", |inst| inst.set_time("fmi2SetTime", time)) }
 }
 
 /// `fmi2SetContinuousStates` of fmi2Functions.h.
@@ -44,7 +44,7 @@ pub unsafe extern "C" fn fmi2SetContinuousStates(
     // SAFETY: FMI requires x to hold nx elements; `slice` refuses null with nx > 0.
     unsafe {
         with_instance(c, function, |inst| match slice(x, nx) {
-            Some(x) => inst.set_continuous_states(x),
+            Some(x) => inst.set_continuous_states(function, x),
             None => null_array(inst, function),
         })
     }
@@ -60,7 +60,7 @@ macro_rules! real_vectors {
             // SAFETY: FMI requires out to hold n writable elements; null refused when n > 0.
             unsafe {
                 with_instance(c, function, |inst| match slice_mut(out, n) {
-                    Some(out) => $op(inst, out),
+                    Some(out) => $op(inst, function, out),
                     None => null_array(inst, function),
                 })
             }
@@ -83,9 +83,8 @@ pub unsafe extern "C" fn fmi2GetEventIndicators(
 ) -> Status {
     // SAFETY: the master's component; the array is never written (the model has none).
     unsafe {
-        with_instance(c, "fmi2GetEventIndicators", |inst| {
-            inst.get_event_indicators(ni)
-        })
+        let function = "fmi2GetEventIndicators";
+        with_instance(c, function, |inst| inst.get_event_indicators(function, ni))
     }
 }
 
@@ -93,19 +92,21 @@ pub unsafe extern "C" fn fmi2GetEventIndicators(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterEventMode(c: Fmi2Component) -> Status {
     // SAFETY: the master's component, checked by `with_instance`.
-    unsafe { with_instance(c, "fmi2EnterEventMode", Instance::enter_event_mode) }
+    let function = "fmi2EnterEventMode";
+    // SAFETY: as above.
+    unsafe { with_instance(c, function, |inst| inst.enter_event_mode(function)) }
 }
 
 /// `fmi2EnterContinuousTimeMode` of fmi2Functions.h.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: Fmi2Component) -> Status {
     // SAFETY: the master's component, checked by `with_instance`.
+    let function = "fmi2EnterContinuousTimeMode";
+    // SAFETY: as above.
     unsafe {
-        with_instance(
-            c,
-            "fmi2EnterContinuousTimeMode",
-            Instance::enter_continuous_time_mode,
-        )
+        with_instance(c, function, |inst| {
+            inst.enter_continuous_time_mode(function)
+        })
     }
 }
 
@@ -119,7 +120,7 @@ pub unsafe extern "C" fn fmi2NewDiscreteStates(c: Fmi2Component, info: *mut Even
             if info.is_null() {
                 return inst.fail("fmi2NewDiscreteStates: fmi2EventInfo pointer is null");
             }
-            let status = inst.new_discrete_states();
+            let status = inst.new_discrete_states(function);
             if status == Status::Ok {
                 info.write(EventInfo {
                     new_discrete_states_needed: FMI2_FALSE,
@@ -150,7 +151,7 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
             if enter_event_mode.is_null() || terminate_simulation.is_null() {
                 return inst.fail("fmi2CompletedIntegratorStep: null output flag");
             }
-            let status = inst.completed_integrator_step();
+            let status = inst.completed_integrator_step(function);
             if status == Status::Ok {
                 enter_event_mode.write(FMI2_FALSE);
                 terminate_simulation.write(FMI2_FALSE);

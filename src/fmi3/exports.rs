@@ -89,9 +89,9 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
                 .map(|&p| CStr::from_ptr(p).to_string_lossy().into_owned())
                 .collect();
             let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-            match inst.engine.log.set_categories(logging_on, &refs) {
+            match inst.engine.log.set_categories(function, logging_on, &refs) {
                 Ok(()) => Status::Ok,
-                Err(e) => inst.fail(&e.replace("fmi2", "fmi3")),
+                Err(e) => inst.fail(&e),
             }
         })
     }
@@ -331,8 +331,11 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
             let stop = stop.filter(|_| inst.kind != Kind::ScheduledExecution);
             inst.interval_reported = false;
             inst.activation_time = None;
-            match inst.engine.setup_experiment(tol, start_time, stop) {
-                Status::Ok => inst.engine.enter_initialization_mode(),
+            match inst
+                .engine
+                .setup_experiment(function, tol, start_time, stop)
+            {
+                Status::Ok => inst.engine.enter_initialization_mode(function),
                 s => s,
             }
         })
@@ -345,7 +348,8 @@ macro_rules! life_cycle {
         #[no_mangle]
         pub unsafe extern "C" fn $name(c: Fmi3Instance) -> Status {
             // SAFETY: the master's instance, checked by `with_instance`.
-            unsafe { guarded(c, Call::$call, stringify!($name), |inst| inst.engine.$op()) }
+            let function = stringify!($name);
+            unsafe { guarded(c, Call::$call, function, |inst| inst.engine.$op(function)) }
         }
     )*};
 }
@@ -379,7 +383,7 @@ pub unsafe extern "C" fn fmi3DoStep(
             {
                 return inst.fail("fmi3DoStep: null output argument");
             }
-            let status = inst.engine.do_step(t, h);
+            let status = inst.engine.do_step(function, t, h);
             event_handling_needed.write(false);
             early_return.write(false);
             // After a discarded (diverged) step the FMU cannot go on: ask the master to stop.
@@ -402,7 +406,7 @@ trait Fmi3Type: Copy {
     /// Whether `time` (a Float64) is read through this type.
     const HAS_TIME: bool = false;
     fn holds(v: &Fmi3Variable) -> bool;
-    fn get(inst: &mut Instance, vrs: &[u32], out: &mut [Self]) -> Status;
+    fn get(inst: &mut Instance, function: &str, vrs: &[u32], out: &mut [Self]) -> Status;
     fn set(inst: &mut Instance, function: &str, vrs: &[u32], vals: &[Self]) -> Status;
 }
 
@@ -412,16 +416,17 @@ impl Fmi3Type for f64 {
     fn holds(v: &Fmi3Variable) -> bool {
         v.base == BaseType::Real
     }
-    fn get(inst: &mut Instance, vrs: &[u32], out: &mut [f64]) -> Status {
+    fn get(inst: &mut Instance, function: &str, vrs: &[u32], out: &mut [f64]) -> Status {
         if !vrs.contains(&TIME_SLOT) {
-            return inst.engine.get_real(vrs, out);
+            return inst.engine.get_real(function, vrs, out);
         }
         for (o, &r) in out.iter_mut().zip(vrs) {
             let s = if r == TIME_SLOT {
                 *o = inst.time();
                 Status::Ok
             } else {
-                inst.engine.get_real(&[r], std::slice::from_mut(o))
+                inst.engine
+                    .get_real(function, &[r], std::slice::from_mut(o))
             };
             if s != Status::Ok {
                 return s;
@@ -435,7 +440,7 @@ impl Fmi3Type for f64 {
                 "{function}: time (the independent variable) cannot be set"
             ));
         }
-        inst.engine.set_real(vrs, vals)
+        inst.engine.set_real(function, vrs, vals)
     }
 }
 
@@ -448,11 +453,11 @@ macro_rules! integer_like {
             fn holds(v: &Fmi3Variable) -> bool {
                 $holds(v)
             }
-            fn get(inst: &mut Instance, vrs: &[u32], out: &mut [$T]) -> Status {
+            fn get(inst: &mut Instance, function: &str, vrs: &[u32], out: &mut [$T]) -> Status {
                 let mut buf = std::mem::take(&mut inst.scratch_ints);
                 buf.clear();
                 buf.resize(vrs.len(), 0);
-                let s = inst.engine.$get(vrs, &mut buf);
+                let s = inst.engine.$get(function, vrs, &mut buf);
                 if s == Status::Ok {
                     for (o, &b) in out.iter_mut().zip(&buf) {
                         *o = $from(b);
@@ -478,7 +483,7 @@ macro_rules! integer_like {
                     Some(x) => inst.fail(&format!(
                         "{function}: value {x} is out of range; nothing was set"
                     )),
-                    None => inst.engine.$set(vrs, &buf),
+                    None => inst.engine.$set(function, vrs, &buf),
                 };
                 inst.scratch_ints = buf;
                 s
@@ -593,7 +598,7 @@ unsafe fn get_values<T: Fmi3Type>(
         guarded(c, Call::Get, function, |inst| {
             match engine_vrs::<T>(inst, function, vr, n_values) {
                 Ok(vrs) => run_with(inst, vrs, |inst, vrs| match slice_mut(values, n_values) {
-                    Some(out) => T::get(inst, vrs, out),
+                    Some(out) => T::get(inst, function, vrs, out),
                     None => inst.fail(&format!("{function}: null values with nValues > 0")),
                 }),
                 Err(s) => s,
@@ -722,7 +727,7 @@ pub unsafe extern "C" fn fmi3GetFMUState(c: Fmi3Instance, state: *mut Fmi3FmuSta
             }
             if (*state).is_null() {
                 let snap = inst.engine.snapshot();
-                return match states::insert(inst.engine.id, Box::new(snap)) {
+                return match states::insert(inst.engine.id, Box::new(snap), "fmi3FreeFMUState") {
                     Ok(token) => {
                         *state = token;
                         Status::Ok
@@ -873,7 +878,7 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
             let spec = inst.engine.spec;
             match serialization::deserialize(buf, spec, spec.guid) {
                 Ok(snap) if (*state).is_null() => {
-                    match states::insert(inst.engine.id, Box::new(snap)) {
+                    match states::insert(inst.engine.id, Box::new(snap), "fmi3FreeFMUState") {
                         Ok(token) => {
                             *state = token;
                             Status::Ok
@@ -937,7 +942,11 @@ unsupported! {
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetTime(c: Fmi3Instance, time: f64) -> Status {
     // SAFETY: the master's instance; time is a plain value.
-    unsafe { guarded(c, Call::SetTime, "fmi3SetTime", |i| i.engine.set_time(time)) }
+    unsafe {
+        guarded(c, Call::SetTime, "fmi3SetTime", |i| {
+            i.engine.set_time("fmi3SetTime", time)
+        })
+    }
 }
 
 /// `fmi3SetContinuousStates` of fmi3Functions.h.
@@ -952,7 +961,7 @@ pub unsafe extern "C" fn fmi3SetContinuousStates(
     unsafe {
         guarded(c, Call::SetContinuousStates, function, |inst| {
             match slice(x, nx) {
-                Some(x) => inst.engine.set_continuous_states(x),
+                Some(x) => inst.engine.set_continuous_states(function, x),
                 None => inst.fail("fmi3SetContinuousStates: null array with nContinuousStates > 0"),
             }
         })
@@ -969,7 +978,7 @@ macro_rules! real_vectors {
             // SAFETY: FMI requires out to hold n writable elements; null refused when n > 0.
             unsafe {
                 guarded(c, Call::$call, function, |inst| match slice_mut(out, n) {
-                    Some(out) => inst.engine.$op(out),
+                    Some(out) => inst.engine.$op(function, out),
                     None => inst.fail(&format!("{function}: null array with n > 0")),
                 })
             }
@@ -996,7 +1005,10 @@ pub unsafe extern "C" fn fmi3GetEventIndicators(
             c,
             Call::GetContinuousStates,
             "fmi3GetEventIndicators",
-            |inst| inst.engine.get_event_indicators(ni),
+            |inst| {
+                inst.engine
+                    .get_event_indicators("fmi3GetEventIndicators", ni)
+            },
         )
     }
 }
@@ -1038,7 +1050,7 @@ pub unsafe extern "C" fn fmi3EnterEventMode(c: Fmi3Instance) -> Status {
                 return inst.fail("fmi3EnterEventMode: event mode is not supported by this FMU in Co-Simulation (hasEventMode = false)");
             }
             match inst.guard(Call::EnterEventMode, function) {
-                Ok(()) => inst.engine.enter_event_mode(),
+                Ok(()) => inst.engine.enter_event_mode(function),
                 Err(s) => s,
             }
         })
@@ -1052,7 +1064,7 @@ pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(c: Fmi3Instance) -> Status 
     // SAFETY: the master's instance, checked by `with_instance`.
     unsafe {
         guarded(c, Call::EnterContinuousTimeMode, function, |inst| {
-            inst.engine.enter_continuous_time_mode()
+            inst.engine.enter_continuous_time_mode(function)
         })
     }
 }
@@ -1082,7 +1094,7 @@ pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
             if flags.iter().any(|p| p.is_null()) || next_event_time.is_null() {
                 return inst.fail("fmi3UpdateDiscreteStates: null output argument");
             }
-            let status = inst.engine.new_discrete_states();
+            let status = inst.engine.new_discrete_states(function);
             if status == Status::Ok {
                 flags.iter().for_each(|p| p.write(false));
                 next_event_time.write(0.0);
@@ -1107,7 +1119,7 @@ pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
             if enter_event_mode.is_null() || terminate_simulation.is_null() {
                 return inst.fail("fmi3CompletedIntegratorStep: null output flag");
             }
-            let status = inst.engine.completed_integrator_step();
+            let status = inst.engine.completed_integrator_step(function);
             if status == Status::Ok {
                 enter_event_mode.write(false);
                 terminate_simulation.write(false);

@@ -1,5 +1,5 @@
 //! One FMI 3.0 instance: the engine instance it drives (which logs into the master's
-//! fmi3LogMessageCallback with the FMI 3.0 names of the functions), its FMI 3.0 variable
+//! fmi3LogMessageCallback, naming the FMI 3.0 function of each call), its FMI 3.0 variable
 //! table, and scratch buffers sized at instantiation so get/set of arrays allocates nothing.
 
 use super::state_machine::{Call, State};
@@ -13,31 +13,9 @@ use crate::engine::state_machine::State as EngineState;
 use std::ffi::{c_void, CStr, CString};
 use std::sync::Arc;
 
-/// The engine's messages name FMI 2.0 functions; the master called their FMI 3.0 counterparts.
-const RENAMES: &[(&str, &str)] = &[
-    ("fmi2SetupExperiment", "fmi3EnterInitializationMode"),
-    ("fmi2GetReal", "fmi3GetFloat64"),
-    ("fmi2SetReal", "fmi3SetFloat64"),
-    ("fmi2GetInteger", "fmi3GetInt32"),
-    ("fmi2SetInteger", "fmi3SetInt32"),
-    ("fmi2GetFMUstate", "fmi3GetFMUState"),
-    ("fmi2GetDerivatives", "fmi3GetContinuousStateDerivatives"),
-    ("fmi2NewDiscreteStates", "fmi3UpdateDiscreteStates"),
-    ("fmi2ExitInitializationMode", "fmi3ExitInitializationMode"),
-    ("fmi2SetFMUstate", "fmi3SetFMUState"),
-    ("fmi2", "fmi3"),
-];
-
-fn fmi3_names(text: &str) -> String {
-    let mut text = text.to_string();
-    for (from, to) in RENAMES {
-        text = text.replace(from, to);
-    }
-    text
-}
-
-/// The master's fmi3LogMessageCallback as the engine's sink: FMI 3.0 function names, no
-/// instance name (the master knows it from its environment pointer).
+/// The master's fmi3LogMessageCallback as the engine's sink: the messages as the engine wrote
+/// them (each names the FMI 3.0 function the binding passed it), no instance name (the master
+/// knows it from its environment pointer).
 struct MessageSink {
     environment: Fmi3InstanceEnvironment,
     callback: Option<LogMessage>,
@@ -54,7 +32,7 @@ impl Sink for MessageSink {
         let Some(callback) = self.callback else {
             return;
         };
-        let message = CString::new(fmi3_names(message).replace('\0', " ")).unwrap_or_default();
+        let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
         let category = CString::new(category).unwrap_or_default();
         // SAFETY: the master promised a valid callback for the lifetime of the instance; both
         // strings are NUL-terminated and outlive the call.

@@ -63,7 +63,7 @@ pub unsafe extern "C" fn fmi3ActivateModelPartition(
             }
             // From the master's tick, as a Co-Simulation master's communication point: the
             // engine's clock follows the master's t_k and never drifts from k * period.
-            let status = inst.engine.do_step(activation_time, period);
+            let status = inst.engine.do_step(function, activation_time, period);
             if status == Status::Ok {
                 inst.activation_time = Some(activation_time);
             }
