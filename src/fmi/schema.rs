@@ -4,7 +4,7 @@
 //! `Interface`. `quick-xml` writes and reads them (attributes are the fields renamed `@name`);
 //! each standard's module puts them into its own document.
 
-use super::interface::Interface;
+use super::interface::{Interface, Variable};
 use super::log_category::LogCategory;
 use super::vocabulary::{self, EnumType, VarType};
 use serde::{Deserialize, Serialize};
@@ -15,6 +15,98 @@ pub const AUTHOR: &str = "tsfuzzy_fmu maintainers";
 /// The `generationTool` attribute of every modelDescription.xml.
 pub fn generation_tool() -> String {
     format!("tsfuzzy_fmu {}", env!("CARGO_PKG_VERSION"))
+}
+
+/// The attributes of `<fmiModelDescription>` that both standards write with the same values
+/// (each standard's root struct holds them as its own fields, in its schema's order).
+pub struct About {
+    /// `modelName`: the model identifier.
+    pub model_name: String,
+    /// `description`: what the model is.
+    pub description: String,
+    /// `author`: [`AUTHOR`].
+    pub author: String,
+    /// `version`: the crate version.
+    pub version: String,
+    /// `license`: the crate licence.
+    pub license: String,
+    /// `generationTool`: [`generation_tool`].
+    pub generation_tool: String,
+    /// `variableNamingConvention`: "structured" (`x[1]`, `der(x[1])`).
+    pub variable_naming_convention: String,
+}
+
+impl About {
+    /// The attributes for `iface`.
+    pub fn new(iface: &Interface) -> Self {
+        About {
+            model_name: iface.model_identifier.to_string(),
+            description: iface.description.to_string(),
+            author: AUTHOR.to_string(),
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            license: env!("CARGO_PKG_LICENSE").to_string(),
+            generation_tool: generation_tool(),
+            variable_naming_convention: "structured".to_string(),
+        }
+    }
+}
+
+/// What the bindings implement under either standard, stated in each interface element
+/// (`<CoSimulation>`, `<ModelExchange>`, `<ScheduledExecution>`) under that standard's
+/// attribute names.
+pub struct Capabilities {
+    /// `needsExecutionTool`.
+    pub needs_execution_tool: bool,
+    /// `canBeInstantiatedOnlyOncePerProcess`.
+    pub can_be_instantiated_only_once_per_process: bool,
+    /// `canGetAndSetFMUstate` (FMI 2.0) / `canGetAndSetFMUState` (FMI 3.0).
+    pub can_get_and_set_fmu_state: bool,
+    /// `canSerializeFMUstate` / `canSerializeFMUState`.
+    pub can_serialize_fmu_state: bool,
+    /// `providesDirectionalDerivative` / `providesDirectionalDerivatives`.
+    pub provides_directional_derivative: bool,
+}
+
+/// No execution tool, any number of instances per process, FMU states kept and serialised
+/// (`engine::states`, `engine::serialization`), no directional derivatives.
+pub const CAPABILITIES: Capabilities = Capabilities {
+    needs_execution_tool: false,
+    can_be_instantiated_only_once_per_process: false,
+    can_get_and_set_fmu_state: true,
+    can_serialize_fmu_state: true,
+    provides_directional_derivative: false,
+};
+
+/// A variable's start value as an Integer or enumeration item (both standards' `start`).
+pub fn int_start(v: &Variable) -> Option<i32> {
+    v.start.map(|s| s as i32)
+}
+
+/// A Boolean variable's start value.
+pub fn bool_start(v: &Variable) -> Option<bool> {
+    v.start.map(|s| s != 0.0)
+}
+
+/// The `min` and `max` of a Real variable: the closed hull of its declared range.
+pub fn real_bounds(v: &Variable) -> (Option<f64>, Option<f64>) {
+    (v.min.map(|b| b.value), v.max.map(|b| b.value))
+}
+
+/// Whether `v` is a continuous state (some variable is its derivative): in Model Exchange such
+/// an output depends on itself.
+pub fn is_state(iface: &Interface, v: &Variable) -> bool {
+    iface
+        .variables
+        .iter()
+        .any(|d| d.derivative_of == Some(v.name.as_str()))
+}
+
+/// Whether `v` is an initial unknown of ModelStructure: a calculated output or derivative.
+pub fn is_initial_unknown(v: &Variable) -> bool {
+    matches!(
+        v.causality,
+        vocabulary::Causality::Output | vocabulary::Causality::Local
+    ) && v.initial == Some(vocabulary::Initial::Calculated)
 }
 
 /// The XML declaration that starts every document, then the serialised root element.

@@ -9,7 +9,7 @@
 use crate::fmi::interface::{Interface, Variable};
 use crate::fmi::schema::{
     self, Causality, DefaultExperiment, Initial, Item, LogCategories, UnitDefinitions, Variability,
-    AUTHOR,
+    CAPABILITIES as CAN,
 };
 use crate::fmi::vocabulary::{self, VarType};
 use serde::{Deserialize, Serialize};
@@ -163,13 +163,14 @@ impl ModelExchange {
     pub fn new(model_identifier: &str) -> Self {
         ModelExchange {
             model_identifier: model_identifier.to_string(),
-            needs_execution_tool: false,
+            needs_execution_tool: CAN.needs_execution_tool,
             completed_integrator_step_not_needed: true,
-            can_be_instantiated_only_once_per_process: false,
+            can_be_instantiated_only_once_per_process: CAN
+                .can_be_instantiated_only_once_per_process,
             can_not_use_memory_management_functions: true,
-            can_get_and_set_fmu_state: true,
-            can_serialize_fmu_state: true,
-            provides_directional_derivative: false,
+            can_get_and_set_fmu_state: CAN.can_get_and_set_fmu_state,
+            can_serialize_fmu_state: CAN.can_serialize_fmu_state,
+            provides_directional_derivative: CAN.provides_directional_derivative,
         }
     }
 }
@@ -180,16 +181,17 @@ impl CoSimulation {
     pub fn new(model_identifier: &str) -> Self {
         CoSimulation {
             model_identifier: model_identifier.to_string(),
-            needs_execution_tool: false,
+            needs_execution_tool: CAN.needs_execution_tool,
             can_handle_variable_communication_step_size: true,
             can_interpolate_inputs: false,
             max_output_derivative_order: 0,
             can_run_asynchronuously: false,
-            can_be_instantiated_only_once_per_process: false,
+            can_be_instantiated_only_once_per_process: CAN
+                .can_be_instantiated_only_once_per_process,
             can_not_use_memory_management_functions: true,
-            can_get_and_set_fmu_state: true,
-            can_serialize_fmu_state: true,
-            provides_directional_derivative: false,
+            can_get_and_set_fmu_state: CAN.can_get_and_set_fmu_state,
+            can_serialize_fmu_state: CAN.can_serialize_fmu_state,
+            provides_directional_derivative: CAN.provides_directional_derivative,
         }
     }
 }
@@ -376,22 +378,24 @@ pub fn generate(iface: &Interface) -> (String, String) {
 
 /// The type element; `derivative` is the Real's derivative: the index of its state (ME).
 fn type_element(v: &Variable, derivative: Option<u32>) -> TypeElement {
-    let int_start = v.start.map(|s| s as i32);
+    let (min, max) = schema::real_bounds(v);
     match v.var_type {
         VarType::Real => TypeElement::Real(Real {
             unit: v.unit.map(str::to_string),
             derivative,
             start: v.start,
-            min: v.min.map(|b| b.value),
-            max: v.max.map(|b| b.value),
+            min,
+            max,
         }),
-        VarType::Integer => TypeElement::Integer(Integer { start: int_start }),
+        VarType::Integer => TypeElement::Integer(Integer {
+            start: schema::int_start(v),
+        }),
         VarType::Boolean => TypeElement::Boolean(Boolean {
-            start: v.start.map(|s| s != 0.0),
+            start: schema::bool_start(v),
         }),
         VarType::Enumeration(e) => TypeElement::Enumeration(EnumerationVariable {
             declared_type: e.name.to_string(),
-            start: int_start,
+            start: schema::int_start(v),
         }),
     }
 }
@@ -454,17 +458,18 @@ impl ModelDescription {
             initial: v.initial.map(Into::into),
             value: type_element(v, v.derivative_of.map(index_of)),
         });
+        let about = schema::About::new(iface);
         ModelDescription {
             fmi_version: "2.0".to_string(),
-            model_name: id.to_string(),
+            model_name: about.model_name,
             guid: guid.to_string(),
-            description: iface.description.to_string(),
-            author: AUTHOR.to_string(),
-            version: env!("CARGO_PKG_VERSION").to_string(),
-            license: env!("CARGO_PKG_LICENSE").to_string(),
-            generation_tool: schema::generation_tool(),
+            description: about.description,
+            author: about.author,
+            version: about.version,
+            license: about.license,
+            generation_tool: about.generation_tool,
             generation_date_and_time: option_env!("SOURCE_DATE_EPOCH").and_then(generation_date),
-            variable_naming_convention: "structured".to_string(),
+            variable_naming_convention: about.variable_naming_convention,
             number_of_event_indicators: 0,
             model_exchange: me.then(|| ModelExchange::new(id)),
             co_simulation: CoSimulation::new(id),
@@ -486,12 +491,7 @@ fn model_structure(iface: &Interface) -> ModelStructure {
     // output (and every output in Co-Simulation) changes only at a step or an event, with no
     // direct feedthrough from the inputs.
     let me = iface.has_model_exchange();
-    let is_state = |v: &Variable| {
-        me && iface
-            .variables
-            .iter()
-            .any(|d| d.derivative_of == Some(v.name.as_str()))
-    };
+    let is_state = |v: &Variable| me && schema::is_state(iface, v);
     let outputs = indexed()
         .filter(|(_, v)| v.causality == vocabulary::Causality::Output)
         .map(|(index, v)| Unknown {
@@ -504,14 +504,8 @@ fn model_structure(iface: &Interface) -> ModelStructure {
             index,
             dependencies: None,
         });
-    let initial_unknown = |v: &Variable| {
-        matches!(
-            v.causality,
-            vocabulary::Causality::Output | vocabulary::Causality::Local
-        ) && v.initial == Some(vocabulary::Initial::Calculated)
-    };
     let initial = indexed()
-        .filter(|(_, v)| initial_unknown(v))
+        .filter(|(_, v)| schema::is_initial_unknown(v))
         .map(|(index, _)| Unknown {
             index,
             dependencies: None,

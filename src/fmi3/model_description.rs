@@ -11,7 +11,7 @@ use super::variables::{Fmi3Variable, Fmi3Variables};
 use crate::fmi::interface::{Interface, Variable};
 use crate::fmi::schema::{
     self, Causality, DefaultExperiment, Initial, Item, LogCategories, UnitDefinitions, Variability,
-    AUTHOR,
+    CAPABILITIES as CAN,
 };
 use crate::fmi::vocabulary::{self, VarType};
 use serde::{Deserialize, Serialize};
@@ -135,11 +135,11 @@ macro_rules! interface_element {
             pub fn new(model_identifier: &str) -> Self {
                 $name {
                     model_identifier: model_identifier.to_string(),
-                    needs_execution_tool: false,
-                    can_be_instantiated_only_once_per_process: false,
-                    can_get_and_set_fmu_state: true,
-                    can_serialize_fmu_state: true,
-                    provides_directional_derivatives: false,
+                    needs_execution_tool: CAN.needs_execution_tool,
+                    can_be_instantiated_only_once_per_process: CAN.can_be_instantiated_only_once_per_process,
+                    can_get_and_set_fmu_state: CAN.can_get_and_set_fmu_state,
+                    can_serialize_fmu_state: CAN.can_serialize_fmu_state,
+                    provides_directional_derivatives: CAN.provides_directional_derivative,
                     provides_adjoint_derivatives: false,
                     provides_per_element_dependencies: false,
                     $($field: $value,)*
@@ -478,14 +478,13 @@ fn variable(
         elements.iter().map(|e| e.start.map(f)).collect()
     };
     let int_start =
-        || -> Option<Vec<i32>> { elements.iter().map(|e| e.start.map(|s| s as i32)).collect() };
+        || -> Option<Vec<i32>> { elements.iter().map(|e| schema::int_start(e)).collect() };
     match head.var_type {
         VarType::Real => {
             let mut x = Float64::new(attributes);
             x.unit = unit.map(str::to_string);
             x.start = start(&|s| s);
-            x.min = head.min.map(|b| b.value);
-            x.max = head.max.map(|b| b.value);
+            (x.min, x.max) = schema::real_bounds(head);
             let state = head.derivative_of.and_then(|s| vars.containing(iface, s));
             x.derivative = state.map(|s| s.value_reference);
             ModelVariable::Float64(x)
@@ -498,7 +497,7 @@ fn variable(
         }
         VarType::Boolean => {
             let mut x = Boolean::new(attributes);
-            x.start = elements.iter().map(|e| e.start.map(|s| s != 0.0)).collect();
+            x.start = elements.iter().map(|e| schema::bool_start(e)).collect();
             ModelVariable::Boolean(x)
         }
         VarType::Enumeration(e) => {
@@ -577,16 +576,17 @@ impl ModelDescription {
         let clock = period.map(|_| CLOCK_VR);
         let vars = Fmi3Variables::new(iface);
         variables.extend(vars.iter().map(|v| variable(iface, &vars, v, clock)));
+        let about = schema::About::new(iface);
         ModelDescription {
             fmi_version: "3.0".to_string(),
-            model_name: id.to_string(),
+            model_name: about.model_name,
             instantiation_token: token.to_string(),
-            description: iface.description.to_string(),
-            author: AUTHOR.to_string(),
-            version: env!("CARGO_PKG_VERSION").to_string(),
-            license: env!("CARGO_PKG_LICENSE").to_string(),
-            generation_tool: schema::generation_tool(),
-            variable_naming_convention: "structured".to_string(),
+            description: about.description,
+            author: about.author,
+            version: about.version,
+            license: about.license,
+            generation_tool: about.generation_tool,
+            variable_naming_convention: about.variable_naming_convention,
             model_exchange: me.then(|| ModelExchange::new(id)),
             co_simulation: (!scheduled).then(|| CoSimulation::new(id)),
             scheduled_execution: scheduled.then(|| ScheduledExecution::new(id)),
@@ -610,11 +610,10 @@ fn model_structure(
     clocked: bool,
 ) -> ModelStructure {
     let is_state = |v: &Fmi3Variable| {
-        me && vars.iter().any(|d| {
-            d.head(iface)
-                .derivative_of
-                .is_some_and(|s| vars.containing(iface, s) == Some(v))
-        })
+        me && v
+            .elements
+            .iter()
+            .any(|&e| schema::is_state(iface, &iface.variables[e]))
     };
     let is_derivative = |v: &Fmi3Variable| me && v.head(iface).derivative_of.is_some();
     let output = vocabulary::Causality::Output;
@@ -636,8 +635,7 @@ fn model_structure(
     let mut initial: Vec<Unknown> = vars
         .iter()
         .filter(|_| !clocked)
-        .filter(|v| v.initial == Some(vocabulary::Initial::Calculated))
-        .filter(|v| v.causality == output || is_derivative(v))
+        .filter(|v| schema::is_initial_unknown(v.head(iface)))
         .map(unknown)
         .collect();
     initial.sort_unstable_by_key(|u| u.value_reference);
