@@ -132,6 +132,7 @@ pub struct ControllerConfig {
     pub identify_stiffness: bool,
     /// Physical bounds of the stiffness (N·m/rad): the projection interval of k̂.
     pub k_min: f64,
+    /// Upper end of that interval.
     pub k_max: f64,
     /// Bandwidth λ (rad/s) of the identifier's regressor filter λ²/(s + λ)².
     pub identification_bandwidth: f64,
@@ -251,7 +252,9 @@ impl ControllerConfig {
 /// angles with tachometer noise, nominal plant; docs/formulation.md §8); beyond them the loop
 /// saturates or diverges.
 pub const MAX_OMEGA0_PERIOD_ESO: f64 = 0.08;
+/// Largest ωo·h of the observers (estimators 1 and 3).
 pub const MAX_BANDWIDTH_PERIOD_ESO: f64 = 0.6;
+/// Largest ω0·h with the backward differences (estimator 2).
 pub const MAX_OMEGA0_PERIOD_DIFFERENCES: f64 = 0.05;
 
 impl FuzzyModel {

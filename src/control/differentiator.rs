@@ -3,7 +3,7 @@
 //! nominal model instead would feed the model error back into the adaptation (docs/formulation.md §4).
 
 /// z at the current sample from x = [q1, q̇1, q2, q̇2], the previous velocity and acceleration
-/// estimate, and the sample period h > 0. z[2] is the acceleration to remember for the next call.
+/// estimate, and the sample period h > 0. `z[2]` is the acceleration to remember for the next call.
 #[inline]
 pub fn link_coordinates(x: &[f64; 4], x2_prev: f64, z3_prev: f64, h: f64) -> [f64; 4] {
     let z3 = (x[1] - x2_prev) / h;

@@ -35,7 +35,7 @@ pub struct SideDesign {
 }
 
 /// One side's discrete observer: ξ⁻ = Φξ + Γa (a the mean known acceleration over the
-/// interval), ξ = ξ⁻ + M (y − Cξ⁻) with y = [q] or [q, q̇].
+/// interval), ξ = ξ⁻ + M (y − Cξ⁻) with y = \[q\] or \[q, q̇\].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SideObserver {
     phi: [[f64; N]; N],

@@ -6,7 +6,7 @@
 //! ```
 //!
 //! which is linear in k and holds whatever the link does (mass, gravity, link friction never
-//! enter it). Filtering every signal by F(s) = λ²/(s + λ)² gives F[u] − Ĵ s²F[q2] = k F[δ] + ε
+//! enter it). Filtering every signal by F(s) = λ²/(s + λ)² gives F\[u\] − Ĵ s²F\[q2\] = k F\[δ\] + ε
 //! without differentiating a measurement (s²F is proper), where ε collects the friction and the
 //! rotor-inertia error, small and nearly uncorrelated with δ. The scalar k is then estimated by
 //! recursive least squares with exponential forgetting, a bounded covariance (no wind-up when the

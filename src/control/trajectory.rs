@@ -6,12 +6,22 @@
 pub enum Trajectory {
     /// qd ≡ 0.
     Regulation,
-    /// qd = amp·sin(freq·t), amp in rad, freq in rad/s.
-    Sine { amp: f64, freq: f64 },
+    /// qd = amp·sin(freq·t).
+    Sine {
+        /// Amplitude (rad).
+        amp: f64,
+        /// Angular frequency (rad/s).
+        freq: f64,
+    },
     /// Rise from 0 at t ≤ 0 to amp at t ≥ duration along amp·s(t/duration), where
     /// s(τ) = τ⁵(126 − 420τ + 540τ² − 315τ³ + 70τ⁴) is the degree-9 polynomial with s(0) = 0,
     /// s(1) = 1 and derivatives 1–4 zero at both ends, so qd is C⁴ and r is continuous.
-    SmoothStep { amp: f64, duration: f64 },
+    SmoothStep {
+        /// Height of the step (rad).
+        amp: f64,
+        /// Duration of the rise (s).
+        duration: f64,
+    },
 }
 
 /// Coefficients of τ⁵ … τ⁹ in s(τ).

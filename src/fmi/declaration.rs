@@ -19,12 +19,16 @@ use crate::param::{Param, Range};
 /// the 1-based indices); elements take consecutive value references in row-major order.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Shape {
+    /// One variable, named as declared.
     Scalar,
+    /// `n` variables `name[1]` .. `name[n]`.
     Vector(u32),
+    /// `rows` x `cols` variables `name[j,i]`, row-major.
     Matrix(u32, u32),
 }
 
 impl Shape {
+    /// The number of scalar variables (and value references) the declaration stands for.
     pub const fn count(self) -> u32 {
         match self {
             Shape::Scalar => 1,
@@ -34,23 +38,35 @@ impl Shape {
     }
 }
 
+/// One declared variable (or array of them, see `shape`): everything the interface, the XML and
+/// the value checks need, built in `const` by the constructors and builders below.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Decl {
+    /// The FMU variable name (an array's without indices); public interface, never renamed.
     pub name: &'static str,
     /// Relative to the block's base for this variable's base type.
     pub vr: u32,
+    /// Real, Integer, Boolean or an enumeration type.
     pub var_type: VarType,
+    /// Parameter, input, output or local (a derivative).
     pub causality: Causality,
+    /// Fixed, tunable, discrete or continuous; derived from causality and type unless set.
     pub variability: Variability,
+    /// Exact (has a start value) or calculated, where FMI wants it stated.
     pub initial: Option<Initial>,
     /// Booleans as 0/1, Integers and enumerations as their integer value.
     pub start: Option<f64>,
+    /// The unit (one of the model's `UnitDef`s).
     pub unit: Option<&'static str>,
+    /// What the variable is, for the XML and the documentation (`{1}`, `{2}`: array indices).
     pub description: &'static str,
+    /// Lower end of the accepted range.
     pub min: Option<Bound>,
+    /// Upper end of the accepted range.
     pub max: Option<Bound>,
     /// Appended to the range-violation message (why the range is what it is).
     pub reason: &'static str,
+    /// Scalar, vector or matrix.
     pub shape: Shape,
     /// Model Exchange: the name of the continuous state this variable is the derivative of.
     pub derivative_of: Option<&'static str>,
@@ -182,11 +198,13 @@ impl Decl {
         self
     }
 
+    /// The variable's unit.
     pub const fn unit(mut self, unit: &'static str) -> Self {
         self.unit = Some(unit);
         self
     }
 
+    /// The variable's description.
     pub const fn doc(mut self, description: &'static str) -> Self {
         self.description = description;
         self
@@ -248,10 +266,12 @@ impl Decl {
         }
     }
 
+    /// The start value of a Boolean.
     pub const fn bool_start(&self) -> bool {
         self.real_start() != 0.0
     }
 
+    /// The start value of an Integer or enumeration.
     pub const fn int_start(&self) -> i32 {
         self.real_start() as i32
     }
@@ -299,18 +319,23 @@ impl Decl {
 /// Where a block sits in a model: the first value reference of each base type.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct Base {
+    /// First Real value reference.
     pub real: u32,
+    /// First Integer (and enumeration) value reference.
     pub integer: u32,
+    /// First Boolean value reference.
     pub boolean: u32,
 }
 
 impl Base {
+    /// A block at the start of every value-reference space.
     pub const ZERO: Base = Base {
         real: 0,
         integer: 0,
         boolean: 0,
     };
 
+    /// The bases of the three value-reference spaces.
     pub const fn new(real: u32, integer: u32, boolean: u32) -> Self {
         Base {
             real,
@@ -319,6 +344,7 @@ impl Base {
         }
     }
 
+    /// The base of the space `base` (Get/Set functions of one type share one space).
     pub const fn of(&self, base: BaseType) -> u32 {
         match base {
             BaseType::Real => self.real,
@@ -331,16 +357,22 @@ impl Base {
 /// A block of declarations placed at a base in a model's variable list.
 #[derive(Clone, Copy, Debug)]
 pub struct Part {
+    /// The block's declarations, in interface order.
     pub decls: &'static [Decl],
+    /// Where the block's value references start.
     pub base: Base,
 }
 
 /// Everything a model declares: identity, default experiment, units and its placed blocks.
 #[derive(Clone, Copy, Debug)]
 pub struct ModelDecl {
+    /// The model identifier: the binary's and the archive's name.
     pub model_identifier: &'static str,
+    /// What the model is (the XML's `description`).
     pub description: &'static str,
+    /// Default experiment: stop time (s).
     pub stop_time: f64,
+    /// Default experiment: communication step (s).
     pub step_size: f64,
     /// Every unit the model's variables may name (with SI exponents for UnitDefinitions).
     pub units: &'static [super::vocabulary::UnitDef],
@@ -352,16 +384,20 @@ pub struct ModelDecl {
 /// the absolute value reference (block base + declared offset).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RealVar(pub u32);
+/// The handle of an Integer or enumeration variable (see [`RealVar`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct IntVar(pub u32);
+/// The handle of a Boolean variable (see [`RealVar`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct BoolVar(pub u32);
 
 /// A handle (or an array of handles) built from the value reference of its first element.
 pub trait Handle: Sized {
+    /// The value-reference space of the variables behind it.
     const BASE: BaseType;
     /// Number of scalar variables behind the handle.
     const LEN: u32;
+    /// The handle whose first variable has value reference `vr`.
     fn from_vr(vr: u32) -> Self;
 }
 
@@ -424,15 +460,25 @@ macro_rules! declare_block {
         $(#[$m])*
         #[derive(Clone, Copy, Debug)]
         pub struct $Vars {
-            $( $(#[$fm])* pub $field: $H ),*
+            $(
+                $(#[$fm])*
+                #[doc = concat!("Handle of `", stringify!($field), "`, declared as `",
+                    stringify!($($decl),+), "`.")]
+                pub $field: $H
+            ),*
         }
 
         /// The declarations behind each handle.
         #[derive(Clone, Copy, Debug)]
         pub struct $Decls {
-            $( pub $field: $crate::declare_block!(@ty $($D)?) ),*
+            $(
+                #[doc = concat!("The declaration behind `", stringify!($Vars), "::",
+                    stringify!($field), "`.")]
+                pub $field: $crate::declare_block!(@ty $($D)?)
+            ),*
         }
 
+        #[doc = concat!("The declarations of [`", stringify!($Vars), "`], for plain Rust.")]
         pub const $CONST: $Decls = $Decls {
             $( $field: $crate::declare_block!(@val [$($D)?] $($decl),+) ),*
         };
@@ -471,6 +517,7 @@ macro_rules! declare_model {
             $( $field:ident : $Block:ty = at($r:expr, $i:expr, $b:expr) ),* $(,)?
         }
     ) => {
+        #[doc = concat!("Everything [`", stringify!($Vars), "`]'s model declares, for its interface.")]
         pub const $CONST: $crate::fmi::declaration::ModelDecl = $crate::fmi::declaration::ModelDecl {
             model_identifier: $id,
             description: $desc,
@@ -486,10 +533,15 @@ macro_rules! declare_model {
         $(#[$m])*
         #[derive(Clone, Copy, Debug)]
         pub struct $Vars {
-            $( pub $field: $Block ),*
+            $(
+                #[doc = concat!("The block `", stringify!($Block), "` placed at bases (",
+                    stringify!($r, $i, $b), ").")]
+                pub $field: $Block
+            ),*
         }
 
         impl $Vars {
+            /// Every block's handles at the bases written in the declaration.
             pub fn new() -> Self {
                 Self { $( $field: <$Block>::at($crate::fmi::declaration::Base::new($r, $i, $b)) ),* }
             }

@@ -8,9 +8,13 @@ use super::vocabulary::{BaseType, Causality, UnitDef, VarType, Variability};
 /// with the expanded name, absolute value reference and description.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Variable {
+    /// The scalar's name: the declaration's, with indices for an array element (`x[1]`).
     pub name: String,
+    /// The value reference a master uses (block base + declared offset + element).
     pub value_reference: u32,
+    /// The declaration's description with the indices filled in.
     pub description: String,
+    /// The declaration it expands from.
     pub decl: Decl,
 }
 
@@ -38,11 +42,17 @@ impl Variable {
 /// The whole interface of one FMU: identity, default experiment and variable table.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Interface {
+    /// The model identifier.
     pub model_identifier: &'static str,
+    /// What the model is.
     pub description: &'static str,
+    /// Default experiment: stop time (s).
     pub stop_time: f64,
+    /// Default experiment: communication step (s).
     pub step_size: f64,
+    /// The units variables may name.
     pub units: &'static [UnitDef],
+    /// Every scalar variable, in the order of modelDescription.xml.
     pub variables: Vec<Variable>,
 }
 

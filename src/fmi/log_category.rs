@@ -4,11 +4,17 @@
 /// `logCalls` traces every call and is enabled by `loggingOn` or by name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LogCategory {
+    /// `logStatusWarning`.
     StatusWarning,
+    /// `logStatusDiscard`: discarded steps.
     StatusDiscard,
+    /// `logStatusError`: why a call answered Error.
     StatusError,
+    /// `logStatusFatal`: caught panics.
     StatusFatal,
+    /// `logCalls`: one trace line per call.
     Calls,
+    /// `logAll`: every category.
     All,
 }
 
@@ -22,8 +28,10 @@ impl LogCategory {
         LogCategory::Calls,
         LogCategory::All,
     ];
+    /// The number of categories.
     pub const COUNT: usize = Self::ALL.len();
 
+    /// The name masters pass to SetDebugLogging (and the XML declares).
     pub fn name(self) -> &'static str {
         match self {
             LogCategory::StatusWarning => "logStatusWarning",
@@ -35,6 +43,7 @@ impl LogCategory {
         }
     }
 
+    /// What the category logs (the XML's description).
     pub fn description(self) -> &'static str {
         match self {
             LogCategory::StatusWarning => "warnings",
@@ -48,10 +57,12 @@ impl LogCategory {
         }
     }
 
+    /// The category of a name from SetDebugLogging (None: unknown).
     pub fn by_name(name: &str) -> Option<LogCategory> {
         Self::ALL.into_iter().find(|c| c.name() == name)
     }
 
+    /// The position in [`LogCategory::ALL`], for a per-category table.
     pub fn index(self) -> usize {
         self as usize
     }

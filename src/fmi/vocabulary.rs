@@ -1,10 +1,14 @@
 //! The FMI vocabulary shared by every standard version: causality, variability, initial, types
 //! and units. Dependency-free: `build.rs` includes this module to write modelDescription.xml.
 
+/// What a variable is to the master (FMI's `causality`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Causality {
+    /// Set before (or, tunable, between) steps.
     Parameter,
+    /// Set by the master at every step.
     Input,
+    /// Computed by the FMU.
     Output,
     /// Computed inside the FMU and readable, not connected: the state derivatives of Model Exchange.
     Local,
@@ -22,15 +26,21 @@ impl Causality {
     }
 }
 
+/// When a variable may change (FMI's `variability`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Variability {
+    /// Only before initialization ends.
     Fixed,
+    /// Also between steps (the model re-checks it).
     Tunable,
+    /// Only at steps or events (Integers, Booleans, clocked variables).
     Discrete,
+    /// At any time (Reals).
     Continuous,
 }
 
 impl Variability {
+    /// The attribute value in modelDescription.xml.
     pub fn as_str(self) -> &'static str {
         match self {
             Variability::Fixed => "fixed",
@@ -41,13 +51,17 @@ impl Variability {
     }
 }
 
+/// How a variable's initial value is determined (FMI's `initial`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Initial {
+    /// The start value.
     Exact,
+    /// Computed by the FMU during initialization.
     Calculated,
 }
 
 impl Initial {
+    /// The attribute value in modelDescription.xml.
     pub fn as_str(self) -> &'static str {
         match self {
             Initial::Exact => "exact",
@@ -59,6 +73,7 @@ impl Initial {
 /// An enumeration type (declared once in TypeDefinitions, referenced by name).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EnumType {
+    /// The type's name (a variable's `declaredType`).
     pub name: &'static str,
     /// (item name, description); item values are 1, 2, ... in this order.
     pub items: &'static [(&'static str, &'static str)],
@@ -83,11 +98,16 @@ impl EnumType {
     }
 }
 
+/// A variable's type.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum VarType {
+    /// 64-bit floating point (FMI 3.0 Float64).
     Real,
+    /// 32-bit integer (FMI 3.0 Int32).
     Integer,
+    /// Boolean.
     Boolean,
+    /// An item of the enumeration type (1-based).
     Enumeration(&'static EnumType),
 }
 
@@ -112,28 +132,39 @@ impl VarType {
     }
 }
 
+/// The value-reference space a variable lives in (FMI 2.0: one per Get/Set type).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BaseType {
+    /// Reals.
     Real,
+    /// Integers and enumerations.
     Integer,
+    /// Booleans.
     Boolean,
 }
 
 impl BaseType {
+    /// Every base type.
     pub const ALL: [BaseType; 3] = [BaseType::Real, BaseType::Integer, BaseType::Boolean];
 }
 
 /// A unit of measure with its SI base-unit exponents (kg, m, s, rad), for UnitDefinitions.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct UnitDef {
+    /// The unit's name, as variables cite it ("N.m/rad").
     pub name: &'static str,
+    /// Exponent of kg.
     pub kg: i32,
+    /// Exponent of m.
     pub m: i32,
+    /// Exponent of s.
     pub s: i32,
+    /// Exponent of rad.
     pub rad: i32,
 }
 
 impl UnitDef {
+    /// A unit from its exponents of [kg, m, s, rad].
     pub const fn new(name: &'static str, [kg, m, s, rad]: [i32; 4]) -> Self {
         Self {
             name,

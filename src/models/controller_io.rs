@@ -14,11 +14,17 @@ use crate::engine::values::Values;
 /// Where a model keeps the controller's variables.
 #[derive(Clone, Copy, Debug)]
 pub struct ControllerVars {
+    /// The controller's parameters.
     pub par: ControllerParameterVars,
+    /// The estimator's parameters.
     pub estimator: EstimatorVars,
+    /// Torque, reference model, error, Lyapunov value and gains.
     pub out: ControllerOutputVars,
+    /// What the estimator sees (zHat, fHat).
     pub estimate: EstimatorOutputVars,
+    /// The encoder estimator's and the stiffness identifier's parameters.
     pub robust: RobustVars,
+    /// The identified stiffness.
     pub identified: IdentificationOutputVars,
 }
 
@@ -109,6 +115,8 @@ pub fn output_is_finite(out: &ControllerOutput) -> bool {
         && out.z.iter().all(|z| z.is_finite())
 }
 
+/// The controller's outputs after a sample (or at initialization): torque, reference model,
+/// error, Lyapunov value, gains, estimates and identified stiffness.
 pub fn write_outputs(
     v: &mut Values,
     c: &ControllerVars,

@@ -37,6 +37,7 @@ pub const UNITS: &[UnitDef] = &[
     UnitDef::new("1/s", [0, 0, -1, 0]),
 ];
 
+/// The rule bases of `fuzzyModel`.
 pub const FUZZY_MODEL: EnumType = EnumType {
     name: "FuzzyModel",
     items: &[
@@ -48,6 +49,7 @@ pub const FUZZY_MODEL: EnumType = EnumType {
     ],
 };
 
+/// The desired trajectories of the closed loop's `trajectory`.
 pub const TRAJECTORY: EnumType = EnumType {
     name: "Trajectory",
     items: &[
@@ -63,6 +65,7 @@ pub const TRAJECTORY: EnumType = EnumType {
     ],
 };
 
+/// The velocity measurements of `velocitySensor`.
 pub const VELOCITY_SENSOR: EnumType = EnumType {
     name: "VelocitySensor",
     items: &[
@@ -77,6 +80,7 @@ pub const VELOCITY_SENSOR: EnumType = EnumType {
     ],
 };
 
+/// The link-side estimators of `estimator`.
 pub const ESTIMATOR: EnumType = EnumType {
     name: "Estimator",
     items: &[

@@ -27,6 +27,7 @@ fn escape(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
+/// The FMU's documentation/index.html: identity, GUID and a table of every variable.
 pub fn index_html(iface: &Interface, guid: &str) -> String {
     let mut rows = String::new();
     for v in &iface.variables {

@@ -2,7 +2,7 @@
 //! outputs x[1..4] and what the sensors measure of them, y[1..4], at every communication point.
 //! The state lives in the output values; the sensors' memory (noise generator, previous angles)
 //! is the only internal state. In Model Exchange the master's integrator owns x[1..4] (the
-//! continuous states, with derivatives der(x[i])), u and M(t) are continuous in time, and the
+//! continuous states, with derivatives `der(x[i])`), u and M(t) are continuous in time, and the
 //! sampled sensor outputs y keep their initial values (the sensors are a Co-Simulation feature).
 
 use super::declarations::{
@@ -17,6 +17,7 @@ use crate::plant::{advance, effective_max_step, substep_count, FlexibleJointPara
 /// More internal steps than this in one communication step is a master's mistake, not a request.
 pub const MAX_SUBSTEPS_PER_STEP: u64 = 1_000_000;
 
+/// The plant FMU `FlexibleJoint`: the arm, its integrator and its sensors.
 #[derive(Clone)]
 pub struct FlexibleJointModel {
     vars: FlexibleJointVars,
@@ -32,6 +33,7 @@ impl Default for FlexibleJointModel {
 }
 
 impl FlexibleJointModel {
+    /// The plant with its declared defaults.
     pub fn new() -> Self {
         Self {
             vars: FlexibleJointVars::new(),

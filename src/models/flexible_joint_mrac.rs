@@ -54,6 +54,7 @@ fn check_samples(h: f64, period: f64) -> Result<(), StepError> {
     Ok(())
 }
 
+/// The closed-loop FMU `FlexibleJointMrac`: plant, sensors, controller and trajectory.
 #[derive(Clone)]
 pub struct FlexibleJointMracModel {
     vars: ClosedLoopVars,
@@ -95,6 +96,7 @@ fn read_trajectory(v: &Values, vars: &ClosedLoopVars) -> Result<(Trajectory, f64
 }
 
 impl FlexibleJointMracModel {
+    /// The closed loop before initialization (no run yet).
     pub fn new() -> Self {
         let vars = ClosedLoopVars::new();
         Self {

@@ -35,12 +35,14 @@ const fn spec<const K: usize>(create: fn() -> Box<dyn Model>) -> ModelSpec {
     }
 }
 
+/// The shipped models, in the order of `declarations::ALL`.
 pub static MODELS: &[ModelSpec] = &[
     spec::<0>(create::<FlexibleJointModel>),
     spec::<1>(create::<TsFuzzyMracModel>),
     spec::<2>(create::<FlexibleJointMracModel>),
 ];
 
+/// The shipped model of that identifier.
 pub fn by_identifier(model_identifier: &str) -> Option<&'static ModelSpec> {
     MODELS
         .iter()

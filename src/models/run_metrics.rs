@@ -45,6 +45,7 @@ impl Sum {
     }
 }
 
+/// The accumulated metrics of one run (definitions above).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RunMetrics {
     late_from: f64,
@@ -127,6 +128,7 @@ impl RunMetrics {
         }
     }
 
+    /// The metrics so far into their output variables.
     pub fn write(&self, v: &mut Values, vars: &RunMetricVars) {
         v.set_real(vars.rms, Self::rms(&self.e2, self.n));
         v.set_real(vars.rms_late, Self::rms(&self.e2_late, self.n_late));
@@ -140,6 +142,7 @@ impl RunMetrics {
         v.set_real(vars.du_std, std);
     }
 
+    /// The accumulators as `LEN` words of an FMU state.
     pub fn save(&self, out: &mut [f64]) {
         out[..Self::LEN].copy_from_slice(&[
             self.late_from,

@@ -5,6 +5,7 @@ use super::declarations::{SensorOutputVars, SensorVars, VELOCITY_SENSOR};
 use crate::engine::values::Values;
 use crate::plant::sensor::{SensorConfig, Sensors, VelocitySensor};
 
+/// The sensor chain configured by the model's sensor parameters (refused: the first bad one).
 pub fn read_sensors(v: &Values, s: &SensorVars) -> Result<Sensors, String> {
     let item = v.integer(s.velocity);
     let velocity = VelocitySensor::from_item(item)
@@ -19,6 +20,7 @@ pub fn read_sensors(v: &Values, s: &SensorVars) -> Result<Sensors, String> {
     Ok(Sensors::new(config))
 }
 
+/// The measured state into the outputs `y[1..4]`.
 pub fn write_measured(v: &mut Values, o: &SensorOutputVars, y: &[f64; 4]) {
     for (r, y) in o.y.iter().zip(y) {
         v.set_real(*r, *y);

@@ -26,6 +26,7 @@ struct Running {
     next_sample: u64,
 }
 
+/// The controller FMU `TsFuzzyMrac`.
 #[derive(Clone)]
 pub struct TsFuzzyMracModel {
     vars: TsFuzzyMracVars,
@@ -43,6 +44,7 @@ impl Default for TsFuzzyMracModel {
 const EXTRA_LEN: usize = 1;
 
 impl TsFuzzyMracModel {
+    /// The controller before initialization (no run yet).
     pub fn new() -> Self {
         let vars = TsFuzzyMracVars::new();
         Self {

@@ -23,6 +23,7 @@ pub struct SensorConfig {
     pub link_counts: u32,
     /// Motor encoder counts per revolution (0 = exact angle).
     pub motor_counts: u32,
+    /// How the velocities are measured.
     pub velocity: VelocitySensor,
     /// Standard deviation of the tachometer noise (rad/s), per sample.
     pub velocity_noise: f64,
@@ -88,6 +89,7 @@ pub struct NoiseGenerator {
 }
 
 impl NoiseGenerator {
+    /// The generator started at `seed`.
     pub fn new(seed: u64) -> Self {
         Self { state: seed }
     }
@@ -112,6 +114,7 @@ impl NoiseGenerator {
         (r * c, r * s)
     }
 
+    /// The whole state (an FMU state saves it).
     pub fn state(&self) -> u64 {
         self.state
     }
@@ -120,6 +123,7 @@ impl NoiseGenerator {
 /// The sensor chain with its memory (generator state, previous measured angles).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sensors {
+    /// What the sensors are.
     pub config: SensorConfig,
     rng: NoiseGenerator,
     prev_angles: [f64; 2],
@@ -138,6 +142,7 @@ fn quantise(x: f64, counts: u32) -> f64 {
 }
 
 impl Sensors {
+    /// The chain of `config`, its generator at the configured seed.
     pub fn new(config: SensorConfig) -> Self {
         Self {
             config,

@@ -1,4 +1,4 @@
-//! fmu/fmi3/<ModelIdentifier>.fmu: the FMI 3.0 Co-Simulation archive of every model, with the
+//! `fmu/fmi3/<ModelIdentifier>.fmu`: the FMI 3.0 Co-Simulation archive of every model, with the
 //! FMI 3.0 modelDescription.xml written from the same declarations (instantiation token = the
 //! FMI 2.0 GUID) and the same library under the FMI 3.0 platform tuple folders.
 
@@ -20,8 +20,8 @@ fn folder(p: Platform) -> &'static str {
     }
 }
 
-/// fmu/fmi3/<Id>.fmu (Co-Simulation, and Model Exchange for the plant), and for a sampled-data
-/// model also fmu/fmi3/scheduled/<Id>.fmu (Scheduled Execution with its periodic clock).
+/// `fmu/fmi3/<Id>.fmu` (Co-Simulation, and Model Exchange for the plant), and for a sampled-data
+/// model also `fmu/fmi3/scheduled/<Id>.fmu` (Scheduled Execution with its periodic clock).
 pub fn pack(
     out_dir: &Path,
     binaries: &[Binary],

@@ -1,9 +1,9 @@
-//! `cargo fmu [--native] [--add-binary PLATFORM=PATH]...`: packs fmu/<ModelIdentifier>.fmu for
+//! `cargo fmu [--native] [--add-binary PLATFORM=PATH]...`: packs `fmu/<ModelIdentifier>.fmu` for
 //! every model: the generated modelDescription.xml, this build's shared library as
-//! binaries/<platform>/<id>.<ext> (on Linux linked against glibc 2.17 by cargo-zigbuild, and the
+//! `binaries/<platform>/<id>.<ext>` (on Linux linked against glibc 2.17 by cargo-zigbuild, and the
 //! win64 DLL of the same source cross-built with it when the Windows target is installed),
 //! libraries built on other hosts (`--add-binary darwin64=libtsfuzzy_fmu.dylib`), and
-//! documentation/index.html; the FMI 3.0 archive fmu/fmi3/<ModelIdentifier>.fmu of the same
+//! documentation/index.html; the FMI 3.0 archive `fmu/fmi3/<ModelIdentifier>.fmu` of the same
 //! library; then the reference results and fmu/FlexibleJointLoop.ssp.
 
 mod extras;
