@@ -139,6 +139,9 @@ def close(client, cluster):
 def failure_of_result(res: dict) -> ClusterFailure:
     """A worker's `failure` dict (runner.run_batch) as the sweep's message."""
     where = f"worker on {res.get('host')} (pid {res.get('pid')})"
+    if res.get("fmu") is None:  # shipping.run_registered: the task code itself did not load
+        return ClusterFailure(f"the {where} cannot load the sweep's task code: {res.get('error')}",
+                              PACKAGES_REMEDY)
     if res.get("failure") == "import":
         return ClusterFailure(f"the {where} cannot import what the task needs to load "
                               f"{res.get('fmu')}.fmu: {res.get('error')}", PACKAGES_REMEDY)

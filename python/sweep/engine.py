@@ -20,9 +20,14 @@ class SweepInterrupted(KeyboardInterrupt):
     pass
 
 
-#: runs per Dask task at most (default batching: about 8 tasks per worker): a 30 s run is ~11 ms
-#: with the FMU's own metrics, so a task of 32 keeps the scheduler's per-task cost small
+#: runs per Dask task at most: a 30 s run is ~10 ms with the FMU's own metrics, so a task of 32
+#: keeps the scheduler's and the transfer's per-task cost small next to the runs
 MAX_BATCH = 32
+#: default chunking ("guided"): each task takes 1 / (GUIDED x worker threads) of the runs left,
+#: at most MAX_BATCH, at least 1, so the tasks shrink towards the end of the sweep and the last
+#: ones are single runs: the workers finish together instead of one idling through another's
+#: last long task
+GUIDED = 4
 
 
 def project_commit() -> str:
@@ -90,8 +95,14 @@ def run_serial(spec: Spec) -> list[dict]:
     return rows
 
 
-def _batches(todo: list, size: int) -> list[list]:
-    return [todo[i:i + size] for i in range(0, len(todo), size)]
+def _batches(todo: list, threads: int, size: int | None = None) -> list[list]:
+    """The pending runs in tasks, in run order: `size` runs each (--batch), or guided (GUIDED)."""
+    out, i = [], 0
+    while i < len(todo):
+        n = size or max(1, min(MAX_BATCH, (len(todo) - i) // (GUIDED * max(1, threads))))
+        out.append(todo[i:i + n])
+        i += n
+    return out
 
 
 def sweep(spec_source, out_dir, scheduler: str | None = None, workers: int | None = None,
@@ -144,8 +155,8 @@ def _distribute(spec, plan, store, todo, commit, scheduler, workers, batch, prog
     futures = []
     versions = None
     try:
-        # the FMU files and the task code travel from here (sweep/shipping.py): the scheduler
-        # and the workers need the pinned packages only
+        # the FMU files and the task code travel from here, once per sweep (sweep/shipping.py):
+        # the scheduler and the workers need the pinned packages only
         try:
             client.register_plugin(shipping.FmuFiles({r.sha256: Path(r.path).read_bytes()
                                                       for r in plan.fmus}))
@@ -154,15 +165,21 @@ def _distribute(spec, plan, store, todo, commit, scheduler, workers, batch, prog
                 f"a worker could not take the FMU files ({type(e).__name__}: {e})",
                 "the workers must be able to write their local directory (dask worker "
                 "--local-directory)") from None
-        task = shipping.ByValue(functools.partial(runner.run_batch, plan))
-        n_workers = (slurm.jobs if slurm else 0) or max(
-            1, len(client.scheduler_info().get("workers", {})) or (workers or 1))
-        size = batch or max(1, min(MAX_BATCH, len(todo) // (8 * n_workers)))
+        code = shipping.TaskCode(functools.partial(runner.run_batch, plan))
+        try:  # never raises on a worker: one that cannot rebuild the code says so in its first task
+            client.register_plugin(code)
+        except Exception as e:  # noqa: BLE001
+            raise clusters.ClusterFailure(f"a worker could not take the sweep's task code "
+                                          f"({type(e).__name__}: {e})", clusters.PACKAGES_REMEDY) from None
+        task = shipping.ByValue(shipping.run_registered)  # a few hundred bytes per task
+        threads = (slurm.jobs if slurm else 0) or max(
+            1, sum(w.get("nthreads", 1) for w in client.scheduler_info().get("workers", {}).values())
+            or (workers or 1))
         tag = hashlib.sha256(repr((spec.model, spec.run_key({}))).encode()).hexdigest()[:10]
-        batches = _batches(todo, size)
+        batches = _batches(todo, threads, batch)
         for b in batches:
             key = f"sweep-{tag}-{b[0][0]}-{b[-1][0]}"
-            futures.append(client.submit(task, b, key=key, pure=False, retries=0))
+            futures.append(client.submit(task, code.name, b, key=key, pure=False, retries=0))
         by_future = {f.key: b for f, b in zip(futures, batches)}
         ac = as_completed(futures)
         while not ac.is_empty():
@@ -182,8 +199,7 @@ def _distribute(spec, plan, store, todo, commit, scheduler, workers, batch, prog
                     raise clusters.failure_of_result(res)
                 for r in res:
                     r["commit"] = commit
-                    if store.add(r):
-                        bar.step(r)
+                bar.steps(store.add_many(res))
                 fut.release()
         bar.close()
         versions = _versions(client)
@@ -242,9 +258,9 @@ class _Progress:
         self._last = 0.0
         self._draw(force=True)
 
-    def step(self, row: dict):
-        self.done += 1
-        self.bad += row.get("status") != "ok"
+    def steps(self, rows: list[dict]):
+        self.done += len(rows)
+        self.bad += sum(r.get("status") != "ok" for r in rows)
         self._draw()
 
     def _draw(self, force=False):

@@ -3,12 +3,16 @@
 A stock `dask scheduler` and stock `dask worker`s (the pinned packages of python/requirements.txt,
 nothing on their PYTHONPATH, any working directory) run a sweep because the client ships both:
 
-- the code by value: `python/sweep` and `python/cosim.py` are registered with cloudpickle's
-  `register_pickle_by_value`, and each task's function is a `ByValue`, which pickles as
-  `cloudpickle.loads(<its cloudpickle bytes>)`. Dask pickles a task graph with plain pickle (by
-  reference, which would need `import sweep` on the scheduler and on every worker); the wrapper
-  makes the graph carry the code itself, which the scheduler and the workers rebuild from the
-  bytes with nothing of ours installed;
+- the code by value, once per sweep: `python/sweep` and `python/cosim.py` are registered with
+  cloudpickle's `register_pickle_by_value`; `TaskCode`, a worker plugin, carries the sweep's task
+  function (runner.run_batch with the sweep's Plan, ~50 kB of cloudpickle bytes), which each
+  worker rebuilds once and keeps in its process-wide state under the plugin's name (a hash of the
+  bytes). A task is then `run_registered(name, runs)`: a function of a few hundred bytes that
+  looks the code up, and the runs themselves. Dask pickles a task graph with plain pickle (by
+  reference, which would need `import sweep` on the scheduler and on every worker); `ByValue`
+  makes the graph and the plugins carry the code itself (a pickled ByValue is the call
+  `cloudpickle.loads(<bytes>)`), which the scheduler and the workers rebuild with nothing of ours
+  installed;
 - the FMU files: `FmuFiles`, a worker plugin holding the `.fmu` bytes, registered once per
   sweep; the scheduler gives it to every worker, including workers that join later (SLURM jobs
   that start late, a restarted worker), which write the files into their local directory.
@@ -27,6 +31,9 @@ from . import runner
 
 #: the modules that travel by value (the client has them on sys.path; workers need not)
 BY_VALUE = ("sweep", "cosim")
+#: runner._STATE, spelled out: run_registered must not reference the runner module (it would
+#: travel with every task)
+STATE = "_tsfuzzy_sweep_worker_state"
 
 
 def register_by_value():
@@ -78,3 +85,50 @@ class FmuFiles(WorkerPlugin):
     def __reduce__(self):
         # the class itself travels by value (a worker cannot import sweep.shipping)
         return ByValue(FmuFiles), (self.files,)
+
+
+class TaskCode(WorkerPlugin):
+    """The sweep's task function, shipped once: every worker (also one that joins later) rebuilds
+    it from its cloudpickle bytes when it takes the plugin and keeps it under `name` in the
+    process-wide worker state, where `run_registered` finds it. A worker that cannot rebuild it
+    (a package missing) keeps the error instead, which its first task reports."""
+
+    def __init__(self, fn, blob: bytes | None = None):
+        if blob is None:
+            register_by_value()
+            blob = cloudpickle.dumps(fn)
+        self.blob = blob
+        self.name = "tsfuzzy-sweep-code-" + hashlib.sha256(blob).hexdigest()[:16]
+
+    def setup(self, worker):
+        st = runner._state()
+        tasks = st.__dict__.setdefault("tasks", {})
+        errors = st.__dict__.setdefault("task_errors", {})
+        try:
+            tasks[self.name] = cloudpickle.loads(self.blob)
+            errors.pop(self.name, None)
+        except Exception as e:  # noqa: BLE001 - reported by the first task on this worker
+            errors[self.name] = ("import" if isinstance(e, ImportError) else "code", f"{type(e).__name__}: {e}")
+
+    def teardown(self, worker):
+        st = runner._state()
+        st.__dict__.get("tasks", {}).pop(self.name, None)
+
+    def __reduce__(self):
+        return ByValue(TaskCode), (None, self.blob)
+
+
+def run_registered(name: str, runs: list):
+    """The task: the sweep's code registered as `name` (TaskCode) on these runs; if this worker
+    has not got it, a `failure` dict (the client stops the sweep on it, sweep/clusters.py)."""
+    import sys
+
+    st = sys.modules.get(STATE)
+    fn = getattr(st, "tasks", {}).get(name)
+    if fn is not None:
+        return fn(runs)
+    import os
+    import socket
+
+    kind, error = getattr(st, "task_errors", {}).get(name, ("code", "the sweep's task code did not reach this worker (its plugin was not set up)"))
+    return {"failure": kind, "fmu": None, "error": error, "host": socket.gethostname(), "pid": os.getpid()}

@@ -56,16 +56,25 @@ class Store:
 
     def add(self, row: dict):
         """Record a finished run (the first row of a run index wins: exactly once)."""
-        i = int(row["run"])
-        if i in self.rows:
-            return False
-        self.rows[i] = row
-        self._journal.write(json.dumps({k: _clean(v) for k, v in row.items()}) + "\n")
+        return bool(self.add_many([row]))
+
+    def add_many(self, rows: list[dict]) -> list[dict]:
+        """Record finished runs (a task's), one journal write for all; the rows that were new
+        (the first row of a run index wins: exactly once)."""
+        new = []
+        for row in rows:
+            i = int(row["run"])
+            if i not in self.rows:
+                self.rows[i] = row
+                new.append(row)
+        if not new:
+            return new
+        self._journal.write("".join(json.dumps({k: _clean(v) for k, v in r.items()}) + "\n" for r in new))
         self._journal.flush()
         self._dirty = True
         if time.monotonic() - self._last_flush > self.flush_every_s:
             self.flush()
-        return True
+        return new
 
     def table(self) -> pa.Table:
         rows = [self.rows[i] for i in sorted(self.rows)]
