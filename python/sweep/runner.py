@@ -150,10 +150,10 @@ def _state() -> types.ModuleType:
     """This process's extracted FMUs (by sha256), recording buffers and FMU files sent by the
     client (sha256 -> path): one object per process, whichever copy of this code asks."""
     st = sys.modules.get(_STATE)
-    if st is None:
-        st = types.ModuleType(_STATE, "sweep worker state (python/sweep/runner.py)")
-        st.fmus, st.buffers, st.files = {}, {}, {}
-        sys.modules[_STATE] = st
+    if st is None:  # the same object as shipping.worker_state()'s, whichever comes first
+        st = sys.modules[_STATE] = types.ModuleType(_STATE, "sweep worker state (python/sweep/runner.py)")
+    for attr in ("fmus", "buffers", "files"):
+        st.__dict__.setdefault(attr, {})
     return st
 
 

@@ -27,13 +27,26 @@ import sys
 import cloudpickle
 from distributed.diagnostics.plugin import WorkerPlugin
 
-from . import runner
-
 #: the modules that travel by value (the client has them on sys.path; workers need not)
 BY_VALUE = ("sweep", "cosim")
-#: runner._STATE, spelled out: run_registered must not reference the runner module (it would
-#: travel with every task)
+#: runner._STATE, spelled out: the plugins and run_registered must not reference the runner
+#: module (it would travel with every task, and unpickling a plugin would import numpy)
 STATE = "_tsfuzzy_sweep_worker_state"
+
+
+def worker_state():
+    """runner._state() without the runner module: the process-wide worker state, with the FMU
+    files sent by the client (`files`: sha256 -> path) and the task code (`tasks`: plugin name
+    -> function; `task_errors`: plugin name -> (kind, error) where it could not be rebuilt)."""
+    import sys
+    import types
+
+    st = sys.modules.get(STATE)
+    if st is None:
+        st = sys.modules[STATE] = types.ModuleType(STATE, "sweep worker state (python/sweep/runner.py)")
+    for attr in ("fmus", "buffers", "files", "tasks", "task_errors"):
+        st.__dict__.setdefault(attr, {})
+    return st
 
 
 def register_by_value():
@@ -63,14 +76,14 @@ class ByValue:
 
 class FmuFiles(WorkerPlugin):
     """The sweep's `.fmu` files (sha256 -> bytes), written into each worker's local directory
-    and announced to the task code (runner._state().files) when the worker takes the plugin."""
+    and announced to the task code (worker_state().files) when the worker takes the plugin."""
 
     def __init__(self, files: dict[str, bytes]):
         self.files = files
         self.name = "tsfuzzy-sweep-fmus-" + hashlib.sha256("".join(sorted(files)).encode()).hexdigest()[:12]
 
     def setup(self, worker):
-        st = runner._state()
+        st = worker_state()
         folder = os.path.join(worker.local_directory, "tsfuzzy-sweep-fmus")
         os.makedirs(folder, exist_ok=True)
         for sha, data in self.files.items():
@@ -101,9 +114,8 @@ class TaskCode(WorkerPlugin):
         self.name = "tsfuzzy-sweep-code-" + hashlib.sha256(blob).hexdigest()[:16]
 
     def setup(self, worker):
-        st = runner._state()
-        tasks = st.__dict__.setdefault("tasks", {})
-        errors = st.__dict__.setdefault("task_errors", {})
+        st = worker_state()
+        tasks, errors = st.tasks, st.task_errors
         try:
             tasks[self.name] = cloudpickle.loads(self.blob)
             errors.pop(self.name, None)
@@ -111,8 +123,7 @@ class TaskCode(WorkerPlugin):
             errors[self.name] = ("import" if isinstance(e, ImportError) else "code", f"{type(e).__name__}: {e}")
 
     def teardown(self, worker):
-        st = runner._state()
-        st.__dict__.get("tasks", {}).pop(self.name, None)
+        worker_state().tasks.pop(self.name, None)
 
     def __reduce__(self):
         return ByValue(TaskCode), (None, self.blob)

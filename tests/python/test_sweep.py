@@ -182,6 +182,34 @@ def test_two_fmu_loop_equals_closed_loop_fmu(closed_loop, require_fmu):
             assert abs(ra[c] - rb[c]) <= 1e-9, (c, ra[c], rb[c])
 
 
+def test_task_code_ships_once_and_tasks_are_small(closed_loop):
+    """The ~50 kB of task code travels in a worker plugin (once per sweep); a task is the
+    lookup function plus its runs; a process without the plugin's code answers with a failure
+    (the client stops the sweep on it), with the code it runs the batch like run_serial."""
+    import functools
+    import pickle
+
+    from sweep import engine, runner, shipping
+
+    assert shipping.STATE == runner._STATE
+    spec = sweep.load(spec_dict(stop_time=0.5, late_from=0.25, grid={"k": [20.0, 30.0]}),
+                      fmu_dir=closed_loop.parent)
+    code = shipping.TaskCode(functools.partial(runner.run_batch, engine.make_plan(spec)))
+    task = shipping.ByValue(shipping.run_registered)
+    runs = [(i, v, spec.run_key(v)) for i, v in enumerate(spec.runs)]
+    assert len(code.blob) > 20_000 and len(pickle.dumps(task)) < 2_000
+    missing = pickle.loads(pickle.dumps(task))(code.name, runs)
+    assert missing["failure"] == "code" and missing["fmu"] is None
+    again = pickle.loads(pickle.dumps(code))  # as a worker gets it
+    again.setup(worker=None)
+    try:
+        rows = pickle.loads(pickle.dumps(task))(code.name, runs)
+    finally:
+        again.teardown(worker=None)
+    for r, s in zip(rows, sweep.run_serial(spec)):
+        assert r["run"] == s["run"] and r["rms"] == s["rms"] and r["status"] == "ok"
+
+
 # ------------------------------------------------------------------ processes
 
 SWEEP_40 = """\
@@ -321,17 +349,20 @@ def _children(p: subprocess.Popen) -> list[int]:
         return []
 
 
-def test_cluster_loses_a_worker_and_every_run_is_done_once(closed_loop, tmp_path):
+@pytest.mark.parametrize("tasks", [["--batch", "1"], []], ids=["one-run-tasks", "guided-chunks"])
+def test_cluster_loses_a_worker_and_every_run_is_done_once(closed_loop, tmp_path, tasks):
     """Stock scheduler + two stock workers (each a nanny and its worker process), no PYTHONPATH,
     another working directory: the 40 runs are all correct although one worker process is
-    SIGKILLed mid-sweep (its nanny starts a new one, which gets the FMU from the plugin)."""
+    SIGKILLed mid-sweep (its nanny starts a new one, which gets the FMU and the task code from
+    the plugins), with tasks of one run each and with the default chunking (tasks of 5, 4, 3 …
+    runs: a killed task's runs are all redone elsewhere, and each is kept once)."""
     spec_path = write_spec(tmp_path / "s40.toml", SWEEP_40)
     spec = sweep.load(spec_path, fmu_dir=closed_loop.parent)
     assert len(spec.runs) == 40
     cluster = StockCluster(tmp_path, 2)
     try:
         out = tmp_path / "out"
-        cli = subprocess.Popen(_scripts_sweep(spec_path, out, cluster.addr, closed_loop.parent, "--batch", "1"),
+        cli = subprocess.Popen(_scripts_sweep(spec_path, out, cluster.addr, closed_loop.parent, *tasks),
                                env=STOCK_ENV, cwd=cluster.cwd, stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True)
         cluster.procs.append(cli)
@@ -357,14 +388,15 @@ def test_cluster_loses_a_worker_and_every_run_is_done_once(closed_loop, tmp_path
         cluster.stop()
 
 
-BLOCK_FMPY = """\
+BLOCK_MODULE = """\
 import sys
-class _Block:  # a worker environment without fmpy
+class _Block:  # a worker environment without {name}
     def find_spec(self, name, path=None, target=None):
-        if name == "fmpy" or name.startswith("fmpy."):
-            raise ImportError(f"No module named {name!r}")
+        if name == "{name}" or name.startswith("{name}."):
+            raise ImportError(f"No module named {{name!r}}")
 sys.meta_path.insert(0, _Block())
 """
+BLOCK_FMPY = BLOCK_MODULE.format(name="fmpy")
 BLOCK_FMU_BINARY = """\
 import ctypes
 _init = ctypes.CDLL.__init__
@@ -379,7 +411,9 @@ ctypes.CDLL.__init__ = _refuse
 @pytest.mark.parametrize("fault, message, resume", [
     (BLOCK_FMPY, "cannot import what the task needs to load FlexibleJointMrac.fmu: ImportError: No module named 'fmpy'", True),
     (BLOCK_FMU_BINARY, "cannot load FlexibleJointMrac.fmu: Exception: Failed to load shared library", False),
-], ids=["no-fmpy", "fmu-binary"])
+    # the task code (shipped once, shipping.TaskCode) imports numpy as it is rebuilt
+    (BLOCK_MODULE.format(name="numpy"), "cannot load the sweep's task code: ImportError: No module named 'numpy'", False),
+], ids=["no-fmpy", "fmu-binary", "no-numpy"])
 def test_a_worker_that_cannot_load_the_fmu_stops_the_sweep(closed_loop, tmp_path, fault, message, resume):
     """One healthy and one broken worker (a sitecustomize on its PYTHONPATH is the fault): the
     sweep exits 4 within 30 s with one message naming cause and remedy, keeps the runs that
@@ -414,6 +448,34 @@ def test_a_worker_that_cannot_load_the_fmu_stops_the_sweep(closed_loop, tmp_path
         rows = pq.read_table(out / "results.parquet").to_pylist()
         for i, x in kept.items():
             assert rows[i]["worker_pid"] == x["worker_pid"], "kept runs are not redone"
+        _check_against_serial(spec, rows)
+    finally:
+        cluster.stop()
+
+
+def test_workers_that_join_after_the_sweep_started_get_code_and_fmus(closed_loop, tmp_path):
+    """The sweep starts on a stock scheduler with no worker (as SLURM jobs still queued); the
+    FMU files and the task code are registered once, before any task: a worker started
+    afterwards gets both from the scheduler and runs every run."""
+    spec_path = write_spec(tmp_path / "s40.toml", SWEEP_40)
+    spec = sweep.load(spec_path, fmu_dir=closed_loop.parent)
+    cluster = StockCluster(tmp_path, 0)
+    try:
+        out = tmp_path / "out"
+        cmd = [a for a in _scripts_sweep(spec_path, out, cluster.addr, closed_loop.parent) if a != "--no-progress"]
+        err = tmp_path / "stderr.txt"
+        with open(err, "w") as f:
+            cli = subprocess.Popen(cmd, env=STOCK_ENV, cwd=cluster.cwd, stdout=subprocess.PIPE,
+                                   stderr=f, text=True)
+        cluster.procs.append(cli)
+        # the progress line says so once the plugins are registered and the tasks submitted
+        _wait(lambda: "waiting for workers to connect" in err.read_text(), 60, "the sweep to wait for workers")
+        assert cli.poll() is None and _journal_rows(out) == 0
+        worker = cluster.add_worker()
+        cli.communicate(timeout=240)
+        assert cli.returncode == 0, err.read_text()
+        rows = pq.read_table(out / "results.parquet").to_pylist()
+        assert {r["worker_pid"] for r in rows} <= set(_children(worker))
         _check_against_serial(spec, rows)
     finally:
         cluster.stop()
