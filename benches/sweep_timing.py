@@ -13,11 +13,18 @@ By default the closed-loop FMU computes the metrics itself and a run is 30 long 
 time of each run (`wall_s`, measured in the worker around fmi2Reset ... the last call) is the
 FMU's own run time as a Python master sees it; the serial line also gives the process CPU time
 per run, which leaves out the time the process waits for a core on a busy machine.
-Overhead per run = (elapsed x workers) / runs - mean FMU loop time."""
+Overhead per run = (elapsed x workers) / runs - mean FMU loop time.
+
+Other sessions' work on the same cores shows in every figure: each line gives the 1-minute load
+average before and after it, and the CPU seconds of the client process (which also runs the
+local cluster's scheduler and nannies) and of the worker processes during the sweep. --repeat N
+runs the 1- and 2-worker sweeps N times, alternately, and prints the ratio of each pair and the
+median ratio."""
 
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import statistics
 import sys
@@ -44,12 +51,14 @@ def main():
     ap.add_argument("--stop-time", type=float, default=30.0)
     ap.add_argument("--fmu-dir", default=str(ROOT / "fmu"))
     ap.add_argument("--record", action="store_true", help="time the 1 ms recording master instead")
+    ap.add_argument("--repeat", type=int, default=1, help="pairs of 1- and 2-worker sweeps (default 1)")
     a = ap.parse_args()
     s = sweep.load(spec(a.runs, a.stop_time), fmu_dir=a.fmu_dir)
     if a.record:  # every run through the 1 ms master (local cluster workers too: they get this code)
         runner._fast_path = lambda plan, values: False
 
     # in-process, serial: one extraction, then the runs back to back
+    load0 = _load()
     c0, t0 = time.process_time(), time.perf_counter()
     serial = sweep.run_serial(s)
     t_serial, c_serial = time.perf_counter() - t0, time.process_time() - c0
@@ -61,33 +70,68 @@ def main():
     print(f"serial in-process: {rate:.2f} runs/s (target >= 50: {'met' if rate >= 50 else 'NOT met'}); "
           f"CPU time per run {c_serial / a.runs * 1e3:.1f} ms ({a.runs / c_serial:.1f} runs per CPU second); "
           f"FMU loop per run (mean) {loop * 1e3:.1f} ms; overhead per run "
-          f"{(t_serial / a.runs - loop) * 1e3:.2f} ms (incl. the one extraction)")
-    rates = {}
-    from distributed import LocalCluster
+          f"{(t_serial / a.runs - loop) * 1e3:.2f} ms (incl. the one extraction); load {load0} -> {_load()}")
+    ratios = []
+    for rep in range(a.repeat):
+        rates = {workers: cluster_line(s, a.runs, workers) for workers in (1, 2)}
+        ratios.append(rates[2] / rates[1])
+        ratio = ratios[-1]
+        print(f"ratio 2 workers / 1 worker: {ratio:.2f} (target >= 1.8: {'met' if ratio >= 1.8 else 'NOT met'})")
+    if a.repeat > 1:
+        med = statistics.median(ratios)
+        print(f"median ratio of {a.repeat} pairs: {med:.2f} (target >= 1.8: {'met' if med >= 1.8 else 'NOT met'}); "
+              f"each: {', '.join(f'{r:.2f}' for r in ratios)}")
 
-    for workers in (1, 2):
-        out = Path(tempfile.mkdtemp(prefix="sweep_timing_"))
-        # the cluster is started first and not timed (a one-off cost per sweep, ~2 s here);
-        # the FMU bytes are sent to the workers and extracted there within the timed part
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=40)
+
+def _load() -> str:
+    return f"{os.getloadavg()[0]:.2f}"
+
+
+def _cpu(procs) -> dict:
+    out = {}
+    for p in procs:
         try:
-            t0 = time.perf_counter()
-            rows = sweep.sweep(s, out, scheduler=cluster.scheduler_address, progress=False, plots=False)
-            elapsed = time.perf_counter() - t0
-        finally:
-            cluster.close()
-            shutil.rmtree(out, ignore_errors=True)
-        assert len(rows) == a.runs and all(r["status"] == "ok" for r in rows)
-        loop_w = statistics.fmean(r["wall_s"] for r in rows)
-        per_run = elapsed * workers / a.runs
-        over = per_run - loop_w
-        rates[workers] = a.runs / elapsed
-        print(f"local cluster, {workers} worker(s): {rates[workers]:.2f} runs/s (elapsed {elapsed:.2f} s); FMU loop per run {loop_w * 1e3:.1f} ms; overhead per run {over * 1e3:.2f} ms "
-              f"= {100 * over / loop_w:.1f} % of the FMU loop")
-    ratio = rates[2] / rates[1]
-    print(f"ratio 2 workers / 1 worker: {ratio:.2f} (target >= 1.8: {'met' if ratio >= 1.8 else 'NOT met'})")
+            t = p.cpu_times()
+            out[p.pid] = t.user + t.system
+        except Exception:  # noqa: BLE001 - a process gone
+            pass
+    return out
 
+
+def cluster_line(s, runs: int, workers: int) -> float:
+    """One sweep on a fresh local cluster of `workers` processes (as `scripts/sweep --workers N`
+    starts it: one thread each, nannies); its rate in runs/s, printed with its figures."""
+    import psutil
+
+    from sweep import clusters
+
+    out = Path(tempfile.mkdtemp(prefix="sweep_timing_"))
+    # the cluster `scripts/sweep --workers N` starts, started first and not timed (a one-off
+    # cost per sweep, ~2 s here); the FMU bytes and the task code are sent to the workers
+    # within the timed part
+    cluster = clusters.local_cluster(workers)
+    me = psutil.Process()
+    kids = [p for p in me.children(recursive=True) if "resource_tracker" not in " ".join(p.cmdline())]
+    load0 = _load()
+    try:
+        c0 = _cpu([me, *kids])
+        t0 = time.perf_counter()
+        rows = sweep.sweep(s, out, scheduler=cluster.scheduler_address, progress=False, plots=False)
+        elapsed = time.perf_counter() - t0
+        c1 = _cpu([me, *kids])
+    finally:
+        cluster.close()
+        shutil.rmtree(out, ignore_errors=True)
+    assert len(rows) == runs and all(r["status"] == "ok" for r in rows)
+    loop_w = statistics.fmean(r["wall_s"] for r in rows)
+    over = elapsed * workers / runs - loop_w
+    rate = runs / elapsed
+    client = c1.get(me.pid, 0) - c0.get(me.pid, 0)
+    worker_cpu = sum(c1[k] - c0.get(k, 0) for k in c1 if k != me.pid)
+    print(f"local cluster, {workers} worker(s): {rate:.2f} runs/s (elapsed {elapsed:.2f} s); FMU loop per run "
+          f"{loop_w * 1e3:.1f} ms; overhead per run {over * 1e3:.2f} ms = {100 * over / loop_w:.1f} % of the "
+          f"FMU loop; CPU s: client+scheduler {client:.2f}, workers {worker_cpu:.2f}; load {load0} -> {_load()}")
+    return rate
 
 if __name__ == "__main__":
     main()

@@ -69,8 +69,17 @@ def connect(scheduler: str | None, workers: int | None, slurm: Slurm | None):
     return _local(workers)
 
 
-def _local(workers):
-    from distributed import Client, LocalCluster
+#: Dask settings of the local cluster's workers: no statistical profiler (a thread in each
+#: worker that samples the task's stack every 10 ms for the dashboard's profile page: about 1 %
+#: of a core per worker, taken from the runs)
+LOCAL_WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+
+
+def local_cluster(workers: int | None = None):
+    """The local cluster of `--workers N` (default: one per core): N worker processes of one
+    thread each, with nannies, on loopback; its HTTP server on a free port."""
+    import dask
+    from distributed import LocalCluster
 
     n = workers or os.cpu_count() or 1
     # Ctrl-C in a terminal reaches the whole process group: the worker processes start with
@@ -78,11 +87,18 @@ def _local(workers):
     main = threading.current_thread() is threading.main_thread()
     old = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
     try:
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=40)
+        with dask.config.set(LOCAL_WORKER_CONFIG):  # the nannies hand it to their workers
+            return LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=40)
     finally:
         if main:
             signal.signal(signal.SIGINT, old)
+
+
+def _local(workers):
+    from distributed import Client
+
+    cluster = local_cluster(workers)
     return Client(cluster), cluster
 
 
