@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import concurrent.futures
 import dataclasses
 import datetime
 import functools
@@ -115,10 +116,19 @@ def sweep(spec_source, out_dir, scheduler: str | None = None, workers: int | Non
     the number of cores), one thread each. Raises ClusterFailure (after writing every finished
     run) when the cluster, not a run, stops the sweep; SweepInterrupted on Ctrl-C / SIGTERM."""
     spec = spec_source if isinstance(spec_source, Spec) else load(spec_source, fmu_dir=fmu_dir)
-    out = Path(out_dir)
+    # provenance (git describe, the pinned packages' versions) in a thread, while the client
+    # connects and the workers start: neither delays the first task
+    with concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="sweep-provenance") as pool:
+        commit = pool.submit(project_commit)
+        packages = pool.submit(manifest.pinned_versions)
+        return _sweep(spec, Path(out_dir), scheduler, workers, batch, progress, plots, slurm,
+                      commit, packages)
+
+
+def _sweep(spec, out, scheduler, workers, batch, progress, plots, slurm, commit_f, packages_f):
     store = Store(out)
     todo = pending_runs(spec, store)
-    commit = project_commit()
+    commit = _Lazy(commit_f)
     total = len(spec.runs)
     plan = make_plan(spec)
     changed = manifest.other_fmus(out, plan)
@@ -136,7 +146,8 @@ def sweep(spec_source, out_dir, scheduler: str | None = None, workers: int | Non
                                    progress, slurm, out)
     finally:
         store.close(complete=len(store.rows) == total)
-        manifest.record(out, plan, commit, where, len(store.rows) - before, versions, started)
+        manifest.record(out, plan, str(commit), where, len(store.rows) - before, versions, started,
+                        packages_f.result())
     rows = [store.rows[i] for i in sorted(store.rows)]
     if plots:
         report.write(spec, rows, out)
@@ -165,7 +176,8 @@ def _distribute(spec, plan, store, todo, commit, scheduler, workers, batch, prog
                 f"a worker could not take the FMU files ({type(e).__name__}: {e})",
                 "the workers must be able to write their local directory (dask worker "
                 "--local-directory)") from None
-        code = shipping.TaskCode(functools.partial(runner.run_batch, plan))
+        code = shipping.TaskCode(functools.partial(runner.run_batch, plan),
+                                 functools.partial(runner.warm, plan))
         try:  # never raises on a worker: one that cannot rebuild the code says so in its first task
             client.register_plugin(code)
         except Exception as e:  # noqa: BLE001
@@ -198,7 +210,7 @@ def _distribute(spec, plan, store, todo, commit, scheduler, workers, batch, prog
                 if isinstance(res, dict):
                     raise clusters.failure_of_result(res)
                 for r in res:
-                    r["commit"] = commit
+                    r["commit"] = str(commit)
                 bar.steps(store.add_many(res))
                 fut.release()
         bar.close()
@@ -217,6 +229,16 @@ def _distribute(spec, plan, store, todo, commit, scheduler, workers, batch, prog
         raise
     clusters.close(client, cluster)
     return versions
+
+
+class _Lazy:
+    """str() of a concurrent future's result, waited for at the first use."""
+
+    def __init__(self, future):
+        self.future = future
+
+    def __str__(self):
+        return self.future.result()
 
 
 def _cancel(futures):

@@ -89,7 +89,7 @@ def write_spec(spec, out: Path):
 
 
 def record(out: Path, plan, commit: str, where: str, added: int, cluster_versions: dict | None,
-           started: _dt.datetime):
+           started: _dt.datetime, packages: dict | None = None):
     """Append this invocation to provenance.json; `fmus` and `commit` at the top are those of the
     latest invocation (each invocation keeps its own, and each row its GUID and commit)."""
     p = Path(out) / PROVENANCE
@@ -106,7 +106,7 @@ def record(out: Path, plan, commit: str, where: str, added: int, cluster_version
         "commit": commit,
         "python": sys.version.split()[0],
         "platform": platform.platform(),
-        "packages": pinned_versions(),
+        "packages": pinned_versions() if packages is None else packages,
         "cluster_versions": cluster_versions,
     })
     tmp = p.with_suffix(".json.tmp")

@@ -20,6 +20,7 @@ import shutil
 import socket
 import sys
 import tempfile
+import threading
 import time
 import types
 from dataclasses import dataclass
@@ -154,15 +155,31 @@ def _state() -> types.ModuleType:
         st = sys.modules[_STATE] = types.ModuleType(_STATE, "sweep worker state (python/sweep/runner.py)")
     for attr in ("fmus", "buffers", "files"):
         st.__dict__.setdefault(attr, {})
+    st.__dict__.setdefault("lock", threading.RLock())
     return st
 
 
 def loaded(ref: FmuRef) -> _Loaded:
-    cache = _state().fmus
-    fmu = cache.get((ref.sha256, _CODE))
+    st = _state()
+    key = (ref.sha256, _CODE)
+    fmu = st.fmus.get(key)
     if fmu is None:
-        fmu = cache[(ref.sha256, _CODE)] = _Loaded(ref)
+        with st.lock:  # the warm-up thread may be loading it: wait for it, load it once
+            fmu = st.fmus.get(key)
+            if fmu is None:
+                fmu = st.fmus[key] = _Loaded(ref)
     return fmu
+
+
+def warm(plan: Plan):
+    """Import fmpy, extract and instantiate the plan's FMUs ahead of the first task (a worker
+    does it in a thread as it takes the task code, shipping.TaskCode, while the client is still
+    submitting). Errors are left to the first task, which reports them."""
+    try:
+        for r in plan.fmus:
+            loaded(r)
+    except Exception:  # noqa: BLE001 - run_batch meets the same error and reports it
+        pass
 
 
 def clear_cache():

@@ -106,27 +106,35 @@ class TaskCode(WorkerPlugin):
     process-wide worker state, where `run_registered` finds it. A worker that cannot rebuild it
     (a package missing) keeps the error instead, which its first task reports."""
 
-    def __init__(self, fn, blob: bytes | None = None):
+    def __init__(self, fn, warm=None, blob: bytes | None = None):
         if blob is None:
             register_by_value()
-            blob = cloudpickle.dumps(fn)
+            blob = cloudpickle.dumps((fn, warm))  # one copy of the code for both
         self.blob = blob
         self.name = "tsfuzzy-sweep-code-" + hashlib.sha256(blob).hexdigest()[:16]
 
     def setup(self, worker):
+        """Rebuild the code; start `warm` (loading the FMUs) in a thread of its own, so the
+        worker's first task finds them loaded or being loaded."""
+        import threading
+
         st = worker_state()
         tasks, errors = st.tasks, st.task_errors
         try:
-            tasks[self.name] = cloudpickle.loads(self.blob)
-            errors.pop(self.name, None)
+            fn, warm = cloudpickle.loads(self.blob)
         except Exception as e:  # noqa: BLE001 - reported by the first task on this worker
             errors[self.name] = ("import" if isinstance(e, ImportError) else "code", f"{type(e).__name__}: {e}")
+            return
+        tasks[self.name] = fn
+        errors.pop(self.name, None)
+        if warm is not None:
+            threading.Thread(target=warm, name="tsfuzzy-sweep-warm-up", daemon=True).start()
 
     def teardown(self, worker):
         worker_state().tasks.pop(self.name, None)
 
     def __reduce__(self):
-        return ByValue(TaskCode), (None, self.blob)
+        return ByValue(TaskCode), (None, None, self.blob)
 
 
 def run_registered(name: str, runs: list):
