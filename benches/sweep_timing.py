@@ -15,9 +15,11 @@ FMU's own run time as a Python master sees it; the serial line also gives the pr
 per run, which leaves out the time the process waits for a core on a busy machine.
 Overhead per run = (elapsed x workers) / runs - mean FMU loop time.
 
-Other sessions' work on the same cores shows in every figure: each line gives the 1-minute load
-average before and after it, and the CPU seconds of the client process (which also runs the
-local cluster's scheduler and nannies) and of the worker processes during the sweep. --repeat N
+Other sessions' work on the same cores shows in every figure: each line gives the CPU seconds of
+the client process (which also runs the local cluster's scheduler and nannies) and of the worker
+processes during the sweep, how many cores other processes kept busy meanwhile on average (the
+machine's busy time from /proc/stat less this bench's own CPU time), and the 1-minute load
+average before and after it. --repeat N
 runs the 1- and 2-worker sweeps N times, alternately, and prints the ratio of each pair and the
 median ratio."""
 
@@ -58,10 +60,11 @@ def main():
         runner._fast_path = lambda plan, values: False
 
     # in-process, serial: one extraction, then the runs back to back
-    load0 = _load()
+    load0, b0 = _load(), _busy()
     c0, t0 = time.process_time(), time.perf_counter()
     serial = sweep.run_serial(s)
     t_serial, c_serial = time.perf_counter() - t0, time.process_time() - c0
+    others = _others(b0, _busy(), c_serial, t_serial)
     loop = statistics.fmean(r["wall_s"] for r in serial)
     path = serial[0]["metrics_from"]
     print(f"{a.runs} runs of {a.stop_time:g} s, FlexibleJointMrac, metrics from the "
@@ -70,7 +73,8 @@ def main():
     print(f"serial in-process: {rate:.2f} runs/s (target >= 50: {'met' if rate >= 50 else 'NOT met'}); "
           f"CPU time per run {c_serial / a.runs * 1e3:.1f} ms ({a.runs / c_serial:.1f} runs per CPU second); "
           f"FMU loop per run (mean) {loop * 1e3:.1f} ms; overhead per run "
-          f"{(t_serial / a.runs - loop) * 1e3:.2f} ms (incl. the one extraction); load {load0} -> {_load()}")
+          f"{(t_serial / a.runs - loop) * 1e3:.2f} ms (incl. the one extraction); other processes: {others}; "
+          f"load {load0} -> {_load()}")
     ratios = []
     for rep in range(a.repeat):
         rates = {workers: cluster_line(s, a.runs, workers) for workers in (1, 2)}
@@ -85,6 +89,25 @@ def main():
 
 def _load() -> str:
     return f"{os.getloadavg()[0]:.2f}"
+
+
+def _busy() -> float | None:
+    """CPU seconds the whole machine has been busy (all cores, every process) since boot, from
+    /proc/stat (None elsewhere)."""
+    try:
+        with open("/proc/stat") as f:
+            v = [int(x) for x in f.readline().split()[1:]]
+    except (OSError, ValueError):
+        return None
+    user, nice, system, _idle, _iowait, irq, softirq, steal = (v + [0] * 8)[:8]
+    return (user + nice + system + irq + softirq + steal) / os.sysconf("SC_CLK_TCK")
+
+
+def _others(busy0, busy1, ours: float, elapsed: float) -> str:
+    """The cores other processes (other sessions) kept busy meanwhile, on average."""
+    if busy0 is None or busy1 is None:
+        return "n/a"
+    return f"{max(0.0, (busy1 - busy0 - ours) / elapsed):.2f} cores"
 
 
 def _cpu(procs) -> dict:
@@ -114,11 +137,11 @@ def cluster_line(s, runs: int, workers: int) -> float:
     kids = [p for p in me.children(recursive=True) if "resource_tracker" not in " ".join(p.cmdline())]
     load0 = _load()
     try:
-        c0 = _cpu([me, *kids])
+        c0, b0 = _cpu([me, *kids]), _busy()
         t0 = time.perf_counter()
         rows = sweep.sweep(s, out, scheduler=cluster.scheduler_address, progress=False, plots=False)
         elapsed = time.perf_counter() - t0
-        c1 = _cpu([me, *kids])
+        c1, b1 = _cpu([me, *kids]), _busy()
     finally:
         cluster.close()
         shutil.rmtree(out, ignore_errors=True)
@@ -130,7 +153,8 @@ def cluster_line(s, runs: int, workers: int) -> float:
     worker_cpu = sum(c1[k] - c0.get(k, 0) for k in c1 if k != me.pid)
     print(f"local cluster, {workers} worker(s): {rate:.2f} runs/s (elapsed {elapsed:.2f} s); FMU loop per run "
           f"{loop_w * 1e3:.1f} ms; overhead per run {over * 1e3:.2f} ms = {100 * over / loop_w:.1f} % of the "
-          f"FMU loop; CPU s: client+scheduler {client:.2f}, workers {worker_cpu:.2f}; load {load0} -> {_load()}")
+          f"FMU loop; CPU s: client+scheduler {client:.2f}, workers {worker_cpu:.2f}; other processes: "
+          f"{_others(b0, b1, client + worker_cpu, elapsed)}; load {load0} -> {_load()}")
     return rate
 
 if __name__ == "__main__":

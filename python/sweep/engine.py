@@ -24,11 +24,14 @@ class SweepInterrupted(KeyboardInterrupt):
 #: runs per Dask task at most: a 30 s run is ~10 ms with the FMU's own metrics, so a task of 32
 #: keeps the scheduler's and the transfer's per-task cost small next to the runs
 MAX_BATCH = 32
-#: default chunking ("guided"): each task takes 1 / (GUIDED x worker threads) of the runs left,
-#: at most MAX_BATCH, at least 1, so the tasks shrink towards the end of the sweep and the last
-#: ones are single runs: the workers finish together instead of one idling through another's
-#: last long task
-GUIDED = 4
+#: default chunking ("guided"), with two or more worker threads: each task takes
+#: 1 / (GUIDED x worker threads) of the runs left, at most MAX_BATCH, at least MIN_GUIDED, so the
+#: tasks shrink towards the end of the sweep: the workers finish together instead of one idling
+#: through another's last long task, with few tasks (each costs the client, the scheduler and
+#: the worker a few ms of CPU, taken from the runs on a machine whose cores run workers). One
+#: thread: tasks of MAX_BATCH (nothing to balance)
+GUIDED = 2
+MIN_GUIDED = 2
 
 
 def project_commit() -> str:
@@ -100,7 +103,12 @@ def _batches(todo: list, threads: int, size: int | None = None) -> list[list]:
     """The pending runs in tasks, in run order: `size` runs each (--batch), or guided (GUIDED)."""
     out, i = [], 0
     while i < len(todo):
-        n = size or max(1, min(MAX_BATCH, (len(todo) - i) // (GUIDED * max(1, threads))))
+        if size:
+            n = size
+        elif threads <= 1:
+            n = MAX_BATCH
+        else:
+            n = max(MIN_GUIDED, min(MAX_BATCH, (len(todo) - i) // (GUIDED * threads)))
         out.append(todo[i:i + n])
         i += n
     return out

@@ -325,6 +325,14 @@ class StockCluster:
         self.procs.append(p)
         return p
 
+    def wait_for_workers(self, n: int, timeout: float = 60):
+        """Until n workers are registered with the scheduler (the client sizes its tasks by the
+        worker threads it sees)."""
+        from distributed import Client
+
+        with Client(self.addr, timeout="30s") as c:
+            c.wait_for_workers(n, timeout=timeout)
+
     def add_worker(self, env=None):
         self.workers.append(self._start(WORKER_CMD, env or STOCK_ENV))
         return self.workers[-1]
@@ -354,13 +362,14 @@ def test_cluster_loses_a_worker_and_every_run_is_done_once(closed_loop, tmp_path
     """Stock scheduler + two stock workers (each a nanny and its worker process), no PYTHONPATH,
     another working directory: the 40 runs are all correct although one worker process is
     SIGKILLed mid-sweep (its nanny starts a new one, which gets the FMU and the task code from
-    the plugins), with tasks of one run each and with the default chunking (tasks of 5, 4, 3 …
+    the plugins), with tasks of one run each and with the default chunking (tasks of 10, 7, 5 …
     runs: a killed task's runs are all redone elsewhere, and each is kept once)."""
     spec_path = write_spec(tmp_path / "s40.toml", SWEEP_40)
     spec = sweep.load(spec_path, fmu_dir=closed_loop.parent)
     assert len(spec.runs) == 40
     cluster = StockCluster(tmp_path, 2)
     try:
+        cluster.wait_for_workers(2)
         out = tmp_path / "out"
         cli = subprocess.Popen(_scripts_sweep(spec_path, out, cluster.addr, closed_loop.parent, *tasks),
                                env=STOCK_ENV, cwd=cluster.cwd, stdout=subprocess.PIPE,
