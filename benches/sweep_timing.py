@@ -20,8 +20,9 @@ the client process (which also runs the local cluster's scheduler and nannies) a
 processes during the sweep, how many cores other processes kept busy meanwhile on average (the
 machine's busy time from /proc/stat less this bench's own CPU time), and the 1-minute load
 average before and after it. --repeat N
-runs the 1- and 2-worker sweeps N times, alternately, and prints the ratio of each pair and the
-median ratio."""
+runs the 1- and 2-worker sweeps N times, alternately, and prints the ratio of each pair, the
+median ratio, and the ratio of the median 2-worker and 1-worker rates over the lines during which
+other processes kept at most --quiet cores busy (the figure an otherwise idle machine gives)."""
 
 from __future__ import annotations
 
@@ -54,6 +55,9 @@ def main():
     ap.add_argument("--fmu-dir", default=str(ROOT / "fmu"))
     ap.add_argument("--record", action="store_true", help="time the 1 ms recording master instead")
     ap.add_argument("--repeat", type=int, default=1, help="pairs of 1- and 2-worker sweeps (default 1)")
+    ap.add_argument("--quiet", type=float, default=0.1,
+                    help="with --repeat: also the ratio of the median rates of the lines during which "
+                         "other processes kept at most this many cores busy (default 0.1)")
     a = ap.parse_args()
     s = sweep.load(spec(a.runs, a.stop_time), fmu_dir=a.fmu_dir)
     if a.record:  # every run through the 1 ms master (local cluster workers too: they get this code)
@@ -64,7 +68,7 @@ def main():
     c0, t0 = time.process_time(), time.perf_counter()
     serial = sweep.run_serial(s)
     t_serial, c_serial = time.perf_counter() - t0, time.process_time() - c0
-    others = _others(b0, _busy(), c_serial, t_serial)
+    others = _cores(_others(b0, _busy(), c_serial, t_serial))
     loop = statistics.fmean(r["wall_s"] for r in serial)
     path = serial[0]["metrics_from"]
     print(f"{a.runs} runs of {a.stop_time:g} s, FlexibleJointMrac, metrics from the "
@@ -75,9 +79,12 @@ def main():
           f"FMU loop per run (mean) {loop * 1e3:.1f} ms; overhead per run "
           f"{(t_serial / a.runs - loop) * 1e3:.2f} ms (incl. the one extraction); other processes: {others}; "
           f"load {load0} -> {_load()}")
-    ratios = []
+    ratios, lines = [], []
     for rep in range(a.repeat):
-        rates = {workers: cluster_line(s, a.runs, workers) for workers in (1, 2)}
+        rates = {}
+        for workers in (1, 2):
+            rates[workers], others = cluster_line(s, a.runs, workers)
+            lines.append((workers, rates[workers], others))
         ratios.append(rates[2] / rates[1])
         ratio = ratios[-1]
         print(f"ratio 2 workers / 1 worker: {ratio:.2f} (target >= 1.8: {'met' if ratio >= 1.8 else 'NOT met'})")
@@ -85,6 +92,14 @@ def main():
         med = statistics.median(ratios)
         print(f"median ratio of {a.repeat} pairs: {med:.2f} (target >= 1.8: {'met' if med >= 1.8 else 'NOT met'}); "
               f"each: {', '.join(f'{r:.2f}' for r in ratios)}")
+        quiet = {w: [r for ww, r, o in lines if ww == w and o is not None and o <= a.quiet] for w in (1, 2)}
+        if quiet[1] and quiet[2]:
+            q1, q2 = statistics.median(quiet[1]), statistics.median(quiet[2])
+            print(f"lines during which other processes kept <= {a.quiet:g} cores busy: 1 worker {q1:.2f} runs/s "
+                  f"(median of {len(quiet[1])}), 2 workers {q2:.2f} runs/s (median of {len(quiet[2])}): ratio "
+                  f"{q2 / q1:.2f} (target >= 1.8: {'met' if q2 / q1 >= 1.8 else 'NOT met'})")
+        else:
+            print(f"no 1-worker and 2-worker lines both with other processes <= {a.quiet:g} cores")
 
 
 def _load() -> str:
@@ -103,11 +118,15 @@ def _busy() -> float | None:
     return (user + nice + system + irq + softirq + steal) / os.sysconf("SC_CLK_TCK")
 
 
-def _others(busy0, busy1, ours: float, elapsed: float) -> str:
+def _others(busy0, busy1, ours: float, elapsed: float) -> float | None:
     """The cores other processes (other sessions) kept busy meanwhile, on average."""
     if busy0 is None or busy1 is None:
-        return "n/a"
-    return f"{max(0.0, (busy1 - busy0 - ours) / elapsed):.2f} cores"
+        return None
+    return max(0.0, (busy1 - busy0 - ours) / elapsed)
+
+
+def _cores(x: float | None) -> str:
+    return "n/a" if x is None else f"{x:.2f} cores"
 
 
 def _cpu(procs) -> dict:
@@ -151,11 +170,12 @@ def cluster_line(s, runs: int, workers: int) -> float:
     rate = runs / elapsed
     client = c1.get(me.pid, 0) - c0.get(me.pid, 0)
     worker_cpu = sum(c1[k] - c0.get(k, 0) for k in c1 if k != me.pid)
+    others = _others(b0, b1, client + worker_cpu, elapsed)
     print(f"local cluster, {workers} worker(s): {rate:.2f} runs/s (elapsed {elapsed:.2f} s); FMU loop per run "
           f"{loop_w * 1e3:.1f} ms; overhead per run {over * 1e3:.2f} ms = {100 * over / loop_w:.1f} % of the "
           f"FMU loop; CPU s: client+scheduler {client:.2f}, workers {worker_cpu:.2f}; other processes: "
-          f"{_others(b0, b1, client + worker_cpu, elapsed)}; load {load0} -> {_load()}")
-    return rate
+          f"{_cores(others)}; load {load0} -> {_load()}")
+    return rate, others
 
 if __name__ == "__main__":
     main()

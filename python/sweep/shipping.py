@@ -23,6 +23,7 @@ from __future__ import annotations
 import hashlib
 import os
 import sys
+import threading
 
 import cloudpickle
 from distributed.diagnostics.plugin import WorkerPlugin
@@ -94,10 +95,20 @@ class FmuFiles(WorkerPlugin):
                     f.write(data)
                 os.replace(tmp, path)
             st.files[sha] = path
+        # the packages the task code and the FMUs' loading import (numpy, fmpy: ~0.1 s), in a
+        # thread while the client is still pickling and registering the code
+        threading.Thread(target=_preimport, name="tsfuzzy-sweep-preimport", daemon=True).start()
 
     def __reduce__(self):
         # the class itself travels by value (a worker cannot import sweep.shipping)
         return ByValue(FmuFiles), (self.files,)
+
+
+def _preimport():
+    try:
+        import fmpy.fmi2  # noqa: F401 - and numpy, which fmpy imports
+    except Exception:  # noqa: BLE001 - the task meets the same error and reports it
+        pass
 
 
 class TaskCode(WorkerPlugin):
@@ -116,8 +127,6 @@ class TaskCode(WorkerPlugin):
     def setup(self, worker):
         """Rebuild the code; start `warm` (loading the FMUs) in a thread of its own, so the
         worker's first task finds them loaded or being loaded."""
-        import threading
-
         st = worker_state()
         tasks, errors = st.tasks, st.task_errors
         try:
