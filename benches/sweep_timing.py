@@ -87,17 +87,17 @@ def main():
             lines.append((workers, rates[workers], others))
         ratios.append(rates[2] / rates[1])
         ratio = ratios[-1]
-        print(f"ratio 2 workers / 1 worker: {ratio:.2f} (target >= 1.8: {'met' if ratio >= 1.8 else 'NOT met'})")
+        print(f"ratio 2 workers / 1 worker: {ratio:.3f} (target >= 1.8: {'met' if ratio >= 1.8 else 'NOT met'})")
     if a.repeat > 1:
         med = statistics.median(ratios)
-        print(f"median ratio of {a.repeat} pairs: {med:.2f} (target >= 1.8: {'met' if med >= 1.8 else 'NOT met'}); "
+        print(f"median ratio of {a.repeat} pairs: {med:.3f} (target >= 1.8: {'met' if med >= 1.8 else 'NOT met'}); "
               f"each: {', '.join(f'{r:.2f}' for r in ratios)}")
         quiet = {w: [r for ww, r, o in lines if ww == w and o is not None and o <= a.quiet] for w in (1, 2)}
         if quiet[1] and quiet[2]:
             q1, q2 = statistics.median(quiet[1]), statistics.median(quiet[2])
             print(f"lines during which other processes kept <= {a.quiet:g} cores busy: 1 worker {q1:.2f} runs/s "
                   f"(median of {len(quiet[1])}), 2 workers {q2:.2f} runs/s (median of {len(quiet[2])}): ratio "
-                  f"{q2 / q1:.2f} (target >= 1.8: {'met' if q2 / q1 >= 1.8 else 'NOT met'})")
+                  f"{q2 / q1:.3f} (target >= 1.8: {'met' if q2 / q1 >= 1.8 else 'NOT met'})")
         else:
             print(f"no 1-worker and 2-worker lines both with other processes <= {a.quiet:g} cores")
 

@@ -169,6 +169,12 @@ def _distribute(spec, plan, store, todo, commit, scheduler, workers, batch, prog
 
     if slurm is not None and slurm.log_directory is None:
         slurm = dataclasses.replace(slurm, log_directory=str(out / "slurm"))
+    # the task code is pickled (~20 ms) in a thread while the client connects and sends the FMUs
+    shipping.register_by_value()
+    pickler = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="sweep-pickle")
+    code_f = pickler.submit(shipping.TaskCode, functools.partial(runner.run_batch, plan),
+                            functools.partial(runner.warm, plan))
+    pickler.shutdown(wait=False)
     client, cluster = clusters.connect(scheduler, workers, slurm)
     bar = _Progress(len(spec.runs), len(spec.runs) - len(todo), enabled=progress)
     futures = []
@@ -184,8 +190,7 @@ def _distribute(spec, plan, store, todo, commit, scheduler, workers, batch, prog
                 f"a worker could not take the FMU files ({type(e).__name__}: {e})",
                 "the workers must be able to write their local directory (dask worker "
                 "--local-directory)") from None
-        code = shipping.TaskCode(functools.partial(runner.run_batch, plan),
-                                 functools.partial(runner.warm, plan))
+        code = code_f.result()
         try:  # never raises on a worker: one that cannot rebuild the code says so in its first task
             client.register_plugin(code)
         except Exception as e:  # noqa: BLE001
@@ -197,9 +202,9 @@ def _distribute(spec, plan, store, todo, commit, scheduler, workers, batch, prog
             or (workers or 1))
         tag = hashlib.sha256(repr((spec.model, spec.run_key({}))).encode()).hexdigest()[:10]
         batches = _batches(todo, threads, batch)
-        for b in batches:
-            key = f"sweep-{tag}-{b[0][0]}-{b[-1][0]}"
-            futures.append(client.submit(task, code.name, b, key=key, pure=False, retries=0))
+        # one message to the scheduler for all the tasks, highest priority first (run order)
+        futures = client.map(task, [code.name] * len(batches), batches, pure=False, retries=0,
+                             key=[f"sweep-{tag}-{b[0][0]}-{b[-1][0]}" for b in batches])
         by_future = {f.key: b for f, b in zip(futures, batches)}
         ac = as_completed(futures)
         while not ac.is_empty():
