@@ -79,6 +79,7 @@ def main():
           f"FMU loop per run (mean) {loop * 1e3:.1f} ms; overhead per run "
           f"{(t_serial / a.runs - loop) * 1e3:.2f} ms (incl. the one extraction); other processes: {others}; "
           f"load {load0} -> {_load()}")
+    print(shipped(s))
     ratios, lines = [], []
     for rep in range(a.repeat):
         rates = {}
@@ -100,6 +101,22 @@ def main():
                   f"{q2 / q1:.3f} (target >= 1.8: {'met' if q2 / q1 >= 1.8 else 'NOT met'})")
         else:
             print(f"no 1-worker and 2-worker lines both with other processes <= {a.quiet:g} cores")
+
+
+def shipped(s) -> str:
+    """What a sweep sends: the task code once (shipping.TaskCode, pickled as the scheduler and
+    the workers receive it) and, per task, the lookup function and the runs."""
+    import functools
+    import pickle
+
+    from sweep import engine, shipping
+
+    plan = engine.make_plan(s)
+    code = shipping.TaskCode(functools.partial(runner.run_batch, plan), functools.partial(runner.warm, plan))
+    runs = [(i, v, s.run_key(v)) for i, v in enumerate(s.runs[:25])]
+    task = pickle.dumps((shipping.ByValue(shipping.run_registered), code.name, runs))
+    return (f"shipped: the task code once per sweep, {len(pickle.dumps(code)) / 1e3:.1f} kB (plugin); "
+            f"a task of {len(runs)} runs {len(task) / 1e3:.1f} kB")
 
 
 def _load() -> str:
