@@ -4,10 +4,12 @@ Each worker process extracts every FMU once (keyed by the SHA-256 of its bytes) 
 instantiated FMU2Slave per FMU, reused from run to run through fmi2Reset; the hot loop calls
 fmpy's loaded ctypes functions with preallocated arrays. Only the metrics leave the worker.
 
-This module reaches a cluster by value (sweep/shipping.py): with every task its functions arrive
-as a fresh copy, so what a worker keeps between tasks (extracted FMUs, their instances, the
-recording buffers, the FMU files the client sent) lives in one process-wide object, `_state()`,
-not in this module's globals. A worker that cannot load an FMU returns a `failure` dict instead
+This module reaches a cluster by value (sweep/shipping.py): with every sweep (and in the
+serializations of its plugins) its functions arrive as a fresh copy, so what a worker keeps
+between tasks and sweeps (extracted FMUs, their instances, the recording buffers, the FMU files
+and the task code the client sent) lives in one process-wide object, `_state()`, not in this
+module's globals; its lock makes the warm-up thread (`warm`) and the first task load each FMU
+once. A worker that cannot load an FMU returns a `failure` dict instead
 of rows: that is the cluster's fault, not the run's, and the client stops the sweep on it."""
 
 from __future__ import annotations
