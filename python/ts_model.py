@@ -218,8 +218,7 @@ def _equilibrium(plant: PlantFmu, ip: int, p: float, x_guess, u_guess, vr_u, t, 
     scales = np.append(np.maximum(np.abs(w[:-1]), plant.nominals[free]), max(abs(u_guess), 1.0))
     r = resid(w)
     for _ in range(50):
-        fscale = 1.0 + np.max(np.abs(r))
-        if np.max(np.abs(r)) <= 1e-11 * fscale:
+        if np.max(np.abs(r)) <= 1e-11:
             break
         jac, _ = _richardson(resid, w, scales)
         if np.linalg.cond(jac) > 1e12:
