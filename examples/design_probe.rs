@@ -36,6 +36,9 @@ fn run(
     let (mut ss, mut ssl, mut nl, mut peak) = (0.0, 0.0, 0usize, 0.0f64);
     let (mut du1, mut du2, mut ndu, mut u_prev) = (0.0, 0.0, 0usize, None::<f64>);
     let mut lost = false;
+    let mut dump = std::env::var("PROBE_DUMP")
+        .ok()
+        .map(|f| std::io::BufWriter::new(std::fs::File::create(f).expect("dump file")));
     for i in 0..n {
         let t = i as f64 * H;
         let qd = traj.sample(t);
@@ -45,6 +48,15 @@ fn run(
             sens.measure(&x, H)
         };
         let out = ctl.step(&y, &qd, H);
+        if let Some(w) = dump.as_mut() {
+            use std::io::Write;
+            writeln!(
+                w,
+                "{t} {} {} {} {} {} {} {} {}",
+                y[0], y[2], out.u, x[0], x[1], x[2], x[3], qd[0]
+            )
+            .expect("dump");
+        }
         let e = x[0] - qd[0];
         ss += e * e;
         if t >= 5.0 {
@@ -59,6 +71,20 @@ fn run(
             ndu += 1;
         }
         u_prev = Some(out.u);
+        if std::env::var("PROBE_VERBOSE").is_ok() && i % 1000 == 0 {
+            let st = &ctl.state;
+            eprintln!(
+                "t {t:5.1} k̂ {:.3} Î {:.5} (true {:.5}) Ĵ {:.5} |e| {:.2e} u {:.3} spz {:.3e} saa {:.3e}",
+                st.id.k_hat,
+                st.id.k_hat / st.inertia.kappa,
+                p.link_inertia,
+                st.inertia.j_hat,
+                e.abs(),
+                out.u,
+                st.inertia.s_pz,
+                st.inertia.s_aa
+            );
+        }
         x = advance(&p, t, &x, out.u, H, 1e-3);
         if !x.iter().all(|v| v.is_finite() && v.abs() < 1e3) {
             lost = true;
@@ -66,9 +92,10 @@ fn run(
         }
     }
     let mean = du1 / ndu.max(1) as f64;
+    let inf = if lost { f64::INFINITY } else { 0.0 };
     Metrics {
-        rms: (ss / n as f64).sqrt(),
-        rms_late: (ssl / nl.max(1) as f64).sqrt(),
+        rms: (ss / n as f64).sqrt() + inf,
+        rms_late: (ssl / nl.max(1) as f64).sqrt() + inf,
         peak_u: peak,
         du_std: (du2 / ndu.max(1) as f64 - mean * mean).max(0.0).sqrt(),
         lost,
@@ -103,6 +130,10 @@ fn main() {
         }
         if let Some(v) = a.strip_prefix("w0=") {
             cfg.omega0 = v.parse().unwrap();
+        }
+        if let Some(v) = a.strip_prefix("tn=") {
+            cfg.use_tachometers = true;
+            cfg.tachometer_noise = v.parse().unwrap();
         }
         if let Some(v) = a.strip_prefix("sg=") {
             cfg.sigma = v.parse().unwrap();
@@ -213,6 +244,9 @@ fn main() {
             if m.lost { " LOST" } else { "" }
         );
     }
+    if let Some(n) = args.iter().find_map(|a| a.strip_prefix("mc=")) {
+        monte_carlo(cfg, sensors, n.parse().unwrap());
+    }
     if has("reg") {
         let p = FlexibleJointParams::default();
         let m = run(
@@ -231,4 +265,99 @@ fn main() {
             m.peak_u, m.rms, m.rms_late
         );
     }
+}
+
+/// The Monte-Carlo family of studies/robust_monte_carlo.toml (k, I, J, M0 ± 30 %, Mamp up to
+/// 0.161 kg at 1–12 rad/s, friction), drawn by a small xorshift generator (not the sweep's draws):
+/// adaptive against the same design's fixed gains on each plant.
+fn monte_carlo(cfg0: ControllerConfig, sensors: SensorConfig, n: usize) {
+    let args: Vec<String> = std::env::args().collect();
+    let has = |a: &str| args.iter().any(|x| x == a);
+    let mut seed = 0x9E37_79B9_7F4A_7C15u64;
+    let mut uni = |lo: f64, hi: f64| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    let base = FlexibleJointParams::default();
+    let (mut ad, mut fx, mut worse, mut lost) = (Vec::new(), Vec::new(), 0, 0);
+    for i in 0..n {
+        let p = FlexibleJointParams {
+            stiffness: base.stiffness * uni(0.7, 1.3),
+            link_inertia: base.link_inertia * uni(0.7, 1.3),
+            rotor_inertia: base.rotor_inertia * uni(0.7, 1.3),
+            mass_mean: base.mass_mean * uni(0.7, 1.3),
+            mass_amplitude: uni(0.0, 0.161),
+            mass_frequency: uni(1.0, 12.0),
+            link_damping: uni(0.0, 0.02),
+            motor_damping: uni(0.0, 0.01),
+            coulomb_torque: uni(0.0, 0.05),
+            ..base
+        };
+        let mut cfg = cfg0;
+        if has("cheatI") {
+            cfg.nominal.link_inertia = p.link_inertia;
+        }
+        if has("cheatJ") {
+            cfg.nominal.rotor_inertia = p.rotor_inertia;
+        }
+        if has("cheatM") {
+            cfg.nominal.mass = p.mass_mean;
+        }
+        let s = SensorConfig {
+            seed: 1 + i as u64,
+            ..sensors
+        };
+        let tr = Trajectory::Sine {
+            amp: 0.5,
+            freq: 1.0,
+        };
+        let a = run(cfg, p, s, tr, 0.0, 30.0);
+        let f = run(
+            ControllerConfig {
+                adaptive: false,
+                ..cfg
+            },
+            p,
+            s,
+            tr,
+            0.0,
+            30.0,
+        );
+        let bad = !f.lost && (a.lost || a.rms_late > 1.1 * f.rms_late);
+        if a.lost {
+            lost += 1;
+        }
+        if bad {
+            worse += 1;
+        }
+        if bad || a.rms_late > 2e-3 {
+            println!(
+                "plant {i}: k {:.1} I/Î {:.3} J/Ĵ {:.3} M0 {:.3} Mamp {:.3} Mfreq {:.1}: adaptive {:.3e}{} fixed {:.3e}",
+                p.stiffness,
+                p.link_inertia / cfg0.nominal.link_inertia,
+                p.rotor_inertia / cfg0.nominal.rotor_inertia,
+                p.mass_mean,
+                p.mass_amplitude,
+                p.mass_frequency,
+                a.rms_late,
+                if a.lost { " LOST" } else { "" },
+                f.rms_late
+            );
+        }
+        ad.push(if a.lost { f64::INFINITY } else { a.rms_late });
+        fx.push(if f.lost { f64::INFINITY } else { f.rms_late });
+    }
+    let q = |v: &mut Vec<f64>, p: f64| {
+        v.sort_by(f64::total_cmp);
+        v[((v.len() - 1) as f64 * p).round() as usize]
+    };
+    println!(
+        "MC {n}: adaptive median {:.3e} p95 {:.3e} | fixed median {:.3e} p95 {:.3e} | lost {lost} | worse than fixed by >10 %: {worse}",
+        q(&mut ad, 0.5),
+        q(&mut ad, 0.95),
+        q(&mut fx, 0.5),
+        q(&mut fx, 0.95)
+    );
 }

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJointMrac" guid="{91eed1d4-f51f-0604-2e41-8ad5bf1e2815}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FlexibleJointMrac" guid="{bb5b6245-a404-11b8-299a-ffd6f5be3064}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FlexibleJointMrac" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -395,6 +395,27 @@
     <ScalarVariable name="kEstimate" valueReference="90" description="identified joint stiffness (khat until identified; khat with estimators 1, 2)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m/rad"/>
     </ScalarVariable>
+    <ScalarVariable name="IMin" valueReference="91" description="lower physical bound of the link inertia: the identified IEstimate stays in [IMin, IMax]" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="0.015" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="IMax" valueReference="92" description="upper physical bound of the link inertia" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="0.06" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="JMin" valueReference="93" description="lower physical bound of the rotor inertia: the identified JEstimate stays in [JMin, JMax]" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="0.002" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="JMax" valueReference="94" description="upper physical bound of the rotor inertia" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="0.008" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="IEstimate" valueReference="95" description="identified link inertia (Ihat until identified, and with estimators 1, 2 or identifyInertias false)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="kg.m2"/>
+    </ScalarVariable>
+    <ScalarVariable name="JEstimate" valueReference="96" description="identified rotor inertia (Jhat until identified, and with estimators 1, 2 or identifyInertias false)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="kg.m2"/>
+    </ScalarVariable>
+    <ScalarVariable name="identifyInertias" valueReference="6" description="identify the link and rotor inertias online in the band of the spring mode (with identifyStiffness, adaptive; estimator 3)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -441,6 +462,8 @@
       <Unknown index="88" dependencies=""/>
       <Unknown index="89" dependencies=""/>
       <Unknown index="104" dependencies=""/>
+      <Unknown index="109" dependencies=""/>
+      <Unknown index="110" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="1"/>
@@ -486,6 +509,8 @@
       <Unknown index="88"/>
       <Unknown index="89"/>
       <Unknown index="104"/>
+      <Unknown index="109"/>
+      <Unknown index="110"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

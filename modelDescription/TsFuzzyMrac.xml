@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="TsFuzzyMrac" guid="{252b618e-e1f8-3a51-e497-ed82d8acdd95}" description="Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data at controlPeriod: one sample per period, longer steps refused, shorter steps hold the torque" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="TsFuzzyMrac" guid="{461c1eb2-6bd3-e283-705e-e1f88146f1e8}" description="Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data at controlPeriod: one sample per period, longer steps refused, shorter steps hold the torque" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="TsFuzzyMrac" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -280,6 +280,27 @@
     <ScalarVariable name="kEstimate" valueReference="62" description="identified joint stiffness (khat until identified; khat with estimators 1, 2)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m/rad"/>
     </ScalarVariable>
+    <ScalarVariable name="IMin" valueReference="63" description="lower physical bound of the link inertia: the identified IEstimate stays in [IMin, IMax]" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="0.015" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="IMax" valueReference="64" description="upper physical bound of the link inertia" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="0.06" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="JMin" valueReference="65" description="lower physical bound of the rotor inertia: the identified JEstimate stays in [JMin, JMax]" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="0.002" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="JMax" valueReference="66" description="upper physical bound of the rotor inertia" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="0.008" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="IEstimate" valueReference="67" description="identified link inertia (Ihat until identified, and with estimators 1, 2 or identifyInertias false)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="kg.m2"/>
+    </ScalarVariable>
+    <ScalarVariable name="JEstimate" valueReference="68" description="identified rotor inertia (Jhat until identified, and with estimators 1, 2 or identifyInertias false)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="kg.m2"/>
+    </ScalarVariable>
+    <ScalarVariable name="identifyInertias" valueReference="6" description="identify the link and rotor inertias online in the band of the spring mode (with identifyStiffness, adaptive; estimator 3)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -311,6 +332,8 @@
       <Unknown index="58" dependencies=""/>
       <Unknown index="59" dependencies=""/>
       <Unknown index="71" dependencies=""/>
+      <Unknown index="76" dependencies=""/>
+      <Unknown index="77" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="10"/>
@@ -341,6 +364,8 @@
       <Unknown index="58"/>
       <Unknown index="59"/>
       <Unknown index="71"/>
+      <Unknown index="76"/>
+      <Unknown index="77"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,4 +1,4 @@
-"""Breakdown of a Monte-Carlo result by the inertia ratio rho = (I/Ihat)/(J/Jhat) (docs/formulation.md §7f).
+"""Breakdown of a Monte-Carlo result by the inertia ratio rho = (I/Ihat)/(J/Jhat) (docs/formulation.md §7d, §7g).
 
     python python/inertia_ratio_report.py results/sweeps/robust_monte_carlo/results.parquet
 

@@ -330,7 +330,7 @@ def main() -> int:
         "# Metrics of the paper's scenarios\n\n"
         "True plant k = 31, M(t) = 0.2687 + 0.15 sin 3πt, exact sensors; controller k̂ = 28, M̂ = 0.2687, "
         "σ = 0.1 s⁻¹, 1 ms sample period. Rows without a prefix: the default design (estimator 3: both encoders, "
-        "stiffness identified online, lumped link term compensated, start-up blend over 1 s; ω0 = 40 rad/s, "
+        "stiffness and inertias identified online, lumped terms compensated, start-up blend over 1 s; ω0 = 40 rad/s, "
         "normalised, γ̄ = 300); rows 'original': backward differences, ω0 = 20 rad/s, γ̄ = 100, unnormalised, "
         "startupTime = 0; "
         "the faithful row: the original with ω0 = 1. Regulation from rest at π/6 to qd = 0; tracking of "

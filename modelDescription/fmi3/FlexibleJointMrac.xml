@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="FlexibleJointMrac" instantiationToken="{91eed1d4-f51f-0604-2e41-8ad5bf1e2815}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="FlexibleJointMrac" instantiationToken="{bb5b6245-a404-11b8-299a-ffd6f5be3064}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="FlexibleJointMrac" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -166,6 +166,13 @@
     <Boolean name="useTachometers" valueReference="2004" description="fuse the measured velocities x[2], x[4] into the observers with tachometerNoise (default: not trusted, velocities from the encoders)" causality="parameter" variability="fixed" initial="exact" start="false"/>
     <Boolean name="identifyStiffness" valueReference="2005" description="identify the joint stiffness online from the motor side (with adaptive; estimator 3)" causality="parameter" variability="fixed" initial="exact" start="true"/>
     <Float64 name="kEstimate" valueReference="90" description="identified joint stiffness (khat until identified; khat with estimators 1, 2)" causality="output" variability="continuous" initial="calculated" unit="N.m/rad"/>
+    <Float64 name="IMin" valueReference="91" description="lower physical bound of the link inertia: the identified IEstimate stays in [IMin, IMax]" causality="parameter" variability="fixed" initial="exact" unit="kg.m2" start="0.015" min="0"/>
+    <Float64 name="IMax" valueReference="92" description="upper physical bound of the link inertia" causality="parameter" variability="fixed" initial="exact" unit="kg.m2" start="0.06" min="0"/>
+    <Float64 name="JMin" valueReference="93" description="lower physical bound of the rotor inertia: the identified JEstimate stays in [JMin, JMax]" causality="parameter" variability="fixed" initial="exact" unit="kg.m2" start="0.002" min="0"/>
+    <Float64 name="JMax" valueReference="94" description="upper physical bound of the rotor inertia" causality="parameter" variability="fixed" initial="exact" unit="kg.m2" start="0.008" min="0"/>
+    <Float64 name="IEstimate" valueReference="95" description="identified link inertia (Ihat until identified, and with estimators 1, 2 or identifyInertias false)" causality="output" variability="continuous" initial="calculated" unit="kg.m2"/>
+    <Float64 name="JEstimate" valueReference="96" description="identified rotor inertia (Jhat until identified, and with estimators 1, 2 or identifyInertias false)" causality="output" variability="continuous" initial="calculated" unit="kg.m2"/>
+    <Boolean name="identifyInertias" valueReference="2006" description="identify the link and rotor inertias online in the band of the spring mode (with identifyStiffness, adaptive; estimator 3)" causality="parameter" variability="fixed" initial="exact" start="true"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="0" dependencies=""/>
@@ -186,6 +193,8 @@
     <Output valueReference="76" dependencies=""/>
     <Output valueReference="77" dependencies=""/>
     <Output valueReference="90" dependencies=""/>
+    <Output valueReference="95" dependencies=""/>
+    <Output valueReference="96" dependencies=""/>
     <InitialUnknown valueReference="0"/>
     <InitialUnknown valueReference="4"/>
     <InitialUnknown valueReference="5"/>
@@ -204,5 +213,7 @@
     <InitialUnknown valueReference="76"/>
     <InitialUnknown valueReference="77"/>
     <InitialUnknown valueReference="90"/>
+    <InitialUnknown valueReference="95"/>
+    <InitialUnknown valueReference="96"/>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="TsFuzzyMrac" instantiationToken="{252b618e-e1f8-3a51-e497-ed82d8acdd95}" description="Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data at controlPeriod: one sample per period, longer steps refused, shorter steps hold the torque" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="TsFuzzyMrac" instantiationToken="{461c1eb2-6bd3-e283-705e-e1f88146f1e8}" description="Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data at controlPeriod: one sample per period, longer steps refused, shorter steps hold the torque" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="TsFuzzyMrac" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -123,6 +123,13 @@
     <Boolean name="useTachometers" valueReference="2004" description="fuse the measured velocities x[2], x[4] into the observers with tachometerNoise (default: not trusted, velocities from the encoders)" causality="parameter" variability="fixed" initial="exact" start="false"/>
     <Boolean name="identifyStiffness" valueReference="2005" description="identify the joint stiffness online from the motor side (with adaptive; estimator 3)" causality="parameter" variability="fixed" initial="exact" start="true"/>
     <Float64 name="kEstimate" valueReference="62" description="identified joint stiffness (khat until identified; khat with estimators 1, 2)" causality="output" variability="continuous" initial="calculated" unit="N.m/rad"/>
+    <Float64 name="IMin" valueReference="63" description="lower physical bound of the link inertia: the identified IEstimate stays in [IMin, IMax]" causality="parameter" variability="fixed" initial="exact" unit="kg.m2" start="0.015" min="0"/>
+    <Float64 name="IMax" valueReference="64" description="upper physical bound of the link inertia" causality="parameter" variability="fixed" initial="exact" unit="kg.m2" start="0.06" min="0"/>
+    <Float64 name="JMin" valueReference="65" description="lower physical bound of the rotor inertia: the identified JEstimate stays in [JMin, JMax]" causality="parameter" variability="fixed" initial="exact" unit="kg.m2" start="0.002" min="0"/>
+    <Float64 name="JMax" valueReference="66" description="upper physical bound of the rotor inertia" causality="parameter" variability="fixed" initial="exact" unit="kg.m2" start="0.008" min="0"/>
+    <Float64 name="IEstimate" valueReference="67" description="identified link inertia (Ihat until identified, and with estimators 1, 2 or identifyInertias false)" causality="output" variability="continuous" initial="calculated" unit="kg.m2"/>
+    <Float64 name="JEstimate" valueReference="68" description="identified rotor inertia (Jhat until identified, and with estimators 1, 2 or identifyInertias false)" causality="output" variability="continuous" initial="calculated" unit="kg.m2"/>
+    <Boolean name="identifyInertias" valueReference="2006" description="identify the link and rotor inertias online in the band of the spring mode (with identifyStiffness, adaptive; estimator 3)" causality="parameter" variability="fixed" initial="exact" start="true"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="9" dependencies=""/>
@@ -134,6 +141,8 @@
     <Output valueReference="48" dependencies=""/>
     <Output valueReference="52" dependencies=""/>
     <Output valueReference="62" dependencies=""/>
+    <Output valueReference="67" dependencies=""/>
+    <Output valueReference="68" dependencies=""/>
     <InitialUnknown valueReference="9"/>
     <InitialUnknown valueReference="10"/>
     <InitialUnknown valueReference="14"/>
@@ -143,5 +152,7 @@
     <InitialUnknown valueReference="48"/>
     <InitialUnknown valueReference="52"/>
     <InitialUnknown valueReference="62"/>
+    <InitialUnknown valueReference="67"/>
+    <InitialUnknown valueReference="68"/>
   </ModelStructure>
 </fmiModelDescription>

@@ -77,6 +77,11 @@ impl NominalPlant {
         self.stiffness / (self.link_inertia * self.rotor_inertia)
     }
 
+    /// Nominal spring mode √(k̂/Î + k̂/Ĵ) of the arm held at zero gravity (rad/s).
+    pub fn spring_mode(&self) -> f64 {
+        (self.stiffness / self.link_inertia + self.stiffness / self.rotor_inertia).sqrt()
+    }
+
     /// Nominal gravity stiffness M̂ĝL̂/Î (rad/s²), multiplied by the rule slope g_j in each rule.
     pub fn gravity_rate(&self) -> f64 {
         self.mass * self.gravity * self.length / self.link_inertia
@@ -138,6 +143,17 @@ pub struct ControllerConfig {
     pub identification_bandwidth: f64,
     /// Forgetting time constant (s) of the identifier.
     pub identification_memory: f64,
+    /// Identify the link and rotor inertias in the spring band (with `identify_stiffness`).
+    pub identify_inertias: bool,
+    /// Lower physical bound of the link inertia (kg·m²): its estimate is projected onto
+    /// [i_min, i_max].
+    pub i_min: f64,
+    /// Upper physical bound of the link inertia (kg·m²).
+    pub i_max: f64,
+    /// Lower physical bound of the rotor inertia (kg·m²).
+    pub j_min: f64,
+    /// Upper physical bound of the rotor inertia (kg·m²).
+    pub j_max: f64,
     /// Time (s) over which the reference starts from the measured link angle and blends into
     /// the trajectory (0 = start on the trajectory).
     pub startup_time: f64,
@@ -172,6 +188,11 @@ impl Default for ControllerConfig {
             k_max: d::K_MAX.default,
             identification_bandwidth: d::IDENTIFICATION_BANDWIDTH.default,
             identification_memory: d::IDENTIFICATION_MEMORY.default,
+            identify_inertias: d::IDENTIFY_INERTIAS.default,
+            i_min: d::I_MIN.default,
+            i_max: d::I_MAX.default,
+            j_min: d::J_MIN.default,
+            j_max: d::J_MAX.default,
             startup_time: d::STARTUP_TIME.default,
         }
     }
@@ -209,12 +230,33 @@ impl ControllerConfig {
             (d::IDENTIFICATION_BANDWIDTH, self.identification_bandwidth),
             (d::IDENTIFICATION_MEMORY, self.identification_memory),
             (d::STARTUP_TIME, self.startup_time),
+            (d::I_MIN, self.i_min),
+            (d::I_MAX, self.i_max),
+            (d::J_MIN, self.j_min),
+            (d::J_MAX, self.j_max),
         ])?;
-        if self.k_min >= self.k_max {
-            return Err(format!(
-                "kMin = {} must be below kMax = {}: they bound the identified stiffness",
-                self.k_min, self.k_max
-            ));
+        for (lo, hi, what) in [
+            (
+                self.k_min,
+                self.k_max,
+                "kMin = {lo} must be below kMax = {hi}: they bound the identified stiffness",
+            ),
+            (
+                self.i_min,
+                self.i_max,
+                "IMin = {lo} must be below IMax = {hi}: they bound the identified link inertia",
+            ),
+            (
+                self.j_min,
+                self.j_max,
+                "JMin = {lo} must be below JMax = {hi}: they bound the identified rotor inertia",
+            ),
+        ] {
+            if lo >= hi {
+                return Err(what
+                    .replace("{lo}", &lo.to_string())
+                    .replace("{hi}", &hi.to_string()));
+            }
         }
         self.check_sampling()
     }

@@ -7,6 +7,7 @@ use super::config::{ControllerConfig, Estimator};
 use super::differentiator::link_coordinates;
 use super::estimator::{Eso, EsoDesign};
 use super::fuzzy::RuleBase;
+use super::inertia_id::InertiaId;
 use super::joint_observer::{SideDesign, SideObserver};
 use super::lyapunov::{scaled_solution, unit_solution, Mat4};
 use super::reference::{advance_foh, companion_coefficients, reference_input};
@@ -30,6 +31,9 @@ pub struct ControllerOutput {
     pub f_hat: f64,
     /// Stiffness estimate in use (N·m/rad): identified with the encoder estimator, else k̂.
     pub k_estimate: f64,
+    /// Link and rotor inertia estimates in use (kg·m²): identified with the encoder estimator,
+    /// else Î, Ĵ.
+    pub inertia_estimates: (f64, f64),
 }
 
 /// Adaptive TS-fuzzy model-reference controller.
@@ -53,6 +57,13 @@ pub struct Controller {
     link_obs: SideObserver,
     motor_obs: SideObserver,
     identifier: StiffnessId,
+    /// Spring-band identifier of κ = k/I and of J (docs/formulation.md §7d).
+    inertia_id: InertiaId,
+    /// [IMin, IMax] and [JMin, JMax] (kg·m²): the projection of the identified inertias.
+    inertia_bounds: (f64, f64),
+    rotor_bounds: (f64, f64),
+    /// Per-sample factor e^(−ωc h) of the low-pass on the motor-side lumped term.
+    motor_lowpass: f64,
     /// Per rule g_j·M̂ĝL̂/Î, the gravity rate of the rule rows.
     rule_gravity: [f64; MAX_RULES],
     /// Mutable state; public so the FMI layer can snapshot it.
@@ -88,6 +99,17 @@ impl Controller {
             (config.k_min, config.k_max),
             n.rotor_inertia,
         );
+        let inertia_bounds = (config.i_min, config.i_max);
+        let rotor_bounds = (config.j_min, config.j_max);
+        let inertia_id = InertiaId::new(
+            SPRING_BAND.0 * n.spring_mode(),
+            SPRING_BAND.1 * n.spring_mode(),
+            INERTIA_MEMORY_FACTOR * config.identification_memory,
+            config.sample_period,
+            (config.k_min / config.i_max, config.k_max / config.i_min),
+            n.link_inertia.clamp(config.i_min, config.i_max),
+        );
+        let motor_lowpass = (-MOTOR_COMPENSATION_BANDWIDTH * w * config.sample_period).exp();
         let mut rule_gravity = [0.0; MAX_RULES];
         for (g, s) in rule_gravity.iter_mut().zip(rules.slopes()) {
             *g = s * n.gravity_rate();
@@ -97,6 +119,10 @@ impl Controller {
             link_obs,
             motor_obs,
             identifier,
+            inertia_id,
+            inertia_bounds,
+            rotor_bounds,
+            motor_lowpass,
             rule_gravity,
             config,
             rules,
@@ -137,6 +163,11 @@ impl Controller {
             && config.k_max == c.k_max
             && config.identification_bandwidth == c.identification_bandwidth
             && config.identification_memory == c.identification_memory
+            && config.identify_inertias == c.identify_inertias
+            && config.i_min == c.i_min
+            && config.i_max == c.i_max
+            && config.j_min == c.j_min
+            && config.j_max == c.j_max
             && config.startup_time == c.startup_time;
         if !same_design {
             return Err(
@@ -266,8 +297,7 @@ impl Controller {
                 // Only the link side: the motor-side term d2 carries the rotor-inertia error as
                 // a fraction of u itself, and compensating it closes a loop around the spring
                 // mode that loses the arm when J > Ĵ (docs/formulation.md §7b).
-                let n = &self.config.nominal;
-                next.id.k_hat * next.link[2] / n.rotor_inertia + next.link[4]
+                next.id.k_hat * next.link[2] / self.inertias(&next).1 + next.link[4]
             }
         };
         let e = [
@@ -279,9 +309,10 @@ impl Controller {
         let n = self.rules.n_rules();
         // With an identified stiffness the gains move with the matching gains of k̂; the direct
         // adaptation acts on top of them and leaks toward them.
+        // Identified inertias enter the matching gains the same way (certainty equivalence).
         let (km, lm) = if self.identifying() && st.started {
-            let (km_new, lm_new) = self.matching_for(next.id.k_hat);
-            let (km_old, lm_old) = self.matching_for(st.id.k_hat);
+            let (km_new, lm_new) = self.matching_for(next.id.k_hat, self.inertias(&next));
+            let (km_old, lm_old) = self.matching_for(st.id.k_hat, self.inertias(&st));
             for j in 0..n {
                 for i in 0..4 {
                     next.k[j][i] += km_new[j][i] - km_old[j][i];
@@ -290,7 +321,7 @@ impl Controller {
             }
             (km_new, lm_new)
         } else if self.identifying() {
-            self.matching_for(next.id.k_hat)
+            self.matching_for(next.id.k_hat, self.inertias(&next))
         } else {
             (self.k0, self.l0)
         };
@@ -298,12 +329,22 @@ impl Controller {
         // The encoder estimator's design includes the compensation of its lumped terms.
         if self.config.disturbance_compensation || self.config.estimator == Estimator::Encoders {
             u_free -= match self.config.estimator {
-                Estimator::Encoders => f_hat / self.input_gain_for(next.id.k_hat),
+                Estimator::Encoders => f_hat / input_gain_for(next.id.k_hat, self.inertias(&next)),
                 _ => f_hat / self.eso_input_gain,
             };
         }
         if self.config.estimator == Estimator::Encoders {
             u_free += self.sector_error_torque(x[0], &m);
+            // The slow part of the motor-side lumped term (friction, mostly) costs Ĵ·d2 of
+            // torque; below the spring band, so the loop it closes around the rotor cannot reach
+            // the spring mode (docs/formulation.md §7b).
+            let a = self.motor_lowpass;
+            next.motor_compensation = if st.started {
+                a * st.motor_compensation + (1.0 - a) * next.motor[2]
+            } else {
+                0.0
+            };
+            u_free -= self.inertias(&next).1 * next.motor_compensation;
         }
         let u_max = self.config.u_max;
         let u = u_free.clamp(-u_max, u_max);
@@ -336,6 +377,7 @@ impl Controller {
             } else {
                 self.config.nominal.stiffness
             },
+            inertia_estimates: self.inertias(&next),
         }
     }
 
@@ -389,23 +431,47 @@ impl Controller {
         n.mass * n.gravity * n.length * q1.sin() - rule * n.link_inertia * q1
     }
 
-    /// b̂ = k/(ÎĴ) for a stiffness k.
-    #[inline]
-    fn input_gain_for(&self, k: f64) -> f64 {
-        let n = &self.config.nominal;
-        k / (n.link_inertia * n.rotor_inertia)
+    fn identifying_inertias(&self) -> bool {
+        self.identifying() && self.config.identify_inertias
     }
 
-    /// Matching gains K_j = (a_j(k) + c)/b(k), L_j = 1/b(k) of the rule rows with stiffness k.
+    /// The link and rotor inertias in use after the sample of `s`: k̂/κ̂ and Ĵ of the
+    /// spring-band identifier within their bounds, or the designer's Î, Ĵ.
     #[inline]
-    fn matching_for(&self, k: f64) -> ([[f64; 4]; MAX_RULES], [f64; MAX_RULES]) {
+    fn inertias(&self, s: &ControllerState) -> (f64, f64) {
+        if self.identifying_inertias() && s.started {
+            let (lo, hi) = self.inertia_bounds;
+            (
+                (s.id.k_hat / s.inertia.kappa).clamp(lo, hi),
+                s.inertia.j_hat,
+            )
+        } else {
+            let n = &self.config.nominal;
+            (n.link_inertia, n.rotor_inertia)
+        }
+    }
+
+    /// The link and rotor inertia estimates in use (the designer's Î, Ĵ when not identified).
+    pub fn inertia_estimates(&self) -> (f64, f64) {
+        self.inertias(&self.state)
+    }
+
+    /// Matching gains K_j = (a_j + c)/b, L_j = 1/b of the rule rows with stiffness k and
+    /// inertias (I, J): b = k/(IJ), the gravity rate M̂ĝL̂/I.
+    #[inline]
+    fn matching_for(
+        &self,
+        k: f64,
+        (i, jr): (f64, f64),
+    ) -> ([[f64; 4]; MAX_RULES], [f64; MAX_RULES]) {
         let n = &self.config.nominal;
-        let b = self.input_gain_for(k);
-        let (ki, kj) = (k / n.link_inertia, k / n.rotor_inertia);
+        let b = input_gain_for(k, (i, jr));
+        let (ki, kj) = (k / i, k / jr);
+        let g_scale = n.link_inertia / i;
         let mut km = [[0.0; 4]; MAX_RULES];
         let mut lm = [0.0; MAX_RULES];
         for j in 0..self.rules.n_rules() {
-            let a = rule_row(self.rule_gravity[j], ki, kj);
+            let a = rule_row(self.rule_gravity[j] * g_scale, ki, kj);
             for i in 0..4 {
                 km[j][i] = (a[i] + self.c[i]) / b;
             }
@@ -429,12 +495,20 @@ impl Controller {
         next.link = [x[0], x[1], -beta, 0.0, 0.0];
         next.motor = [x[2], x[3], 0.0, 0.0, 0.0];
         next.id = self.identifier.start(k, x[2], delta, k * delta);
+        let (i0, j0) = (
+            n.link_inertia
+                .clamp(self.inertia_bounds.0, self.inertia_bounds.1),
+            n.rotor_inertia
+                .clamp(self.rotor_bounds.0, self.rotor_bounds.1),
+        );
+        next.inertia = self.inertia_id.start(k / i0, x[0], delta, x[2], 0.0, j0);
+        next.motor_compensation = 0.0;
         next.beta_prev = 0.0;
         next.delta_prev = delta;
         next.q2_prev = x[2];
         if self.identifying() {
             // the gains start at the matching gains of the (clipped) designer's k̂
-            let (km, lm) = self.matching_for(k);
+            let (km, lm) = self.matching_for(k, self.inertias(next));
             let (k0, l0) = (self.k0, self.l0);
             for j in 0..self.rules.n_rules() {
                 for i in 0..4 {
@@ -460,8 +534,12 @@ impl Controller {
         let delta = x[2] - x[0];
         let (s1, c1) = x[0].sin_cos();
         let mgl = n.mass * n.gravity * n.length;
-        let inv_i = 1.0 / n.link_inertia;
-        let beta = (k * delta - mgl * s1) * inv_i;
+        // The observers divide by the inertias in use: a link inertia off by more than about
+        // 10 % destabilises the spring mode (docs/formulation.md §7d), hence their identification.
+        let (i_use, j_use) = self.inertias(st);
+        let inv_i = 1.0 / i_use;
+        let kappa = k * inv_i;
+        let beta = kappa * delta - mgl * s1 * inv_i;
         let beta_mean = if st.run_time == 0.0 && st.beta_prev == 0.0 {
             beta
         } else {
@@ -469,7 +547,7 @@ impl Controller {
         };
         next.link = self.link_obs.update(&st.link, beta_mean, x[0], x[1]);
         let delta_mean = 0.5 * (st.delta_prev + delta);
-        let alpha = (st.u_prev - k * delta_mean) / n.rotor_inertia;
+        let alpha = (st.u_prev - k * delta_mean) / j_use;
         next.motor = self.motor_obs.update(&st.motor, alpha, x[2], x[3]);
         if self.identifying() {
             next.id = self.identifier.update(
@@ -479,6 +557,14 @@ impl Controller {
                 st.u_prev,
                 x[2],
             );
+            if self.config.identify_inertias {
+                next.inertia = self.inertia_id.update(
+                    &st.inertia,
+                    [x[0], delta, x[2], st.u_prev],
+                    next.id.k_hat,
+                    self.rotor_bounds,
+                );
+            }
         }
         next.beta_prev = beta;
         next.delta_prev = delta;
@@ -488,7 +574,7 @@ impl Controller {
             x[0],
             l[1],
             beta + l[2],
-            (k * (mo[1] - l[1]) - mgl * c1 * l[1]) * inv_i + l[3],
+            kappa * (mo[1] - l[1]) - mgl * c1 * l[1] * inv_i + l[3],
         ]
     }
 }
@@ -503,6 +589,26 @@ fn fastest_mode(a1: f64, a3: f64) -> f64 {
         a1.abs().sqrt()
     };
     s2.sqrt()
+}
+
+/// The spring-band identifier's band edges as multiples of the nominal spring mode
+/// √(k̂/Î + k̂/Ĵ) (50 and 150 rad/s on the default arm): a fourth-order high-pass below it keeps
+/// the gravity, the mass variation and the trajectory out; a second-order low-pass above it keeps
+/// the encoder rounding, doubly differentiated, from dominating (docs/formulation.md §7d).
+const SPRING_BAND: (f64, f64) = (0.56, 1.7);
+
+/// The inertias' forgetting time as a multiple of `identificationMemory` (10 s by default): the
+/// spring band is excited by little more than the rounding, so it needs a longer memory than k.
+const INERTIA_MEMORY_FACTOR: f64 = 5.0;
+
+/// Bandwidth of the low-pass on the motor-side lumped term, as a multiple of ω0 (50 rad/s by
+/// default): fast enough for friction and the mass variation, below the spring mode.
+const MOTOR_COMPENSATION_BANDWIDTH: f64 = 1.25;
+
+/// b = k/(IJ).
+#[inline]
+fn input_gain_for(k: f64, (i, j): (f64, f64)) -> f64 {
+    k / (i * j)
 }
 
 /// Largest (nominal mode)·(sample period) the observer design accepts; the default arm has

@@ -85,3 +85,13 @@ pub const STARTUP_TIME: Param<f64> = Param::new("startupTime", 1.0).at_least(0.0
 pub const USE_TACHOMETERS: Param<bool> = Param::new("useTachometers", false);
 /// Identify the stiffness online (encoder estimator, adaptive).
 pub const IDENTIFY_STIFFNESS: Param<bool> = Param::new("identifyStiffness", true);
+/// Identify the link and rotor inertias online in the spring band (with identifyStiffness).
+pub const IDENTIFY_INERTIAS: Param<bool> = Param::new("identifyInertias", true);
+/// Lower physical bound (kg·m²) of the identified link inertia (half the paper's 0.03).
+pub const I_MIN: Param<f64> = Param::new("IMin", 0.015).above(0.0);
+/// Upper physical bound (kg·m²) of the identified link inertia (twice the paper's 0.03).
+pub const I_MAX: Param<f64> = Param::new("IMax", 0.06).above(0.0);
+/// Lower physical bound (kg·m²) of the identified rotor inertia (half the paper's 0.004).
+pub const J_MIN: Param<f64> = Param::new("JMin", 0.002).above(0.0);
+/// Upper physical bound (kg·m²) of the identified rotor inertia (twice the paper's 0.004).
+pub const J_MAX: Param<f64> = Param::new("JMax", 0.008).above(0.0);

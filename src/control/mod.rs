@@ -8,6 +8,7 @@ pub mod defaults;
 pub mod differentiator;
 pub mod estimator;
 pub mod fuzzy;
+pub mod inertia_id;
 pub mod joint_observer;
 pub mod lyapunov;
 pub mod reference;

@@ -1,6 +1,7 @@
 //! The controller's mutable state and its flat f64 layout, so the FMI layer can snapshot and
 //! serialise it without knowing the fields.
 
+use super::inertia_id::{InertiaIdState, STATE_LEN as INERTIA_LEN};
 use super::joint_observer::N as SIDE;
 use super::stiffness_id::StiffnessIdState;
 use super::MAX_RULES;
@@ -37,6 +38,10 @@ pub struct ControllerState {
     pub delta_prev: f64,
     /// Measured motor angle at the previous sample.
     pub q2_prev: f64,
+    /// Spring-band identifier of κ = k/I and J: filters, sums, estimates.
+    pub inertia: InertiaIdState,
+    /// Low-passed motor-side lumped term d2 (rad/s²), compensated in the torque.
+    pub motor_compensation: f64,
     /// Offset y1(0) − qd(0) that the start-up blend removes smoothly.
     pub blend_offset: f64,
     /// Time since the first sample of the run (s).
@@ -64,6 +69,8 @@ impl ControllerState {
             beta_prev: 0.0,
             delta_prev: 0.0,
             q2_prev: 0.0,
+            inertia: InertiaIdState::default(),
+            motor_compensation: 0.0,
             blend_offset: 0.0,
             run_time: 0.0,
             started: false,
@@ -72,8 +79,10 @@ impl ControllerState {
 
     /// Number of f64 in the flat layout: k (row-major), l, xm, x2_prev, z3_prev, xi, u_prev,
     /// r_prev, link, motor, identifier filters, k̂, its covariance, beta_prev, delta_prev,
-    /// q2_prev, blend_offset, run_time, started (0 or 1).
-    pub const LEN: usize = 4 * MAX_RULES + MAX_RULES + 4 + 2 + 6 + 2 + 2 * SIDE + 8 + 5 + 1;
+    /// q2_prev, the inertia identifier's filters, sums and estimates, the motor-side compensation, blend_offset, run_time,
+    /// started (0 or 1).
+    pub const LEN: usize =
+        4 * MAX_RULES + MAX_RULES + 4 + 2 + 6 + 2 + 2 * SIDE + 8 + 5 + INERTIA_LEN + 1 + 1;
 
     /// Write the flat layout into `out[..LEN]`. Panics if `out.len() < LEN` (a caller bug).
     pub fn write_to(&self, out: &mut [f64]) {
@@ -96,9 +105,23 @@ impl ControllerState {
         self.id.filters.iter().flatten().for_each(|&v| put(v));
         put(self.id.k_hat);
         put(self.id.p);
+
         put(self.beta_prev);
         put(self.delta_prev);
         put(self.q2_prev);
+        self.inertia.q1.iter().for_each(|&v| put(v));
+        self.inertia.delta.iter().for_each(|&v| put(v));
+        self.inertia.q2.iter().for_each(|&v| put(v));
+        self.inertia.q2dd.iter().for_each(|&v| put(v));
+        self.inertia.u.iter().for_each(|&v| put(v));
+        put(self.inertia.s_ua);
+        put(self.inertia.s_da);
+        put(self.inertia.s_aa);
+        put(self.inertia.j_hat);
+        put(self.inertia.s_yz);
+        put(self.inertia.s_pz);
+        put(self.inertia.kappa);
+        put(self.motor_compensation);
         put(self.blend_offset);
         put(self.run_time);
         put(if self.started { 1.0 } else { 0.0 });
@@ -144,9 +167,24 @@ impl ControllerState {
         id.filters.iter_mut().flatten().for_each(|v| *v = next());
         id.k_hat = next();
         id.p = next();
+
         let beta_prev = next();
         let delta_prev = next();
         let q2_prev = next();
+        let mut inertia = InertiaIdState::default();
+        inertia.q1.iter_mut().for_each(|v| *v = next());
+        inertia.delta.iter_mut().for_each(|v| *v = next());
+        inertia.q2.iter_mut().for_each(|v| *v = next());
+        inertia.q2dd.iter_mut().for_each(|v| *v = next());
+        inertia.u.iter_mut().for_each(|v| *v = next());
+        inertia.s_ua = next();
+        inertia.s_da = next();
+        inertia.s_aa = next();
+        inertia.j_hat = next();
+        inertia.s_yz = next();
+        inertia.s_pz = next();
+        inertia.kappa = next();
+        let motor_compensation = next();
         let blend_offset = next();
         let run_time = next();
         let started = next() == 1.0;
@@ -165,6 +203,8 @@ impl ControllerState {
             beta_prev,
             delta_prev,
             q2_prev,
+            inertia,
+            motor_compensation,
             blend_offset,
             run_time,
             started,

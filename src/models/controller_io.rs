@@ -3,7 +3,7 @@
 
 use super::declarations::{
     ControllerOutputVars, ControllerParameterVars, EstimatorOutputVars, EstimatorVars,
-    IdentificationOutputVars, RobustVars, ESTIMATOR, FUZZY_MODEL, GAIN_ROWS,
+    IdentificationOutputVars, InertiaIdVars, RobustVars, ESTIMATOR, FUZZY_MODEL, GAIN_ROWS,
 };
 use crate::control::{
     Controller, ControllerConfig, ControllerOutput, ControllerState, Estimator, FuzzyModel,
@@ -26,6 +26,8 @@ pub struct ControllerVars {
     pub robust: RobustVars,
     /// The identified stiffness.
     pub identified: IdentificationOutputVars,
+    /// The inertia identification's bounds, switch and estimates.
+    pub inertias: InertiaIdVars,
 }
 
 /// The configuration from the parameters; `period` is the model's control period.
@@ -74,6 +76,11 @@ pub fn read_config(
         k_max: v.real(rb.k_max),
         identification_bandwidth: v.real(rb.id_bandwidth),
         identification_memory: v.real(rb.id_memory),
+        identify_inertias: v.boolean(c.inertias.identify),
+        i_min: v.real(c.inertias.i_min),
+        i_max: v.real(c.inertias.i_max),
+        j_min: v.real(c.inertias.j_min),
+        j_max: v.real(c.inertias.j_max),
         startup_time: v.real(rb.startup_time),
     };
     config.validate()?;
@@ -103,6 +110,9 @@ pub fn state_is_finite(s: &ControllerState) -> bool {
         && s.link.iter().chain(&s.motor).all(|x| x.is_finite())
         && s.id.k_hat.is_finite()
         && s.id.p.is_finite()
+        && s.inertia.kappa.is_finite()
+        && s.inertia.j_hat.is_finite()
+        && s.motor_compensation.is_finite()
 }
 
 /// True if every value `write_outputs` would expose is finite.
@@ -112,6 +122,8 @@ pub fn output_is_finite(out: &ControllerOutput) -> bool {
         && out.v.is_finite()
         && out.f_hat.is_finite()
         && out.k_estimate.is_finite()
+        && out.inertia_estimates.0.is_finite()
+        && out.inertia_estimates.1.is_finite()
         && out.z.iter().all(|z| z.is_finite())
 }
 
@@ -141,6 +153,8 @@ pub fn write_outputs(
     }
     v.set_real(c.estimate.f, out.f_hat);
     v.set_real(c.identified.k_estimate, out.k_estimate);
+    v.set_real(c.inertias.i_estimate, out.inertia_estimates.0);
+    v.set_real(c.inertias.j_estimate, out.inertia_estimates.1);
 }
 
 /// Outputs before the first sample: zero torque, the gains, and the reference model and
@@ -160,6 +174,7 @@ pub fn initial_output(
         z: [x[0], x[1], 0.0, 0.0],
         f_hat: 0.0,
         k_estimate: c.stiffness_estimate(),
+        inertia_estimates: c.inertia_estimates(),
     };
     (s, out)
 }

@@ -370,6 +370,26 @@ declare_block! {
 }
 
 declare_block! {
+    /// The spring-band identification of the inertias (estimator 3): bounds and estimates.
+    pub struct InertiaIdVars, InertiaIdDecls = INERTIA_IDENTIFICATION {
+        i_min: RealVar = [Decl::real_param(ctl::I_MIN, 0).unit("kg.m2")
+            .doc("lower physical bound of the link inertia: the identified IEstimate stays in [IMin, IMax]")],
+        i_max: RealVar = [Decl::real_param(ctl::I_MAX, 1).unit("kg.m2")
+            .doc("upper physical bound of the link inertia")],
+        j_min: RealVar = [Decl::real_param(ctl::J_MIN, 2).unit("kg.m2")
+            .doc("lower physical bound of the rotor inertia: the identified JEstimate stays in [JMin, JMax]")],
+        j_max: RealVar = [Decl::real_param(ctl::J_MAX, 3).unit("kg.m2")
+            .doc("upper physical bound of the rotor inertia")],
+        i_estimate: RealVar = [Decl::output("IEstimate", 4).unit("kg.m2")
+            .doc("identified link inertia (Ihat until identified, and with estimators 1, 2 or identifyInertias false)")],
+        j_estimate: RealVar = [Decl::output("JEstimate", 5).unit("kg.m2")
+            .doc("identified rotor inertia (Jhat until identified, and with estimators 1, 2 or identifyInertias false)")],
+        identify: BoolVar = [Decl::bool_param(ctl::IDENTIFY_INERTIAS, 0)
+            .doc("identify the link and rotor inertias online in the band of the spring mode (with identifyStiffness, adaptive; estimator 3)")],
+    }
+}
+
+declare_block! {
     /// What the controller identified.
     pub struct IdentificationOutputVars, IdentificationOutputDecls = IDENTIFICATION_OUTPUTS {
         k_estimate: RealVar = [Decl::output("kEstimate", 0).unit("N.m/rad")
@@ -446,6 +466,7 @@ declare_model! {
         sampling: SamplePeriodVars = at(53, 0, 0),
         robust: RobustVars = at(54, 0, 4),
         identified: IdentificationOutputVars = at(62, 0, 0),
+        inertias: InertiaIdVars = at(63, 0, 6),
     }
 }
 
@@ -468,6 +489,7 @@ declare_model! {
         friction: PlantFrictionVars = at(78, 0, 0),
         robust: RobustVars = at(82, 0, 4),
         identified: IdentificationOutputVars = at(90, 0, 0),
+        inertias: InertiaIdVars = at(91, 0, 6),
     }
 }
 

@@ -107,6 +107,7 @@ impl FlexibleJointMracModel {
                 estimate: vars.estimate,
                 robust: vars.robust,
                 identified: vars.identified,
+                inertias: vars.inertias,
             },
             vars,
             running: None,

@@ -55,6 +55,7 @@ impl TsFuzzyMracModel {
                 estimate: vars.estimate,
                 robust: vars.robust,
                 identified: vars.identified,
+                inertias: vars.inertias,
             },
             vars,
             running: None,

@@ -1,4 +1,4 @@
-"""Robust adaptation (docs/formulation.md §7b–§7d) through the closed-loop FMU, on real signals.
+"""Robust adaptation (docs/formulation.md §7b–§7f) through the closed-loop FMU, on real signals.
 
 Every case runs FlexibleJointMrac with its default controller (estimator 3, khat = 28) on arms the
 controller was not told about, with 16-bit encoders on both angles and 1e-2 rad/s tachometer noise
@@ -10,10 +10,14 @@ compared with the k the plant FMU was given), never the code's own output:
   ≤ 2e-3 rad, peak |u| ≤ 5 N·m, std of the per-sample torque change ≤ 0.15 N·m; k = 10 and 80 run to
   the end without divergence or fmi2Discard;
 * a wrong khat (16, 60) on the paper's arm (k = 31): the same bars;
-* kEstimate within 5 % of the true k after 5 s;
+* kEstimate within 5 % of the true k, IEstimate and JEstimate within 5 % of the true I and J, at 5 s
+  and at the end;
+* link and rotor inertias 30 % off Ihat, Jhat (in both directions, together and opposed): the window
+  bars and the estimates within 10 % at 5 s and 15 % at the end (the prior weight of
+  docs/formulation.md §7d pulls the link inertia back toward Ihat as the spring band quietens);
 * regulation from rest at π/6: peak |u| ≤ 5 N·m and |x1| ≤ 1.5 encoder counts (1.44e-4 rad) after
-  5 s — the quantised loop settles into a limit cycle of about one count (measured 1.07e-4 rad; the
-  issue's bar of 1e-4 rad is not met, docs/formulation.md §7f);
+  5 s — the quantised loop settles into a limit cycle of about one count (measured 1.33e-4 rad; the
+  issue's bar of 1e-4 rad is not met, docs/formulation.md §7g);
 * tachometers declared exact (and exact): std of the per-sample torque change ≤ 0.05 N·m;
 * friction on both sides (bLink 0.02, bMotor 0.01, tauCoulomb 0.05): the window bars.
 """
@@ -28,7 +32,9 @@ fmpy = pytest.importorskip("fmpy")
 
 Q16 = {"linkEncoderCounts": 65536, "motorEncoderCounts": 65536, "velocityNoise": 1e-2}
 TRACK = {"trajectory": 2, "qdAmp": 0.5, "qdFreq": 1.0, "x0[1]": 0.0, "x0[3]": 0.0}
-OUT = ["x[1]", "u", "qd", "kEstimate"]
+OUT = ["x[1]", "u", "qd", "kEstimate", "IEstimate", "JEstimate"]
+#: The paper's arm, which every case here runs unless it says otherwise.
+I_TRUE, J_TRUE = 0.03, 0.004
 
 
 @pytest.fixture(scope="module")
@@ -70,9 +76,30 @@ def test_stiffness_window(mrac, record_property, model, k):
     m = metrics(r)
     report(record_property, f"model{model}_k{k:g}", m)
     assert_bars(m, f"k={k}")
-    k_at_5 = float(np.interp(5.0, r["time"], r["kEstimate"]))
-    print(f"[robust] model{model}_k{k:g}: kEstimate at 5 s {k_at_5:.6g} ({(k_at_5 - k) / k:+.2e} relative)")
-    assert abs(k_at_5 - k) <= 0.05 * k, f"kEstimate {k_at_5} at 5 s, true k {k}"
+    assert_identified(r, f"model{model}_k{k:g}", k, I_TRUE, J_TRUE)
+
+
+def assert_identified(r, name, k, i, j, early_tol=0.05, late_tol=0.05):
+    """Every identified parameter within `early_tol` of the plant's value at 5 s and `late_tol` at
+    the end (default 5 %). Off the nominal inertias the prior weight pulls IEstimate toward Ihat as
+    the spring band quietens (docs/formulation.md §7d); there the bars are 10 % (the observer's
+    tolerance) and 15 %."""
+    for t, tol in ((5.0, early_tol), (float(r["time"][-1]), late_tol)):
+        for var, true in (("kEstimate", k), ("IEstimate", i), ("JEstimate", j)):
+            got = float(np.interp(t, r["time"], r[var]))
+            print(f"[robust] {name}: {var} at {t:g} s {got:.6g} ({(got - true) / true:+.2e} relative)")
+            assert abs(got - true) <= tol * true, f"{name}: {var} {got} at {t} s, true {true}"
+
+
+@pytest.mark.parametrize(
+    "i,j", [(0.021, 0.0052), (0.039, 0.0028), (0.021, 0.0028), (0.039, 0.0052)], ids=["I-J+", "I+J-", "I-J-", "I+J+"]
+)
+def test_inertias_30_percent_off(mrac, record_property, i, j):
+    r = run(mrac, **TRACK, **Q16, I=i, J=j)
+    m = metrics(r)
+    report(record_property, f"I{i:g}_J{j:g}", m)
+    assert_bars(m, f"I={i} J={j}")
+    assert_identified(r, f"I{i:g}_J{j:g}", 31.0, i, j, early_tol=0.10, late_tol=0.15)
 
 
 @pytest.mark.parametrize("k", [10.0, 80.0])

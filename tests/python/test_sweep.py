@@ -146,8 +146,9 @@ def test_metrics_against_hand_values():
 
 
 def test_diverging_run_is_a_row_and_the_sweep_completes(closed_loop, tmp_path):
-    """omega0 = 1 (the paper's Eq. 39) diverges within 3 s from rest at pi/6; omega0 = 20 does not."""
-    d = spec_dict(stop_time=3.0, fixed={}, grid={"omega0": [1.0, 20.0]})
+    """omega0 = 1 (the paper's Eq. 39) with the link-encoder ESO (estimator 1) diverges within 3 s
+    from rest at pi/6; omega0 = 20 does not. (The default estimator 3 keeps even omega0 = 1 bounded.)"""
+    d = spec_dict(stop_time=3.0, fixed={"estimator": 1}, grid={"omega0": [1.0, 20.0]})
     rows = sweep.sweep(sweep.load(d, fmu_dir=closed_loop.parent), tmp_path / "div", workers=1,
                        progress=False)
     assert [r["run"] for r in rows] == [0, 1]

@@ -1,0 +1,254 @@
+//! Online identification of the link side's spring gain κ = k/I (docs/formulation.md §7d).
+//!
+//! The link obeys I q̈1 = k δ − M(t) g L sin q1 − b1 q̇1. Below the spring mode the gravity
+//! term dominates k δ and is collinear with I q̈1 along a slow trajectory, so I cannot be told
+//! apart from the (time-varying) mass there. In the band of the spring mode the gravity and
+//! friction terms are negligible and q̈1 = κ δ holds: filtering both sides by a band-pass
+//! F(s) = λh⁴ λl² s⁴ / ((s + λh)⁴ (s + λl)²) / λh⁴ (four high-pass and two low-pass sections),
+//!
+//! ```text
+//! s²F(q1) = κ · F(δ) + ε
+//! ```
+//!
+//! with s²F proper, so nothing is differentiated. The spring band is excited by the torque the
+//! loop applies (and strongly so when a wrong κ starts to destabilise the spring mode, which is
+//! when the estimate matters).
+//!
+//! The link encoder's rounding n1 enters both sides (in s²F(q1) and, with the opposite sign, in
+//! F(δ)), and least squares would turn that correlation into a bias toward a large κ whenever the
+//! band is quiet. κ is therefore estimated with an instrumental variable, the motor angle in the
+//! same band, F(q2): it follows δ in the spring band (the link moves about a tenth of the motor
+//! there) and its rounding is independent of n1. With exponential forgetting,
+//!
+//! ```text
+//! κ̂ = Σ λⁱ s²F(q1)·F(q2) / Σ λⁱ F(δ)·F(q2)
+//! ```
+//!
+//! with a small, never-forgotten weight on k̂/Î (the current k̂, the designer's Î) in both sums (a quiet band says
+//! nothing, and the estimate stays a continuous function of the data), projected (clipped) onto
+//! the declared bounds.
+//!
+//! Every section is a first-order Tustin section: cheap (three products) and exactly the filter
+//! the argument uses.
+
+/// Number of first-order sections per signal: four high-pass, two low-pass (or differentiating).
+const SECTIONS: usize = 6;
+
+/// Design constants, fixed at initialization.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InertiaId {
+    /// High-pass section y = hp_a·y⁻ + hp_b·(x − x⁻).
+    hp_a: f64,
+    hp_b: f64,
+    /// Low-pass section y = lp_a·y⁻ + lp_b·(x + x⁻).
+    lp_a: f64,
+    lp_b: f64,
+    /// Differentiating low-pass λl s/(s + λl): y = lp_a·y⁻ + dl_b·(x − x⁻).
+    dl_b: f64,
+    forget: f64,
+    /// The designer's Î: the prior weight pulls κ̂ toward k̂/Î with the current k̂.
+    link_inertia_prior: f64,
+    kappa_min: f64,
+    kappa_max: f64,
+}
+
+/// The identifier's memory: the three filter cascades (input and each section's output at the
+/// last sample), the two forgetting sums and the estimate.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct InertiaIdState {
+    /// Cascade of q1 (ending in s²F(q1)): [input, section outputs…].
+    pub q1: [f64; SECTIONS + 1],
+    /// Cascade of δ (ending in F(δ)).
+    pub delta: [f64; SECTIONS + 1],
+    /// Cascade of q2 (ending in F(q2), the instrument).
+    pub q2: [f64; SECTIONS + 1],
+    /// Cascade of q2 ending in s²F(q2) (the rotor's acceleration in the band).
+    pub q2dd: [f64; SECTIONS + 1],
+    /// Cascade of the held torque (ending in F(u)).
+    pub u: [f64; SECTIONS + 1],
+    /// Σ λⁱ F(u)·s²F(q2) (N·m·rad/s²).
+    pub s_ua: f64,
+    /// Σ λⁱ F(δ)·s²F(q2) (rad²/s²).
+    pub s_da: f64,
+    /// Σ λⁱ (s²F(q2))² ((rad/s²)²).
+    pub s_aa: f64,
+    /// Estimate Ĵ of the rotor inertia (kg·m²).
+    pub j_hat: f64,
+    /// Σ λⁱ s²F(q1)·F(q2) (rad²/s²).
+    pub s_yz: f64,
+    /// Σ λⁱ F(δ)·F(q2) (rad²).
+    pub s_pz: f64,
+    /// Estimate κ̂ = k/I (1/s²).
+    pub kappa: f64,
+}
+
+/// Words of [`InertiaIdState`] in the controller's flat state layout.
+pub const STATE_LEN: usize = 5 * (SECTIONS + 1) + 3 + 4;
+
+/// Weight of the prior k̂/Î in both sums (rad²), never forgotten. A 16-bit loop puts about 5e-4 of
+/// F(δ)F(q2) into the sums over one memory, an exact-sensor loop 1e-5: the prior keeps a quiet band
+/// from throwing κ̂ about, keeps the estimate a continuous function of the data, and keeps two
+/// masters whose inputs differ in the last bit (Rust's and numpy's sin of qd) within 1e-9 rad of
+/// each other; the price is a pull toward Î of a few per cent on arms far from it.
+const PRIOR_WEIGHT: f64 = 3e-4;
+/// Weight of the prior Ĵ in Σ (s²F(q2))² ((rad/s²)²).
+const J_PRIOR: f64 = 1e-2;
+
+impl InertiaId {
+    /// Band edges λh (high-pass, rad/s) and λl (low-pass, rad/s), forgetting time constant
+    /// `memory` (s), period h (s) and the bounds of κ.
+    pub fn new(
+        lambda_h: f64,
+        lambda_l: f64,
+        memory: f64,
+        h: f64,
+        (kappa_min, kappa_max): (f64, f64),
+        link_inertia_prior: f64,
+    ) -> Self {
+        let w = 2.0 / h;
+        let (dh, dl) = (w + lambda_h, w + lambda_l);
+        Self {
+            hp_a: (w - lambda_h) / dh,
+            hp_b: w / dh,
+            lp_a: (w - lambda_l) / dl,
+            lp_b: lambda_l / dl,
+            dl_b: lambda_l * w / dl,
+            forget: (-h / memory).exp(),
+            link_inertia_prior,
+            kappa_min,
+            kappa_max,
+        }
+    }
+
+    /// The state at the first sample: filters at rest at the measured values, κ̂ at its prior.
+    pub fn start(
+        &self,
+        kappa: f64,
+        q1: f64,
+        delta: f64,
+        q2: f64,
+        u: f64,
+        j: f64,
+    ) -> InertiaIdState {
+        let kappa = kappa.clamp(self.kappa_min, self.kappa_max);
+        let mut s = InertiaIdState {
+            kappa,
+            j_hat: j,
+            s_ua: j * J_PRIOR,
+            s_aa: J_PRIOR,
+            s_yz: 0.0,
+            s_pz: 0.0,
+            ..Default::default()
+        };
+        // At rest every high-pass output is 0; the inputs are the measurements.
+        s.q1[0] = q1;
+        s.delta[0] = delta;
+        s.q2[0] = q2;
+        s.q2dd[0] = q2;
+        s.u[0] = u;
+        s
+    }
+
+    /// Run one cascade: four high-pass sections, then two low-pass (`differentiate` false) or
+    /// two differentiating low-pass sections.
+    #[inline]
+    fn cascade(
+        &self,
+        old: &[f64; SECTIONS + 1],
+        x: f64,
+        differentiate: bool,
+    ) -> [f64; SECTIONS + 1] {
+        let mut new = [0.0; SECTIONS + 1];
+        new[0] = x;
+        for i in 0..SECTIONS {
+            let (xn, xo, yo) = (new[i], old[i], old[i + 1]);
+            new[i + 1] = if i < 4 {
+                self.hp_a * yo + self.hp_b * (xn - xo)
+            } else if differentiate {
+                self.lp_a * yo + self.dl_b * (xn - xo)
+            } else {
+                self.lp_a * yo + self.lp_b * (xn + xo)
+            };
+        }
+        new
+    }
+
+    /// One sample with the measured link angle, deflection and motor angle, the torque held over
+    /// the interval that ends here, the stiffness estimate k̂ and the bounds of Ĵ.
+    #[inline]
+    pub fn update(
+        &self,
+        s: &InertiaIdState,
+        [q1, delta, q2, u]: [f64; 4],
+        k: f64,
+        (j_min, j_max): (f64, f64),
+    ) -> InertiaIdState {
+        let fq = self.cascade(&s.q1, q1, true);
+        let fd = self.cascade(&s.delta, delta, false);
+        let fz = self.cascade(&s.q2, q2, false);
+        let fa = self.cascade(&s.q2dd, q2, true);
+        let fu = self.cascade(&s.u, u, false);
+        let a = fa[SECTIONS];
+        let s_ua = self.forget * s.s_ua + fu[SECTIONS] * a;
+        let s_da = self.forget * s.s_da + fd[SECTIONS] * a;
+        let s_aa = self.forget * s.s_aa + a * a;
+        let j_hat = ((s_ua - k * s_da) / s_aa).clamp(j_min, j_max);
+        let (y, phi, z) = (fq[SECTIONS], fd[SECTIONS], fz[SECTIONS]);
+        let s_yz = self.forget * s.s_yz + y * z;
+        let s_pz = self.forget * s.s_pz + phi * z;
+        let prior = k / self.link_inertia_prior;
+        let kappa = ((s_yz + prior * PRIOR_WEIGHT) / (s_pz + PRIOR_WEIGHT).max(PRIOR_WEIGHT))
+            .clamp(self.kappa_min, self.kappa_max);
+        InertiaIdState {
+            q1: fq,
+            delta: fd,
+            q2: fz,
+            q2dd: fa,
+            u: fu,
+            s_ua,
+            s_da,
+            s_aa,
+            j_hat,
+            s_yz,
+            s_pz,
+            kappa,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A spring-band oscillation q1 = a sin ωt with δ = q̈1/κ plus a slow, large gravity-like
+    /// deflection, and the torque of the rotor equation: the estimates converge to κ and J (the
+    /// slow part is outside the band).
+    #[test]
+    fn recovers_kappa_and_j_from_a_spring_band_oscillation_under_a_slow_offset() {
+        let h = 1e-3;
+        let kappa = 1100.0;
+        let id = InertiaId::new(50.0, 150.0, 2.0, h, (100.0, 1e4), 0.06);
+        let w = 120.0;
+        let q1 = |t: f64| 1e-4 * (w * t).sin() + 0.5 * (1.0 - t.cos());
+        // δ carries the spring part (q̈1/κ of the fast motion) and a slow gravity deflection.
+        let delta = |t: f64| -1e-4 * w * w * (w * t).sin() / kappa + 0.04 * (1.0 - t.cos());
+        let q2 = |t: f64| q1(t) + delta(t);
+        // The rotor's torque from its equation J q̈2 + k δ = u (q̈2 of the fast part exact; the
+        // slow part's is 0.54 cos t), held over each interval at its mid-point value.
+        let (j, k) = (0.0031, 31.0);
+        let q2dd = |t: f64| -1e-4 * w * w * (w * t).sin() * (1.0 - w * w / kappa) + 0.54 * t.cos();
+        let u = |t: f64| j * q2dd(t) + k * delta(t);
+        let mut s = id.start(500.0, q1(0.0), delta(0.0), q2(0.0), u(0.0), 0.004);
+        for i in 1..8000 {
+            let t = i as f64 * h;
+            s = id.update(
+                &s,
+                [q1(t), delta(t), q2(t), u(t - 0.5 * h)],
+                k,
+                (0.002, 0.008),
+            );
+        }
+        assert!((s.kappa / kappa - 1.0).abs() < 0.03, "kappa {}", s.kappa);
+        assert!((s.j_hat / j - 1.0).abs() < 0.03, "J {}", s.j_hat);
+    }
+}
