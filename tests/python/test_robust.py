@@ -16,7 +16,7 @@ compared with the k the plant FMU was given), never the code's own output:
   bars and the estimates within 10 % at 5 s and 15 % at the end (the prior weight of
   docs/formulation.md §7d pulls the link inertia back toward Ihat as the spring band quietens);
 * regulation from rest at π/6: peak |u| ≤ 5 N·m and |x1| ≤ 1.5 encoder counts (1.44e-4 rad) after
-  5 s — the quantised loop settles into a limit cycle of about one count (measured 1.33e-4 rad; the
+  5 s — the quantised loop settles into a limit cycle of about one count (measured 1.43e-4 rad; the
   issue's bar of 1e-4 rad is not met, docs/formulation.md §7g);
 * tachometers declared exact (and exact): std of the per-sample torque change ≤ 0.05 N·m;
 * friction on both sides (bLink 0.02, bMotor 0.01, tauCoulomb 0.05): the window bars.
