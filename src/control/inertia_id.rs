@@ -229,14 +229,17 @@ mod tests {
         let kappa = 1100.0;
         let id = InertiaId::new(50.0, 150.0, 2.0, h, (100.0, 1e4), 0.06);
         let w = 120.0;
-        let q1 = |t: f64| 1e-4 * (w * t).sin() + 0.5 * (1.0 - t.cos());
+        // A burst of the spring mode (the link moves 0.5 mrad, the deflection 6.5 mrad): its sums
+        // outweigh the prior weight by about 200, so the prior k/Î = 31/0.06 pulls by < 0.5 %.
+        const A: f64 = 5e-4;
+        let q1 = |t: f64| A * (w * t).sin() + 0.5 * (1.0 - t.cos());
         // δ carries the spring part (q̈1/κ of the fast motion) and a slow gravity deflection.
-        let delta = |t: f64| -1e-4 * w * w * (w * t).sin() / kappa + 0.04 * (1.0 - t.cos());
+        let delta = |t: f64| -A * w * w * (w * t).sin() / kappa + 0.04 * (1.0 - t.cos());
         let q2 = |t: f64| q1(t) + delta(t);
         // The rotor's torque from its equation J q̈2 + k δ = u (q̈2 of the fast part exact; the
         // slow part's is 0.54 cos t), held over each interval at its mid-point value.
         let (j, k) = (0.0031, 31.0);
-        let q2dd = |t: f64| -1e-4 * w * w * (w * t).sin() * (1.0 - w * w / kappa) + 0.54 * t.cos();
+        let q2dd = |t: f64| -A * w * w * (w * t).sin() * (1.0 - w * w / kappa) + 0.54 * t.cos();
         let u = |t: f64| j * q2dd(t) + k * delta(t);
         let mut s = id.start(500.0, q1(0.0), delta(0.0), q2(0.0), u(0.0), 0.004);
         for i in 1..8000 {
