@@ -6,7 +6,11 @@
 //!
 //! `cargo run --release --example design_probe -- [eso|enc] [lfm] [fixed] [tach|tachexact] [noid]
 //!  [khat=..] [wo=..] [gb=..] [w0=..] [sg=..] [I=..] [J=..] [M0=..] [Mamp=..] [Mfreq=..] [b1=..]
-//!  [b2=..] [fc=..] [k=.. ...] [reg]`
+//!  [b2=..] [fc=..] [tn=..] [k=.. ...] [reg] [mc=N [cheatI] [cheatJ] [cheatM]]`
+//!
+//! `mc=N` runs N arms of the ± 30 % Monte-Carlo family (its own draws), adaptive against fixed;
+//! `cheatI`/`cheatJ`/`cheatM` give the controller the true I, J or M0 there. `PROBE_DUMP=FILE`
+//! writes every sample, `PROBE_VERBOSE=1` prints the estimates once a second.
 use tsfuzzy_fmu::control::{Controller, ControllerConfig, FuzzyModel, Trajectory};
 use tsfuzzy_fmu::plant::sensor::{SensorConfig, Sensors, VelocitySensor};
 use tsfuzzy_fmu::plant::{advance, FlexibleJointParams};
@@ -74,15 +78,13 @@ fn run(
         if std::env::var("PROBE_VERBOSE").is_ok() && i % 1000 == 0 {
             let st = &ctl.state;
             eprintln!(
-                "t {t:5.1} k̂ {:.3} Î {:.5} (true {:.5}) Ĵ {:.5} |e| {:.2e} u {:.3} spz {:.3e} saa {:.3e}",
+                "t {t:5.1} k̂ {:.3} Î {:.5} (true {:.5}) Ĵ {:.5} |e| {:.2e} u {:.3}",
                 st.id.k_hat,
                 st.id.k_hat / st.inertia.kappa,
                 p.link_inertia,
                 st.inertia.j_hat,
                 e.abs(),
-                out.u,
-                st.inertia.s_pz,
-                st.inertia.s_aa
+                out.u
             );
         }
         x = advance(&p, t, &x, out.u, H, 1e-3);

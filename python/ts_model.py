@@ -682,13 +682,19 @@ def _check_coverage(model: dict):
                              f"[{lo!r}, {hi!r}]")
 
 
+def _table(model: dict, name: str, keys: tuple[str, ...]) -> dict:
+    """The sub-table `name`, refused unless it is a table whose keys are among `keys`."""
+    table = model[name]
+    if not isinstance(table, dict):
+        raise ModelFileError(name, "expected a table { " + " = ..., ".join(keys) + " = ... }")
+    for k in table:
+        if k not in keys:
+            raise ModelFileError(f"{name}.{k}", f"unknown key ({', '.join(keys)})")
+    return table
+
+
 def _check_design(model: dict):
-    ref = model["reference"]
-    if not isinstance(ref, dict):
-        raise ModelFileError("reference", "expected a table { omega0 = ..., pattern = ... }")
-    for k in ref:
-        if k not in ("omega0", "pattern"):
-            raise ModelFileError(f"reference.{k}", "unknown key (omega0, pattern)")
+    ref = _table(model, "reference", ("omega0", "pattern"))
     if "omega0" not in ref:
         raise ModelFileError("reference.omega0", "missing")
     _finite("reference.omega0", ref["omega0"], lo=0.0, lo_open=True)
@@ -702,12 +708,7 @@ def _check_design(model: dict):
     _finite("u_max", model["u_max"], lo=0.0, lo_open=True)
     _finite("period", model["period"], lo=0.0, lo_open=True)
     _finite("estimator_bandwidth", model["estimator_bandwidth"], lo=0.0, lo_open=True)
-    ad = model["adaptation"]
-    if not isinstance(ad, dict):
-        raise ModelFileError("adaptation", "expected a table { gamma_bar = ..., sigma = ... }")
-    for k in ad:
-        if k not in ("gamma_bar", "sigma"):
-            raise ModelFileError(f"adaptation.{k}", "unknown key (gamma_bar, sigma)")
+    ad = _table(model, "adaptation", ("gamma_bar", "sigma"))
     for k in ("gamma_bar", "sigma"):
         if k not in ad:
             raise ModelFileError(f"adaptation.{k}", "missing")

@@ -289,15 +289,16 @@ impl Controller {
                 Estimator::Encoders => self.encoder_coordinates(&st, &mut next, x),
             }
         };
+        // The inertias in use after this sample's identification, once for the whole step.
+        let inertias = self.inertias(&next);
         let f_hat = match self.config.estimator {
             Estimator::Eso => next.xi[4],
             Estimator::Differences => 0.0,
-            // q⁗1 carries (k/J)·d1 + d̈1 + (k/I)·d2 beyond the rule rows (docs/formulation.md §7b).
+            // q⁗1 carries (k/J)·d1 + d̈1 + (k/I)·d2 beyond the rule rows (docs/formulation.md §7e).
             Estimator::Encoders => {
-                // Only the link side: the motor-side term d2 carries the rotor-inertia error as
-                // a fraction of u itself, and compensating it closes a loop around the spring
-                // mode that loses the arm when J > Ĵ (docs/formulation.md §7b).
-                next.id.k_hat * next.link[2] / self.inertias(&next).1 + next.link[4]
+                // The link side in full; of the motor-side term d2 (the rotor-inertia error as a
+                // fraction of u itself) only the slow part, below (docs/formulation.md §7e).
+                next.id.k_hat * next.link[2] / inertias.1 + next.link[4]
             }
         };
         let e = [
@@ -311,7 +312,7 @@ impl Controller {
         // adaptation acts on top of them and leaks toward them.
         // Identified inertias enter the matching gains the same way (certainty equivalence).
         let (km, lm) = if self.identifying() && st.started {
-            let (km_new, lm_new) = self.matching_for(next.id.k_hat, self.inertias(&next));
+            let (km_new, lm_new) = self.matching_for(next.id.k_hat, inertias);
             let (km_old, lm_old) = self.matching_for(st.id.k_hat, self.inertias(&st));
             for j in 0..n {
                 for i in 0..4 {
@@ -321,7 +322,7 @@ impl Controller {
             }
             (km_new, lm_new)
         } else if self.identifying() {
-            self.matching_for(next.id.k_hat, self.inertias(&next))
+            self.matching_for(next.id.k_hat, inertias)
         } else {
             (self.k0, self.l0)
         };
@@ -329,7 +330,7 @@ impl Controller {
         // The encoder estimator's design includes the compensation of its lumped terms.
         if self.config.disturbance_compensation || self.config.estimator == Estimator::Encoders {
             u_free -= match self.config.estimator {
-                Estimator::Encoders => f_hat / input_gain_for(next.id.k_hat, self.inertias(&next)),
+                Estimator::Encoders => f_hat / input_gain_for(next.id.k_hat, inertias),
                 _ => f_hat / self.eso_input_gain,
             };
         }
@@ -337,14 +338,14 @@ impl Controller {
             u_free += self.sector_error_torque(x[0], &m);
             // The slow part of the motor-side lumped term (friction, mostly) costs Ĵ·d2 of
             // torque; below the spring band, so the loop it closes around the rotor cannot reach
-            // the spring mode (docs/formulation.md §7b).
+            // the spring mode (docs/formulation.md §7e).
             let a = self.motor_lowpass;
             next.motor_compensation = if st.started {
                 a * st.motor_compensation + (1.0 - a) * next.motor[2]
             } else {
                 0.0
             };
-            u_free -= self.inertias(&next).1 * next.motor_compensation;
+            u_free -= inertias.1 * next.motor_compensation;
         }
         let u_max = self.config.u_max;
         let u = u_free.clamp(-u_max, u_max);
@@ -377,7 +378,7 @@ impl Controller {
             } else {
                 self.config.nominal.stiffness
             },
-            inertia_estimates: self.inertias(&next),
+            inertia_estimates: inertias,
         }
     }
 

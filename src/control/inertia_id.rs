@@ -1,4 +1,5 @@
-//! Online identification of the link side's spring gain κ = k/I (docs/formulation.md §7d).
+//! Online identification of the link side's spring gain κ = k/I and of the rotor inertia J in the band
+//! of the spring mode (docs/formulation.md §7d).
 //!
 //! The link obeys I q̈1 = k δ − M(t) g L sin q1 − b1 q̇1. Below the spring mode the gravity
 //! term dominates k δ and is collinear with I q̈1 along a slow trajectory, so I cannot be told
