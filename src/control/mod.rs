@@ -16,6 +16,8 @@ pub mod riccati;
 pub mod state;
 pub mod stiffness_id;
 pub mod trajectory;
+pub mod ts_model;
+pub mod ts_mrac;
 
 #[cfg(test)]
 mod tests;
