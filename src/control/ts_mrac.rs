@@ -269,8 +269,8 @@ fn binomial(n: usize, k: usize) -> f64 {
     c
 }
 
-/// c of the pattern at ω0 (c[i] multiplies z_(i+1); the characteristic polynomial is
-/// s^n + c[n−1] s^(n−1) + … + c[0]).
+/// c of the pattern at ω0 (`c[i]` multiplies z_(i+1); the characteristic polynomial is
+/// s^n + `c[n−1]` s^(n−1) + … + `c[0]`).
 pub fn reference_coefficients(pattern: Pattern, n: usize, w: f64) -> [f64; MAX_ORDER] {
     let mut c = [0.0; MAX_ORDER];
     match pattern {
