@@ -5,11 +5,13 @@
 //! the FMUs (studies/, tests/python/test_robust.py); this is for trying a design change in seconds.
 //!
 //! `cargo run --release --example design_probe -- [eso|enc] [lfm] [fixed] [tach|tachexact] [noid]
-//!  [khat=..] [wo=..] [gb=..] [w0=..] [sg=..] [I=..] [J=..] [M0=..] [Mamp=..] [Mfreq=..] [b1=..]
-//!  [b2=..] [fc=..] [tn=..] [k=.. ...] [reg] [mc=N [cheatI] [cheatJ] [cheatM]]`
+//!  [khat=..] [Ihat=..] [Jhat=..] [Mhat=..] [wo=..] [gb=..] [w0=..] [sg=..] [I=..] [J=..] [M0=..] [Mamp=..] [Mfreq=..] [b1=..]
+//!  [b2=..] [fc=..] [tn=..] [k=.. ...] [reg] [mc=N [cheatI] [cheatJ] [cheatM] [oracleI] [oracleJ]]`
 //!
 //! `mc=N` runs N arms of the ± 30 % Monte-Carlo family (its own draws), adaptive against fixed;
-//! `cheatI`/`cheatJ`/`cheatM` give the controller the true I, J or M0 there. `PROBE_DUMP=FILE`
+//! `cheatI`/`cheatJ`/`cheatM` give the controller the true I, J or M0 there (both runs);
+//! `oracleI`/`oracleJ` tell only the adaptive run the true I or J. `Ihat=`, `Jhat=`, `Mhat=` set the
+//! controller's nominal values. `PROBE_DUMP=FILE`
 //! writes every sample, `PROBE_VERBOSE=1` prints the estimates once a second.
 use tsfuzzy_fmu::control::{Controller, ControllerConfig, FuzzyModel, Trajectory};
 use tsfuzzy_fmu::plant::sensor::{SensorConfig, Sensors, VelocitySensor};
@@ -123,6 +125,15 @@ fn main() {
     for a in &args {
         if let Some(v) = a.strip_prefix("khat=") {
             cfg.nominal.stiffness = v.parse().unwrap();
+        }
+        if let Some(v) = a.strip_prefix("Ihat=") {
+            cfg.nominal.link_inertia = v.parse().unwrap();
+        }
+        if let Some(v) = a.strip_prefix("Jhat=") {
+            cfg.nominal.rotor_inertia = v.parse().unwrap();
+        }
+        if let Some(v) = a.strip_prefix("Mhat=") {
+            cfg.nominal.mass = v.parse().unwrap();
         }
         if let Some(v) = a.strip_prefix("wo=") {
             cfg.observer_bandwidth = v.parse().unwrap();
@@ -315,7 +326,16 @@ fn monte_carlo(cfg0: ControllerConfig, sensors: SensorConfig, n: usize) {
             amp: 0.5,
             freq: 1.0,
         };
-        let a = run(cfg, p, s, tr, 0.0, 30.0);
+        // `oracleI`/`oracleJ`: only the adaptive run is told the truth (what perfect
+        // identification of that inertia would give); the fixed run keeps the designer's values.
+        let mut cfg_a = cfg;
+        if has("oracleI") {
+            cfg_a.nominal.link_inertia = p.link_inertia;
+        }
+        if has("oracleJ") {
+            cfg_a.nominal.rotor_inertia = p.rotor_inertia;
+        }
+        let a = run(cfg_a, p, s, tr, 0.0, 30.0);
         let f = run(
             ControllerConfig {
                 adaptive: false,
