@@ -43,6 +43,6 @@ pub mod param;
 pub mod plant;
 
 // The FMI 2.0 layer knows no model: it receives the table of shipped models here.
-fmi2_instantiate!(models::registry::MODELS);
+fmi2_instantiate!(models::registry::MODELS, models::ts_generated::resolve);
 // The FMI 3.0 Co-Simulation layer, over the same models.
-fmi3_instantiate!(models::registry::MODELS);
+fmi3_instantiate!(models::registry::MODELS, models::ts_generated::resolve);

@@ -95,8 +95,8 @@ fn spec() -> &'static ModelSpec {
     Box::leak(Box::new(ModelSpec {
         model_identifier: "TsFuzzyMracPlus",
         guid: Box::leak(guid.into_boxed_str()),
-        interface,
-        create: || Box::new(TsFuzzyMracPlus::default()),
+        interface: &interface,
+        create: &|| Box::new(TsFuzzyMracPlus::default()),
     }))
 }
 

@@ -78,10 +78,15 @@ pub struct ModelSpec {
     /// The GUID of its FMI 2.0 modelDescription.xml (the FMI 3.0 instantiation token).
     pub guid: &'static str,
     /// Its interface, built once.
-    pub interface: fn() -> &'static Interface,
+    pub interface: &'static (dyn Fn() -> &'static Interface + Sync),
     /// A new model with the start values' state.
-    pub create: fn() -> Box<dyn Model>,
+    pub create: &'static (dyn Fn() -> Box<dyn Model> + Sync),
 }
+
+/// Finds a model that is not in the table by the GUID and the resource folder of the FMU the
+/// master unpacked (a model generated from a file it carries); Err says why there is none.
+pub type Resolver =
+    fn(guid: &str, resources: Option<&std::path::Path>) -> Result<&'static ModelSpec, String>;
 
 impl ModelSpec {
     /// The model of `table` whose GUID is `guid` (fmi2Instantiate picks the model this way).

@@ -130,6 +130,12 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 #[macro_export]
 macro_rules! fmi2_instantiate {
     ($table:expr) => {
+        $crate::fmi2_instantiate!(@with $table, None);
+    };
+    ($table:expr, $resolver:expr) => {
+        $crate::fmi2_instantiate!(@with $table, Some($resolver));
+    };
+    (@with $table:expr, $resolver:expr) => {
         /// `fmi2Instantiate` of fmi2Functions.h.
         #[no_mangle]
         #[allow(non_snake_case, clippy::missing_safety_doc)]
@@ -137,15 +143,16 @@ macro_rules! fmi2_instantiate {
             instance_name: $crate::fmi2::types::Fmi2String,
             fmu_type: ::std::ffi::c_int,
             guid: $crate::fmi2::types::Fmi2String,
-            _resource_location: $crate::fmi2::types::Fmi2String,
+            resource_location: $crate::fmi2::types::Fmi2String,
             functions: *const $crate::fmi2::types::CallbackFunctions,
             _visible: $crate::fmi2::types::Fmi2Boolean,
             logging_on: $crate::fmi2::types::Fmi2Boolean,
         ) -> $crate::fmi2::types::Fmi2Component {
             let table: &'static [$crate::engine::model::ModelSpec] = $table;
+            let resolver: Option<$crate::engine::model::Resolver> = $resolver;
             // SAFETY: the master's arguments, forwarded unchanged under the same contract.
             let args = (instance_name, fmu_type, guid, functions, logging_on);
-            unsafe { $crate::fmi2::ffi::instantiate(table, args) }
+            unsafe { $crate::fmi2::ffi::instantiate_with(table, resolver, resource_location, args) }
         }
     };
 }

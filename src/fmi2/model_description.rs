@@ -532,7 +532,8 @@ pub fn fnv1a_128(bytes: &[u8]) -> u128 {
     h
 }
 
-fn format_guid(h: u128) -> String {
+/// A 128-bit hash as a GUID `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}`.
+pub fn format_guid(h: u128) -> String {
     let s = format!("{h:032x}");
     format!(
         "{{{}-{}-{}-{}-{}}}",

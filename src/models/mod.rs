@@ -10,6 +10,7 @@ pub mod registry;
 pub mod run_metrics;
 pub mod sensor_io;
 pub mod ts_fuzzy_mrac;
+pub mod ts_generated;
 
 #[cfg(test)]
 mod tests;

@@ -26,20 +26,23 @@ fn create<M: Model + Default + 'static>() -> Box<dyn Model> {
     Box::new(M::default())
 }
 
-const fn spec<const K: usize>(create: fn() -> Box<dyn Model>) -> ModelSpec {
+const fn spec<const K: usize>(
+    interface: &'static (dyn Fn() -> &'static Interface + Sync),
+    create: &'static (dyn Fn() -> Box<dyn Model> + Sync),
+) -> ModelSpec {
     ModelSpec {
         model_identifier: ALL[K].model_identifier,
         guid: GUIDS[K],
-        interface: interface::<K>,
+        interface,
         create,
     }
 }
 
 /// The shipped models, in the order of `declarations::ALL`.
 pub static MODELS: &[ModelSpec] = &[
-    spec::<0>(create::<FlexibleJointModel>),
-    spec::<1>(create::<TsFuzzyMracModel>),
-    spec::<2>(create::<FlexibleJointMracModel>),
+    spec::<0>(&interface::<0>, &create::<FlexibleJointModel>),
+    spec::<1>(&interface::<1>, &create::<TsFuzzyMracModel>),
+    spec::<2>(&interface::<2>, &create::<FlexibleJointMracModel>),
 ];
 
 /// The shipped model of that identifier.

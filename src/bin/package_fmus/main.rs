@@ -8,6 +8,7 @@
 
 mod extras;
 mod fmi3;
+mod generated;
 mod library;
 mod platform;
 
@@ -18,22 +19,27 @@ use tsfuzzy_fmu::fmi::Interface;
 use tsfuzzy_fmu::models::{documentation, registry};
 use zip::write::SimpleFileOptions;
 
-const USAGE: &str = "usage: cargo fmu [--native] [--add-binary PLATFORM=PATH]...
+const USAGE: &str =
+    "usage: cargo fmu [--native] [--add-binary PLATFORM=PATH]... [--ts-model FILE.toml]
   --native                      link against this machine's C library (no cargo-zigbuild,
                                 so no cross-built win64 DLL either)
   --add-binary PLATFORM=PATH    also pack PATH, a build of this commit for PLATFORM
                                 (linux64, win64, darwin64), into every FMU; win64 replaces
-                                the DLL cross-built on Linux";
+                                the DLL cross-built on Linux
+  --ts-model FILE.toml          write only the controller FMU generated from the TS model file
+                                (docs/ts-model.md): fmu/<name>.fmu and fmu/fmi3/<name>.fmu";
 
 struct Options {
     native: bool,
     extra: Vec<(Platform, PathBuf)>,
+    ts_model: Option<PathBuf>,
 }
 
 fn parse_args(args: impl Iterator<Item = String>) -> Result<Options, String> {
     let mut o = Options {
         native: false,
         extra: Vec::new(),
+        ts_model: None,
     };
     let mut args = args;
     while let Some(a) = args.next() {
@@ -45,6 +51,11 @@ fn parse_args(args: impl Iterator<Item = String>) -> Result<Options, String> {
             "-h" | "--help" => {
                 println!("{USAGE}");
                 std::process::exit(0);
+            }
+            "--ts-model" => {
+                let f = args.next().ok_or("--ts-model needs FILE.toml")?;
+                o.ts_model = Some(PathBuf::from(f));
+                continue;
             }
             "--add-binary" => args.next().ok_or("--add-binary needs PLATFORM=PATH")?,
             _ => match a.strip_prefix("--add-binary=") {
@@ -188,6 +199,11 @@ fn main() {
     let out_dir = root.join("fmu");
     let result = (|| -> Result<(), String> {
         let opts = parse_args(std::env::args().skip(1))?;
+        // A model file is checked before anything is built or written.
+        let generated = match &opts.ts_model {
+            Some(f) => Some(generated::check(f)?),
+            None => None,
+        };
         std::fs::create_dir_all(&out_dir).map_err(|e| e.to_string())?;
         let host = Platform::host()?;
         let mut extra: Vec<Binary> = Vec::new();
@@ -206,6 +222,12 @@ fn main() {
             }
         }
         binaries.append(&mut extra);
+        if let Some(g) = &generated {
+            for path in generated::pack(&out_dir, &binaries, g)? {
+                println!("wrote {}", path.display());
+            }
+            return Ok(());
+        }
         for spec in registry::MODELS {
             let path = pack(root, &out_dir, &binaries, (spec.interface)())?;
             println!("wrote {}", path.display());
