@@ -59,7 +59,9 @@ fn the_model_is_built_from_the_resources_when_the_guid_is_its_hash() {
     let spec = resolve(&guid, Some(&dir)).unwrap();
     assert_eq!(spec.model_identifier, "FlexibleJointLfm");
     let iface = (spec.interface)();
-    for name in ["y", "yd", "yd_d4", "u", "zHat[4]", "fHat", "xm[4]", "K[3,4]", "Lg[3]", "V"] {
+    for name in [
+        "y", "yd", "yd_d4", "u", "zHat[4]", "fHat", "xm[4]", "K[3,4]", "Lg[3]", "V",
+    ] {
         assert!(iface.by_name(name).is_some(), "{name}");
     }
     assert!(iface.by_name("yd_d5").is_none());
@@ -78,14 +80,28 @@ fn the_model_is_built_from_the_resources_when_the_guid_is_its_hash() {
 fn a_file_that_breaks_the_design_is_refused_naming_the_key() {
     for (from, to, key) in [
         ("period = 0.001", "period = 0.01", "period"),
-        ("name = \"FlexibleJointLfm\"", "name = \"TsFuzzyMrac\"", "name"),
+        (
+            "name = \"FlexibleJointLfm\"",
+            "name = \"TsFuzzyMrac\"",
+            "name",
+        ),
         ("b = 233333.3333333333", "b = -1.0", "rule[1].b"),
-        ("estimator_bandwidth = 150.0", "estimator_bandwidth = 1000.0", "period"),
-        ("a = [614427.3333333334, 0.0, -7845.558, 0.0]", "a = [614427.3333333334, 0.0, -7845.558e6, 0.0]", "period"),
+        (
+            "estimator_bandwidth = 150.0",
+            "estimator_bandwidth = 1000.0",
+            "period",
+        ),
+        (
+            "a = [614427.3333333334, 0.0, -7845.558, 0.0]",
+            "a = [614427.3333333334, 0.0, -7845.558e6, 0.0]",
+            "period",
+        ),
     ] {
         let text = LFM.replacen(from, to, 1);
         assert_ne!(text, LFM, "{from}");
-        let e = Generated::new(&text).err().unwrap_or_else(|| panic!("{to}: accepted"));
+        let e = Generated::new(&text)
+            .err()
+            .unwrap_or_else(|| panic!("{to}: accepted"));
         assert_eq!(e.key, key, "{e}");
     }
     let text = format!("{LFM}\n[source]\noutput = \"x[3]\"\n");
@@ -101,7 +117,11 @@ fn resource_location_uris() {
         ("file:/tmp/a", "/tmp/a"),
         ("file://localhost/tmp/a%20b/", "/tmp/a b/"),
     ] {
-        assert_eq!(resource_folder(uri).unwrap(), std::path::PathBuf::from(path), "{uri}");
+        assert_eq!(
+            resource_folder(uri).unwrap(),
+            std::path::PathBuf::from(path),
+            "{uri}"
+        );
     }
     assert!(resource_folder("http://x/y").is_none());
     assert!(resource_folder("file:///tmp/%zz").is_none());

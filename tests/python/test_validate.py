@@ -84,6 +84,9 @@ def test_model_description_matches_checked_in_copy(fmu_path):
     assert ident == fmu_path.stem, "the file name should be <modelIdentifier>.fmu"
     with zipfile.ZipFile(fmu_path) as z:
         inside = z.read("modelDescription.xml")
+        if "resources/ts-model.toml" in z.namelist():
+            pytest.skip("generated from a TS model file (cargo fmu --ts-model): no checked-in "
+                        "copy; test_ts_generated.py checks it")
     copy = MD_DIR / f"{ident}.xml"
     assert copy.is_file(), f"missing {copy}"
     assert inside == copy.read_bytes(), f"modelDescription.xml in {fmu_path.name} differs from {copy}"
