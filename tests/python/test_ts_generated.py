@@ -209,6 +209,12 @@ def test_fmi3_archive_is_clean_and_carries_the_model(tmp_path):
     md2 = fmpy.read_model_description(str(FMU_DIR / "FlexibleJointLfm.fmu"))
     md3 = fmpy.read_model_description(str(path))
     assert md3.instantiationToken == md2.guid
+    # the GUID is the FNV-1a 128 hash of the generator version and the packed file
+    h = 0x6c62272e07bb014262b821756295c58d
+    for byte in b"tsfuzzy_fmu ts-model generator 1\n" + LFM_FILE.read_bytes():
+        h = ((h ^ byte) * 0x0000000001000000000000000000013B) % (1 << 128)
+    s = f"{h:032x}"
+    assert md2.guid == f"{{{s[:8]}-{s[8:12]}-{s[12:16]}-{s[16:20]}-{s[20:]}}}"
 
 
 def linear_plant(a, b, h):
