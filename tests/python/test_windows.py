@@ -129,6 +129,11 @@ def test_every_archive_carries_both_platforms_of_this_commit(windows_built, path
                                                       md.scheduledExecution) if i}:
                 name = f"binaries/{folder}/{ident}{ext}"
                 data = z.read(name)
+                if "resources/ts-model.toml" in z.namelist():
+                    # generated from a model file: the GUID is the file's hash, not compiled in
+                    marker = b"tsfuzzy_fmu ts-model generator"
+                    assert marker in data, f"{name} has no TS model generator"
+                    continue
                 assert token in data, f"{name} is not a build of this commit (no {token!r})"
         html = z.read("documentation/index.html").decode()
     assert f"binaries/{linux}</code>: x86-64 Linux with glibc 2.17" in html
