@@ -236,6 +236,18 @@ fn python() -> String {
 #[test]
 fn the_rust_and_python_checkers_agree_on_every_file() {
     let repo = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let usable = Command::new(python())
+        .args(["-c", "import numpy, tomllib"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !usable && std::env::var_os("TS_MODEL_REQUIRE_PYTHON").is_none() {
+        // scripts/test runs with the venv's python3 (numpy, Python >= 3.11), so CI runs it
+        eprintln!(
+            "SKIPPED: {} has no numpy/tomllib (source scripts/venv.sh)",
+            python()
+        );
+        return;
+    }
     let dir = std::env::temp_dir().join(format!("ts_model_file_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let mut files = Vec::new();

@@ -1,14 +1,15 @@
 //! TS model files (docs/ts-model.md) into the Rust checker and the design step of the
-//! generated controllers: `control::ts_model::parse`, `models::ts_generated::Generated::new`
-//! (the interface declared from the file), `control::ts_mrac::TsDesign::new` at the file's and
-//! at a fuzzed period, and 200 samples of the controller on a fuzzed output signal.
+//! generated controllers: `control::ts_model::parse`, `control::ts_mrac::TsDesign::new` at the
+//! file's and at two other periods, and 200 samples of the controller on a fuzzed output signal.
+//! (`models::ts_generated::Generated::new` is left out: the interface it declares lives as long
+//! as the library, by design, which LeakSanitizer would report.)
 //!
 //! Input: `[mode, ...text]`. mode & 1: the text replaces the value of one key of the seed file
 //! examples/ts/flexible_joint_lfm.toml (the key picked by mode >> 1), so mutations reach the
 //! design with the rest of the file valid; otherwise the text is the whole file.
 //!
 //! Oracles: no panic, no hang (CpuBudget: 1 s of CPU per input, libFuzzer -timeout), an error
-//! names a key; an accepted design gives finite or refused samples, never a panic.
+//! says what is wrong; an accepted design gives finite or refused samples, never a panic.
 
 #![no_main]
 
@@ -16,7 +17,6 @@ use libfuzzer_sys::fuzz_target;
 use std::sync::Arc;
 use tsfuzzy_fmu::control::ts_model::{parse, MAX_ORDER};
 use tsfuzzy_fmu::control::ts_mrac::{TsDesign, TsMrac, TsTuning};
-use tsfuzzy_fmu::models::ts_generated::Generated;
 use tsfuzzy_fmu_fuzz::CpuBudget;
 
 const SEED: &str = include_str!("../../examples/ts/flexible_joint_lfm.toml");
@@ -63,13 +63,11 @@ fuzz_target!(|data: &[u8]| {
     let model = match parse(&text, true) {
         Ok(m) => m,
         Err(e) => {
-            assert!(!e.key.is_empty() && !e.message.is_empty(), "{e:?}");
+            // (the key may be empty: TOML allows `"" = 1`, refused as an unknown key)
+            assert!(!e.message.is_empty(), "{e:?}");
             return;
         }
     };
-    if let Err(e) = Generated::new(&text) {
-        assert!(!e.key.is_empty(), "{e:?}");
-    }
     let periods = [model.period, model.period * 0.37, f64::from(data.len() as u32) * 1e-5];
     for period in periods {
         let Ok(design) = TsDesign::new(&model, period) else { continue };
