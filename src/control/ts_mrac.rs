@@ -465,9 +465,10 @@ fn fastest_mode(a: &[f64], n: usize) -> f64 {
     if !m.iter().all(|x| x.is_finite()) {
         return f64::NAN;
     }
-    // Bounded iterations: no hang on a matrix the QR iteration cannot reduce.
-    let Some(schur) = nalgebra::Schur::try_new(m, 1e-14, 100_000) else {
-        return f64::NAN;
+    // Bounded iterations: no hang on a matrix the QR iteration does not reduce; then the
+    // bound 2·sigma of the root moduli (Fujiwara) stands in, erring on the safe side.
+    let Some(schur) = nalgebra::Schur::try_new(m, 1e-14, 500) else {
+        return 2.0 * sigma;
     };
     let mut fastest = 0.0f64;
     for l in schur.complex_eigenvalues().iter() {
