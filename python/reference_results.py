@@ -12,7 +12,8 @@ cross-check rules:
 Inputs: the closed loop FlexibleJointMrac has none. The plant FlexibleJoint gets the torque `u`
 and the controller TsFuzzyMrac the state `x[1..4]` and `qd` of the closed loop's own reference
 run (the qd derivatives stay at their start value 0), so each reference shows the model doing
-its job, not sitting at rest. Values are written with repr() (shortest exact round trip); names
+its job, not sitting at rest. The pendulums get the open-loop inputs of OWN_INPUTS, sampled on
+the same 10 ms grid: a torque (voltage) that swings them out to about 0.5 rad and back. Values are written with repr() (shortest exact round trip); names
 are quoted as in RFC 4180 (`K[1,1]` contains a comma).
 
 `cargo fmu` runs this after packing the FMUs (needs fmpy: the venv of scripts/venv.sh):
@@ -33,7 +34,13 @@ import numpy as np
 
 PREFIX = "documentation/reference/"
 CLOSED_LOOP = "FlexibleJointMrac"
-MODELS = (CLOSED_LOOP, "FlexibleJoint", "TsFuzzyMrac")  # the closed loop first: it feeds the others
+# the closed loop first: it feeds the others
+MODELS = (CLOSED_LOOP, "FlexibleJoint", "TsFuzzyMrac", "Pendulum", "MotorPendulum")
+# Models whose reference inputs are their own functions of time, not the closed loop's signals.
+OWN_INPUTS = {
+    "Pendulum": {"u": lambda t: 0.15 * np.sin(2.0 * t)},
+    "MotorPendulum": {"v": lambda t: 1.2 * np.sin(2.0 * t)},
+}
 ROW_INTERVAL = 0.01  # s between the rows of <id>_ref.csv
 REL_TOL = 1e-6  # |y - y_ref| <= REL_TOL * (1 + max|y_ref|), per column
 # A fixed date keeps the re-written archive independent of when it was built.
@@ -92,15 +99,19 @@ def simulate(fmpy, path: Path, md, input_table=None):
                              input=input_table, output=outputs(md))
 
 
-def input_table(names: list[str], closed: np.ndarray, stop: float) -> np.ndarray:
-    """The closed loop's result on a 10 ms grid as an fmpy input table for `names`."""
+def input_table(names: list[str], closed: np.ndarray, stop: float, own=None) -> np.ndarray:
+    """The closed loop's result on a 10 ms grid as an fmpy input table for `names`, or the
+    functions of time `own` (name -> f(t)) on that grid."""
     every = round(ROW_INTERVAL / (closed["time"][1] - closed["time"][0]))
     rows = closed[::every]
     rows = rows[rows["time"] <= stop + 1e-12]
     table = np.zeros(len(rows), dtype=[("time", float)] + [(n, float) for n in names])
     table["time"] = rows["time"]
     for n in names:
-        table[n] = rows[n] if n in rows.dtype.names else 0.0
+        if own is not None:
+            table[n] = own[n](rows["time"])
+        else:
+            table[n] = rows[n] if n in rows.dtype.names else 0.0
     return table
 
 
@@ -122,7 +133,7 @@ def reference_files(fmpy, path: Path, closed_result) -> tuple[dict[str, bytes], 
     ident = md.coSimulation.modelIdentifier
     start, stop, step = default_experiment(md)
     ins = inputs(md)
-    table = input_table(ins, closed_result, stop) if ins else None
+    table = input_table(ins, closed_result, stop, OWN_INPUTS.get(ident)) if ins else None
     result = simulate(fmpy, path, md, table)
     every = round(ROW_INTERVAL / step)
     rows = result[::every]
@@ -135,9 +146,10 @@ def reference_files(fmpy, path: Path, closed_result) -> tuple[dict[str, bytes], 
     input_row = input_how = ""
     if table is not None:
         files[f"{ident}_in.csv"] = csv_text(["time"] + ins, [table[n] for n in ["time"] + ins])
+        source = ("an open-loop test signal" if ident in OWN_INPUTS
+                  else "taken from FlexibleJointMrac's reference run")
         input_row = (f"| `{ident}_in.csv` | the inputs, one row every {ROW_INTERVAL!r} s, linearly "
-                     "interpolated in between (FMI cross-check rule); taken from FlexibleJointMrac's "
-                     "reference run |\n")
+                     f"interpolated in between (FMI cross-check rule); {source} |\n")
         input_how = f", setting the inputs of `{ident}_in.csv` (linearly interpolated) before each step"
     files["README.md"] = README.format(
         id=ident, fmpy_version=fmpy.__version__, start=start, stop=stop, step=step,

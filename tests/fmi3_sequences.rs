@@ -1,4 +1,4 @@
-//! Random FMI 3.0 call sequences (Co-Simulation for every model, Model Exchange for the plant)
+//! Random FMI 3.0 call sequences (Co-Simulation for every model, Model Exchange for the plants)
 //! against a shadow of the FMI 3.0 state machine written here from the standard's tables: a
 //! legal call with valid arguments answers fmi3OK and moves the shadow; an illegal one, or one
 //! with a certainly invalid argument (one call in ten: unknown value reference, nValues other
@@ -126,11 +126,13 @@ unsafe extern "C" fn count_errors(
     }
 }
 
-/// What the shadow knows of the values: `time`, the input's value, the state vector set.
+/// What the shadow knows of the values: `time`, the input's value, the state vector set (its
+/// first `nx` entries: the model's number of continuous states).
 struct Values {
     time: f64,
     u: f64,
     x: Option<[f64; 4]>,
+    nx: usize,
 }
 
 /// One call; `bad` makes an argument certainly invalid. Returns the status and what was read.
@@ -214,9 +216,9 @@ unsafe fn call(
             Op::SetStates => {
                 let bad_x = [0.5, f64::INFINITY, 0.45, -0.2];
                 let s = if bad {
-                    fmi3SetContinuousStates(c, bad_x.as_ptr(), 4)
+                    fmi3SetContinuousStates(c, bad_x.as_ptr(), v.nx)
                 } else {
-                    fmi3SetContinuousStates(c, x.as_ptr(), 4)
+                    fmi3SetContinuousStates(c, x.as_ptr(), v.nx)
                 };
                 if s == Status::Ok {
                     v.x = Some(x);
@@ -224,11 +226,12 @@ unsafe fn call(
                 s
             }
             Op::Derivatives => {
-                fmi3GetContinuousStateDerivatives(c, out.as_mut_ptr(), if bad { 3 } else { 4 })
+                let n = if bad { v.nx + 1 } else { v.nx };
+                fmi3GetContinuousStateDerivatives(c, out.as_mut_ptr(), n)
             }
             Op::GetStates => {
                 let p = if bad { null_mut() } else { out.as_mut_ptr() };
-                let s = fmi3GetContinuousStates(c, p, 4);
+                let s = fmi3GetContinuousStates(c, p, v.nx);
                 return (s, 0.0, out);
             }
             Op::Completed => {
@@ -269,10 +272,11 @@ fn random_fmi3_sequences_follow_the_state_machine() {
     let env = &*errors as *const std::cell::Cell<usize> as *mut c_void;
     for k in 0..count {
         let spec = &MODELS[rng.below(MODELS.len())];
-        let me = spec.model_identifier == "FlexibleJoint" && rng.below(2) == 0;
+        let iface = (spec.interface)();
+        let nx = iface.states().len();
+        let me = nx > 0 && rng.below(2) == 0;
         let token = CString::new(spec.guid).unwrap();
         // An input, or (the closed loop has none) a tunable parameter, at its start value.
-        let iface = (spec.interface)();
         let var = iface
             .variables
             .iter()
@@ -325,6 +329,7 @@ fn random_fmi3_sequences_follow_the_state_machine() {
             time: 0.0,
             u: settable.1,
             x: None,
+            nx,
         };
         let mut trace = Vec::new();
         for _ in 0..(5 + rng.below(25)) {
@@ -353,13 +358,15 @@ fn random_fmi3_sequences_follow_the_state_machine() {
                         Op::GetX => assert_eq!(read, values.time, "time: {}", ctx()),
                         Op::GetU => assert_eq!(read, values.u, "input: {}", ctx()),
                         Op::GetStates if values.x.is_some() => {
-                            assert_eq!(Some(states), values.x, "states: {}", ctx())
+                            let set = values.x.map(|x| x[..nx].to_vec());
+                            assert_eq!(Some(states[..nx].to_vec()), set, "states: {}", ctx())
                         }
                         Op::Reset => {
                             values = Values {
                                 time: 0.0,
                                 u: settable.1,
                                 x: None,
+                                nx,
                             }
                         }
                         _ => {}

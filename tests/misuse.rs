@@ -255,7 +255,8 @@ impl Shadow {
 }
 
 /// Would the model refuse its tunable parameters with these Real values (`value` by name)?
-/// Mirrors FlexibleJointParams::validate (plant) and ControllerConfig::validate (controller) for
+/// Mirrors FlexibleJointParams::validate (plant), PendulumParams::validate and
+/// MotorPendulumParams::validate (the pendulums) and ControllerConfig::validate (controller) for
 /// the tunable ones; the fixed parameters were validated at fmi2ExitInitializationMode and
 /// cannot change afterwards. (Non-finite values never get this far.)
 fn tuning_refused(iface: &Interface, value: impl Fn(&str) -> f64) -> bool {
@@ -279,9 +280,26 @@ fn tuning_refused(iface: &Interface, value: impl Fn(&str) -> f64) -> bool {
         let friction = b1 < 0.0 || b2 < 0.0 || tc < 0.0 || vc <= 0.0 || rate > 1e5 || rate.is_nan();
         i <= 0.0 || j <= 0.0 || k < 0.0 || l < 0.0 || m0 < 0.0 || mamp.abs() > m0 || friction
     };
+    // PendulumParams::validate (and MotorPendulumParams::validate): signs, then the fastest rate
+    // of the linear part the integrator accepts
+    let pendulum = iface.by_name("l").is_some() && {
+        let (j, b, m, g, l) = (value("J"), value("b"), value("m"), value("g"), value("l"));
+        let motor = iface.by_name("Kt").is_some();
+        let (ra, la, kt) = if motor {
+            (value("Ra"), value("La"), value("Kt"))
+        } else {
+            (0.0, 1.0, 0.0)
+        };
+        let mut rate = (b / j).max((m * g * l / j).abs().sqrt());
+        if motor {
+            rate = rate.max(ra / la).max(kt / (j * la).sqrt());
+        }
+        let signs = j <= 0.0 || b < 0.0 || m < 0.0 || l < 0.0;
+        signs || ra < 0.0 || la <= 0.0 || kt < 0.0 || rate > 1e5 || rate.is_nan()
+    };
     let controller = iface.by_name("uMax").is_some()
         && (value("uMax") <= 0.0 || value("gammaBar") < 0.0 || value("sigma") < 0.0);
-    plant || controller
+    plant || pendulum || controller
 }
 
 const LOG_CATEGORIES: [&str; 6] = [

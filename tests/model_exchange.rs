@@ -245,3 +245,67 @@ fn model_exchange_calls_on_a_co_simulation_instance_are_refused() {
         .log
         .contains("a Model Exchange function, but this instance is Co-Simulation"));
 }
+
+/// The pendulums' derivatives through fmi2GetDerivatives, with parameters set away from their
+/// defaults, against their equations written out here (docs/plants.md):
+/// Pendulum      J q'' = u - b q' - m g l sin q;
+/// MotorPendulum La i' = v - Ra i - Kt q',  J q'' = Kt i - b q' - m g l sin q.
+#[test]
+fn pendulum_derivatives_follow_their_equations() {
+    let (f, a) = (me(), api());
+    let (j, b, m, g, l, ra, la, kt) = (0.011, 0.05, 0.31, 9.7, 0.21, 1.5, 0.003, 0.3);
+    for name in ["Pendulum", "MotorPendulum"] {
+        let info = models().into_iter().find(|m| m.name() == name).expect(name);
+        let motor = name == "MotorPendulum";
+        let nx = if motor { 3 } else { 2 };
+        let mut params = vec![("J", j), ("b", b), ("m", m), ("g", g), ("l", l)];
+        if motor {
+            params.extend([("Ra", ra), ("La", la), ("Kt", kt)]);
+        }
+        let log = Collector::new();
+        let c = instantiate(&info, &log);
+        assert!(!c.is_null(), "{name}: {:?}", log.messages());
+        let input = vr(&info, if motor { "v" } else { "u" });
+        let mut info_out = EventInfo::default();
+        unsafe {
+            assert_eq!((a.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0), OK);
+            assert_eq!((a.enter_initialization_mode)(c), OK);
+            for (p, value) in &params {
+                assert_eq!((a.set_real)(c, &vr(&info, p), 1, value), OK, "{name}.{p}");
+            }
+            assert_eq!((a.exit_initialization_mode)(c), OK);
+            assert_eq!((f.new_discrete_states)(c, &mut info_out), OK);
+            assert_eq!((f.enter_continuous)(c), OK);
+            for (state, input_value) in [([0.7, -1.3, 0.4], 0.2), ([-2.9, 4.0, -1.1], -3.0)] {
+                assert_eq!((f.set_time)(c, 0.25), OK);
+                assert_eq!((f.set_states)(c, state.as_ptr(), nx), OK);
+                assert_eq!((a.set_real)(c, &input, 1, &input_value), OK);
+                let mut dx = [0.0; 3];
+                assert_eq!((f.get_derivatives)(c, dx.as_mut_ptr(), nx), OK);
+                let [q, w, i] = state;
+                let want = if motor {
+                    [
+                        w,
+                        (kt * i - b * w - m * g * l * q.sin()) / j,
+                        (input_value - ra * i - kt * w) / la,
+                    ]
+                } else {
+                    [w, (input_value - b * w - m * g * l * q.sin()) / j, 0.0]
+                };
+                for k in 0..nx {
+                    assert!(
+                        (dx[k] - want[k]).abs() <= 1e-12 * want[k].abs().max(1.0),
+                        "{name}: {dx:?} vs {want:?}"
+                    );
+                }
+                // the derivative variables read through fmi2GetReal are the same numbers
+                let der = vr(&info, &format!("der(x[{nx}])"));
+                let mut got = 0.0;
+                assert_eq!((a.get_real)(c, &der, 1, &mut got), OK);
+                assert_eq!(got, dx[nx - 1]);
+            }
+            assert_eq!((a.terminate)(c), OK);
+            (a.free_instance)(c);
+        }
+    }
+}

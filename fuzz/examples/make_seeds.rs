@@ -116,7 +116,7 @@ fn main() {
         seq.extend_from_slice(&[9, 0, 4, 0, 1, 2, 3, 0, 0, 19, 0, 0, 0, 8, 0, 7, 0]);
         write(&cs, &format!("{}-lifecycle", m.identifier), &seq);
         // Two instances of different models sharing slot 0.
-        let other = (mi + 1) % 3;
+        let other = (mi + 1) % models().len() as u8;
         let seq = [
             0, 0, mi, 0, 0, 0, 1, other, 0, 0, 17, 0, 0, 0, 17, 1, 0, 0, 18, 0, 0, 0, 9, 0, 4, 0,
             1, 2, 3, 0, 0, 18, 1, 0, 0, 20, 0, 0, 0, 0, 21, 1, 0, 0, 0, 0, 22, 0, 0, 0, 0, 0,
@@ -150,7 +150,7 @@ fn fmi2_model_exchange_seeds(dir: &PathBuf) -> usize {
 /// fmi3_call_sequences: `[op, instance, slot, arguments...]` (see the target).
 fn fmi3_seeds(dir: &PathBuf) -> usize {
     let mut n = 0;
-    for model in 0..3u8 {
+    for model in 0..models().len() as u8 {
         // Co-Simulation: instantiate, initialize, steps, get, FMU state get/serialize/
         // deserialize/set/free, terminate, reset, an unsupported function.
         let mut seq = vec![0, 0, model, 0, 0, 5, 0, 0, 0, 6, 0, 0];
@@ -163,7 +163,7 @@ fn fmi3_seeds(dir: &PathBuf) -> usize {
         seq.extend_from_slice(&[7, 0, 0, 8, 0, 0, 28, 0, 0, 3, 0, 0]);
         write(dir, &format!("model{model}-cs-lifecycle"), &seq);
         // Two instances sharing a slot, one of them with a re-entrant logger; an illegal call.
-        let other = (model + 1) % 3;
+        let other = (model + 1) % models().len() as u8;
         let seq = [
             0, 0, model, 0, 1, 0, 1, other, 0, 0, 41, 1, 0, 3, 18, 0, 0, 0, 18, 1, 0, 0, 19, 1, 0,
             0, 0, 6, 1, 0, 9, 1, 0, 1, 0, 0, 0, 0, 41, 0, 0, 1, 6, 0, 0, 5, 0, 0, 0,

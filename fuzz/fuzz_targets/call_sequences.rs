@@ -556,12 +556,20 @@ unsafe fn one_call(w: &mut World, input: &mut Bytes) {
 /// set is the one read back.
 unsafe fn model_exchange(inst: &mut Inst, op: usize, input: &mut Bytes) {
     let c = inst.c;
-    let nx = if inst.me { 4 } else { 0 };
+    let nx = if inst.me {
+        models()[inst.model].states()
+    } else {
+        0
+    };
     // nx usually right for the plant, sometimes wrong (0, 1, 3, 5, 1000).
     let count = |input: &mut Bytes| {
         let k = input.u8();
         if k < 220 {
-            nx.max(4)
+            if nx > 0 {
+                nx
+            } else {
+                4
+            }
         } else {
             [0, 1, 3, 5, 1000][k as usize % 5]
         }
@@ -599,7 +607,8 @@ unsafe fn model_exchange(inst: &mut Inst, op: usize, input: &mut Bytes) {
                 .collect();
             let p = arr(input, x.as_ptr());
             let st = check("fmi2SetContinuousStates", fmi2SetContinuousStates(c, p, n));
-            let invalid = n != 4 || (p.is_null() && n > 0) || x[..n].iter().any(|v| !v.is_finite());
+            let invalid =
+                n != nx || (p.is_null() && n > 0) || x[..n].iter().any(|v| !v.is_finite());
             refuse("fmi2SetContinuousStates", invalid, st);
             if st == OK && !inst.env.freed {
                 inst.x_set = Some(x[..n].to_vec());
@@ -618,7 +627,7 @@ unsafe fn model_exchange(inst: &mut Inst, op: usize, input: &mut Bytes) {
                 ),
             };
             check(name, st);
-            refuse(name, n != 4 || (p.is_null() && n > 0), st);
+            refuse(name, n != nx || (p.is_null() && n > 0), st);
             if st == OK {
                 assert!(out[..n].iter().all(|v| v.is_finite()), "{name}: {out:?}");
             }
@@ -683,7 +692,7 @@ unsafe fn model_exchange(inst: &mut Inst, op: usize, input: &mut Bytes) {
 
 unsafe fn instantiate_op(w: &mut World, i: usize, input: &mut Bytes) {
     w.free_instance(i);
-    let model = input.below(3);
+    let model = input.below(models().len());
     let m = &models()[model];
     let variant = input.u8();
     let mut env = Box::new(Env {

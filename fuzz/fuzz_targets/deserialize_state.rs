@@ -119,7 +119,7 @@ fn edit(buf: &mut Vec<u8>, input: &mut Bytes) {
 fuzz_target!(|data: &[u8]| {
     let _budget = CpuBudget::start();
     let mut input = Bytes::new(data);
-    let mi = input.below(3);
+    let mi = input.below(models().len());
     let m = &models()[mi];
     let flags = input.u8();
     let mut buf = if flags & 2 != 0 {

@@ -282,13 +282,6 @@ impl World {
     }
 }
 
-fn plant() -> usize {
-    models()
-        .iter()
-        .position(|m| m.identifier == "FlexibleJoint")
-        .expect("plant")
-}
-
 fuzz_target!(|data: &[u8]| {
     let _budget = CpuBudget::start();
     let mut input = Bytes::new(data);
@@ -533,7 +526,7 @@ unsafe fn one_call(w: &mut World, input: &mut Bytes) {
     let m = inst.model;
     let me = inst.me;
     let st = inst.st;
-    let nx = if m == plant() { 4 } else { 0 };
+    let nx = models()[m].states();
     match op {
         4 => {
             let on = input.u8() & 1 == 1;
@@ -1587,9 +1580,9 @@ fn mutate_blob(w: &mut World, input: &mut Bytes) {
 
 unsafe fn instantiate_op(w: &mut World, i: usize, input: &mut Bytes) {
     w.free_instance(i);
-    let model = input.below(3);
+    let model = input.below(models().len());
     let m = &models()[model];
-    let is_plant = model == plant();
+    let is_plant = models()[model].states() > 0;
     let variant = input.u8();
     let logging_on = input.u8() & 1 == 1;
     let mut env = Box::new(Env {

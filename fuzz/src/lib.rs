@@ -197,6 +197,13 @@ pub struct ModelInfo {
 }
 
 impl ModelInfo {
+    /// Number of continuous states (Model Exchange): the derivative variables `der(...)`.
+    pub fn states(&self) -> usize {
+        self.vars
+            .iter()
+            .filter(|v| v.causality == "local" && v.name.starts_with("der("))
+            .count()
+    }
     pub fn vrs(&self, base: Base) -> Vec<Vr> {
         self.vars
             .iter()
@@ -213,7 +220,7 @@ impl ModelInfo {
     }
 }
 
-const XML: [(&str, &str); 3] = [
+const XML: [(&str, &str); 5] = [
     (
         "FlexibleJoint",
         include_str!("../../modelDescription/FlexibleJoint.xml"),
@@ -225,6 +232,14 @@ const XML: [(&str, &str); 3] = [
     (
         "FlexibleJointMrac",
         include_str!("../../modelDescription/FlexibleJointMrac.xml"),
+    ),
+    (
+        "Pendulum",
+        include_str!("../../modelDescription/Pendulum.xml"),
+    ),
+    (
+        "MotorPendulum",
+        include_str!("../../modelDescription/MotorPendulum.xml"),
     ),
 ];
 

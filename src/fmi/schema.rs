@@ -210,7 +210,7 @@ pub struct Unit {
     pub base_unit: BaseUnit,
 }
 
-/// `<BaseUnit kg m s rad/>`: only the non-zero exponents are written.
+/// `<BaseUnit kg m s A rad/>`: only the non-zero exponents are written.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct BaseUnit {
     /// Exponent of kg.
@@ -222,6 +222,9 @@ pub struct BaseUnit {
     /// Exponent of s.
     #[serde(rename = "@s", default, skip_serializing_if = "Option::is_none")]
     pub s: Option<i32>,
+    /// Exponent of A.
+    #[serde(rename = "@A", default, skip_serializing_if = "Option::is_none")]
+    pub a: Option<i32>,
     /// Exponent of rad.
     #[serde(rename = "@rad", default, skip_serializing_if = "Option::is_none")]
     pub rad: Option<i32>,
@@ -238,6 +241,7 @@ impl UnitDefinitions {
                 kg: exponent(u.kg),
                 m: exponent(u.m),
                 s: exponent(u.s),
+                a: exponent(u.a),
                 rad: exponent(u.rad),
             },
         });

@@ -148,7 +148,7 @@ impl BaseType {
     pub const ALL: [BaseType; 3] = [BaseType::Real, BaseType::Integer, BaseType::Boolean];
 }
 
-/// A unit of measure with its SI base-unit exponents (kg, m, s, rad), for UnitDefinitions.
+/// A unit of measure with its SI base-unit exponents (kg, m, s, A, rad), for UnitDefinitions.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct UnitDef {
     /// The unit's name, as variables cite it ("N.m/rad").
@@ -159,6 +159,8 @@ pub struct UnitDef {
     pub m: i32,
     /// Exponent of s.
     pub s: i32,
+    /// Exponent of A (ampere).
+    pub a: i32,
     /// Exponent of rad.
     pub rad: i32,
 }
@@ -166,11 +168,17 @@ pub struct UnitDef {
 impl UnitDef {
     /// A unit from its exponents of [kg, m, s, rad].
     pub const fn new(name: &'static str, [kg, m, s, rad]: [i32; 4]) -> Self {
+        Self::electrical(name, [kg, m, s, 0, rad])
+    }
+
+    /// A unit from its exponents of [kg, m, s, A, rad] (the electrical units: V, A, Ω, H).
+    pub const fn electrical(name: &'static str, [kg, m, s, a, rad]: [i32; 5]) -> Self {
         Self {
             name,
             kg,
             m,
             s,
+            a,
             rad,
         }
     }

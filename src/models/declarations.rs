@@ -35,6 +35,12 @@ pub const UNITS: &[UnitDef] = &[
     UnitDef::new("m/s2", [0, 1, -2, 0]),
     UnitDef::new("s", [0, 0, 1, 0]),
     UnitDef::new("1/s", [0, 0, -1, 0]),
+    UnitDef::electrical("V", [1, 2, -3, -1, 0]),
+    UnitDef::electrical("A", [0, 0, 0, 1, 0]),
+    UnitDef::electrical("A/s", [0, 0, -1, 1, 0]),
+    UnitDef::electrical("Ohm", [1, 2, -3, -2, 0]),
+    UnitDef::electrical("H", [1, 2, -2, -2, 0]),
+    UnitDef::electrical("N.m/A", [1, 2, -2, -1, 0]),
 ];
 
 /// The rule bases of `fuzzyModel`.
@@ -493,6 +499,178 @@ declare_model! {
     }
 }
 
+declare_block! {
+    /// The pendulum's physical parameters (tunable), shared by `Pendulum` and `MotorPendulum`.
+    pub struct PendulumPhysicsVars, PendulumPhysicsDecls = PENDULUM_PHYSICS {
+        j: RealVar = [Decl::real_param(arm::PENDULUM_INERTIA, 0).tunable().unit("kg.m2")
+            .doc("inertia about the axis (of the pendulum with the motor's rotor)")],
+        b: RealVar = [Decl::real_param(arm::PENDULUM_DAMPING, 1).tunable().unit("N.m.s/rad")
+            .doc("viscous friction at the axis: torque -b x[2]")],
+        m: RealVar = [Decl::real_param(arm::PENDULUM_MASS, 2).tunable().unit("kg")
+            .doc("pendulum mass")],
+        g: RealVar = [Decl::real_param(arm::PENDULUM_GRAVITY, 3).tunable().unit("m/s2")
+            .doc("gravitational acceleration")],
+        l: RealVar = [Decl::real_param(arm::PENDULUM_LENGTH, 4).tunable().unit("m")
+            .doc("distance from the axis to the centre of mass: gravity torque -m g l sin x[1]")],
+    }
+}
+
+declare_block! {
+    /// The motor's electrical parameters (tunable).
+    pub struct MotorVars, MotorDecls = MOTOR_PARAMETERS {
+        ra: RealVar = [Decl::real_param(arm::ARMATURE_RESISTANCE, 0).tunable().unit("Ohm")
+            .doc("armature resistance")],
+        la: RealVar = [Decl::real_param(arm::ARMATURE_INDUCTANCE, 1).tunable().unit("H")
+            .doc("armature inductance (the electrical pole is Ra/La)")],
+        kt: RealVar = [Decl::real_param(arm::TORQUE_CONSTANT, 2).tunable().unit("N.m/A")
+            .doc("torque constant, equal to the back-EMF constant (V.s/rad): torque Kt x[3], back EMF Kt x[2]")],
+    }
+}
+
+declare_block! {
+    /// The pendulum's torque input.
+    pub struct PendulumInputVars, PendulumInputDecls = PENDULUM_INPUTS {
+        u: RealVar = [Decl::input("u", 0, 0.0).unit("N.m")
+            .doc("torque on the pendulum's axis, held constant over the communication step")],
+    }
+}
+
+declare_block! {
+    /// The motor-driven pendulum's voltage input.
+    pub struct MotorPendulumInputVars, MotorPendulumInputDecls = MOTOR_PENDULUM_INPUTS {
+        v: RealVar = [Decl::input("v", 0, 0.0).unit("V")
+            .doc("armature voltage, held constant over the communication step")],
+    }
+}
+
+declare_block! {
+    /// The pendulum's state outputs.
+    pub struct PendulumOutputVars, PendulumOutputDecls = PENDULUM_OUTPUTS {
+        x: [RealVar; 2] as [Decl; 2] = [
+            Decl::output("x[1]", 0).unit("rad").doc("pendulum angle q from the hanging position"),
+            Decl::output("x[2]", 1).unit("rad/s").doc("pendulum velocity"),
+        ],
+    }
+}
+
+declare_block! {
+    /// The motor-driven pendulum's state outputs.
+    pub struct MotorPendulumOutputVars, MotorPendulumOutputDecls = MOTOR_PENDULUM_OUTPUTS {
+        x: [RealVar; 3] as [Decl; 3] = [
+            Decl::output("x[1]", 0).unit("rad").doc("pendulum angle q from the hanging position"),
+            Decl::output("x[2]", 1).unit("rad/s").doc("pendulum velocity"),
+            Decl::output("x[3]", 2).unit("A").doc("armature current"),
+        ],
+    }
+}
+
+declare_block! {
+    /// The pendulum's state derivatives (Model Exchange).
+    pub struct PendulumDerivativeVars, PendulumDerivativeDecls = PENDULUM_DERIVATIVES {
+        der_x: [RealVar; 2] as [Decl; 2] = [
+            Decl::derivative("der(x[1])", 0, "x[1]").unit("rad/s").doc("derivative of the angle"),
+            Decl::derivative("der(x[2])", 1, "x[2]").unit("rad/s2").doc("angular acceleration"),
+        ],
+    }
+}
+
+declare_block! {
+    /// The motor-driven pendulum's state derivatives (Model Exchange).
+    pub struct MotorPendulumDerivativeVars, MotorPendulumDerivativeDecls = MOTOR_PENDULUM_DERIVATIVES {
+        der_x: [RealVar; 3] as [Decl; 3] = [
+            Decl::derivative("der(x[1])", 0, "x[1]").unit("rad/s").doc("derivative of the angle"),
+            Decl::derivative("der(x[2])", 1, "x[2]").unit("rad/s2").doc("angular acceleration"),
+            Decl::derivative("der(x[3])", 2, "x[3]").unit("A/s").doc("derivative of the armature current"),
+        ],
+    }
+}
+
+declare_block! {
+    /// The pendulum's initial state and integration step.
+    pub struct PendulumStartVars, PendulumStartDecls = PENDULUM_START {
+        x0: [RealVar; 2] as [Decl; 2] = [
+            Decl::parameter("x0[1]", 0, 0.0).unit("rad").doc("initial angle"),
+            Decl::parameter("x0[2]", 1, 0.0).unit("rad/s").doc("initial velocity"),
+        ],
+        max_internal_step: RealVar = [Decl::parameter("maxInternalStep", 2, 1e-3).unit("s")
+            .above(0.0)
+            .doc("longest RK4 step; each communication step is split into equal steps no longer than this (and no longer than 0.05 over the fastest rate of the plant)")],
+    }
+}
+
+declare_block! {
+    /// The motor-driven pendulum's initial state and integration step.
+    pub struct MotorPendulumStartVars, MotorPendulumStartDecls = MOTOR_PENDULUM_START {
+        x0: [RealVar; 3] as [Decl; 3] = [
+            Decl::parameter("x0[1]", 0, 0.0).unit("rad").doc("initial angle"),
+            Decl::parameter("x0[2]", 1, 0.0).unit("rad/s").doc("initial velocity"),
+            Decl::parameter("x0[3]", 2, 0.0).unit("A").doc("initial armature current"),
+        ],
+        max_internal_step: RealVar = [Decl::parameter("maxInternalStep", 3, 1e-3).unit("s")
+            .above(0.0)
+            .doc("longest RK4 step; each communication step is split into equal steps no longer than this and no longer than 0.05 over the fastest rate of the plant (the electrical pole Ra/La: 5e-5 s by default)")],
+    }
+}
+
+declare_block! {
+    /// The pendulum's angle encoder and velocity sensor (default: a 16-bit encoder, exact
+    /// tachometer).
+    pub struct PendulumSensorVars, PendulumSensorDecls = PENDULUM_SENSOR_PARAMETERS {
+        counts: IntVar = [Decl::int_param(arm::PENDULUM_COUNTS, 0)
+            .doc("encoder counts per revolution: the measured angle y[1] is x[1] rounded to 2 pi / counts (default 65536, 16 bits; 0 = exact)")],
+        velocity: IntVar = [Decl::enum_param(arm::VELOCITY_SENSOR, 1, &VELOCITY_SENSOR)
+            .doc("measured velocity: 1 = tachometer (true velocity + Gaussian noise velocityNoise), 2 = backward difference of the measured angles")],
+        seed: IntVar = [Decl::int_param(arm::NOISE_SEED, 2)
+            .doc("seed of the sensor-noise generator (same seed, same noise)")],
+        noise: RealVar = [Decl::real_param(arm::VELOCITY_NOISE, 0).unit("rad/s")
+            .doc("standard deviation of the tachometer noise, per sample")],
+    }
+}
+
+declare_block! {
+    /// What the pendulum's sensors report.
+    pub struct PendulumMeasuredVars, PendulumMeasuredDecls = PENDULUM_MEASURED {
+        y: [RealVar; 2] as [Decl; 2] = [
+            Decl::output("y[1]", 0).unit("rad").doc("measured angle (encoder)"),
+            Decl::output("y[2]", 1).unit("rad/s").doc("measured velocity"),
+        ],
+    }
+}
+
+declare_model! {
+    /// Value references of the rigid-pendulum plant FMU.
+    pub struct PendulumVars = PENDULUM("Pendulum", UNITS, 5.0,
+        "Motor-driven rigid pendulum J x2' = u - b x2 - m g l sin x1 (x1' = x2), with a 16-bit angle encoder; torque held over each communication step, RK4") {
+        u: PendulumInputVars = at(0, 0, 0),
+        out: PendulumOutputVars = at(1, 0, 0),
+        physics: PendulumPhysicsVars = at(3, 0, 0),
+        start: PendulumStartVars = at(8, 0, 0),
+        sensors: PendulumSensorVars = at(11, 0, 0),
+        measured: PendulumMeasuredVars = at(12, 0, 0),
+        der: PendulumDerivativeVars = at(14, 0, 0),
+    }
+}
+
+declare_model! {
+    /// Value references of the motor-driven pendulum plant FMU (third order, voltage input).
+    pub struct MotorPendulumVars = MOTOR_PENDULUM("MotorPendulum", UNITS, 5.0,
+        "Rigid pendulum driven through a DC motor with armature inductance: La x3' = v - Ra x3 - Kt x2, J x2' = Kt x3 - b x2 - m g l sin x1 (x1' = x2), with a 16-bit angle encoder; voltage held over each communication step, RK4") {
+        v: MotorPendulumInputVars = at(0, 0, 0),
+        out: MotorPendulumOutputVars = at(1, 0, 0),
+        physics: PendulumPhysicsVars = at(4, 0, 0),
+        motor: MotorVars = at(9, 0, 0),
+        start: MotorPendulumStartVars = at(12, 0, 0),
+        sensors: PendulumSensorVars = at(16, 0, 0),
+        measured: PendulumMeasuredVars = at(17, 0, 0),
+        der: MotorPendulumDerivativeVars = at(19, 0, 0),
+    }
+}
+
 /// Every shipped model, in packaging order.
-pub const ALL: &[crate::fmi::declaration::ModelDecl] =
-    &[FLEXIBLE_JOINT, TS_FUZZY_MRAC, FLEXIBLE_JOINT_MRAC];
+pub const ALL: &[crate::fmi::declaration::ModelDecl] = &[
+    FLEXIBLE_JOINT,
+    TS_FUZZY_MRAC,
+    FLEXIBLE_JOINT_MRAC,
+    PENDULUM,
+    MOTOR_PENDULUM,
+];

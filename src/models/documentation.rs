@@ -9,6 +9,8 @@ fn model_text(model_identifier: &str) -> &'static str {
         "FlexibleJoint" => include_str!("doc/FlexibleJoint.html"),
         "TsFuzzyMrac" => include_str!("doc/TsFuzzyMrac.html"),
         "FlexibleJointMrac" => include_str!("doc/FlexibleJointMrac.html"),
+        "Pendulum" => include_str!("doc/Pendulum.html"),
+        "MotorPendulum" => include_str!("doc/MotorPendulum.html"),
         _ => "",
     }
 }

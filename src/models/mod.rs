@@ -6,6 +6,7 @@ pub mod declarations;
 pub mod documentation;
 pub mod flexible_joint;
 pub mod flexible_joint_mrac;
+pub mod pendulum;
 pub mod registry;
 pub mod run_metrics;
 pub mod sensor_io;

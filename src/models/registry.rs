@@ -5,6 +5,7 @@
 use super::declarations::ALL;
 use super::flexible_joint::FlexibleJointModel;
 use super::flexible_joint_mrac::FlexibleJointMracModel;
+use super::pendulum::{MotorPendulumModel, PendulumModel};
 use super::ts_fuzzy_mrac::TsFuzzyMracModel;
 use crate::engine::model::{Model, ModelSpec};
 use crate::fmi::interface::Interface;
@@ -15,7 +16,7 @@ include!(concat!(env!("OUT_DIR"), "/guids.rs"));
 
 /// The interface of `declarations::ALL[K]`, expanded once.
 fn interface<const K: usize>() -> &'static Interface {
-    static CELLS: [OnceLock<Interface>; 3] = [OnceLock::new(), OnceLock::new(), OnceLock::new()];
+    static CELLS: [OnceLock<Interface>; ALL.len()] = [const { OnceLock::new() }; ALL.len()];
     CELLS[K].get_or_init(|| {
         Interface::new(&ALL[K])
             .unwrap_or_else(|e| panic!("declarations (checked by build.rs): {e}"))
@@ -43,6 +44,8 @@ pub static MODELS: &[ModelSpec] = &[
     spec::<0>(&interface::<0>, &create::<FlexibleJointModel>),
     spec::<1>(&interface::<1>, &create::<TsFuzzyMracModel>),
     spec::<2>(&interface::<2>, &create::<FlexibleJointMracModel>),
+    spec::<3>(&interface::<3>, &create::<PendulumModel>),
+    spec::<4>(&interface::<4>, &create::<MotorPendulumModel>),
 ];
 
 /// The shipped model of that identifier.

@@ -45,3 +45,27 @@ pub const VELOCITY_SENSOR: Param<i32> = Param::new("velocitySensor", 1);
 pub const NOISE_SEED: Param<i32> = Param::new("noiseSeed", 1).at_least(0.0);
 /// Standard deviation (rad/s) of the tachometer noise per sample.
 pub const VELOCITY_NOISE: Param<f64> = Param::new("velocityNoise", 0.0).at_least(0.0);
+
+// The motor-driven rigid pendulum (`Pendulum`) and the same pendulum driven through a DC motor
+// with armature inductance (`MotorPendulum`): a small arm, a 0.3 m rod of 0.2 kg on a motor shaft
+// (J = m (2 l)^2 / 3 for the rod alone), lightly damped; its small-swing frequency
+// sqrt(m g l / J) is 7.0 rad/s.
+
+/// J (kg·m²), inertia about the axis (for `MotorPendulum` with the rotor, whose share is small).
+pub const PENDULUM_INERTIA: Param<f64> = Param::new("J", 0.006).above(0.0);
+/// b (N·m·s/rad), viscous friction at the axis.
+pub const PENDULUM_DAMPING: Param<f64> = Param::new("b", 0.002).at_least(0.0);
+/// m (kg), pendulum mass.
+pub const PENDULUM_MASS: Param<f64> = Param::new("m", 0.2).at_least(0.0);
+/// g (m/s²), gravitational acceleration (no range: any finite value).
+pub const PENDULUM_GRAVITY: Param<f64> = Param::new("g", 9.81);
+/// l (m), distance from the axis to the centre of mass.
+pub const PENDULUM_LENGTH: Param<f64> = Param::new("l", 0.15).at_least(0.0);
+/// Ra (Ω), armature resistance.
+pub const ARMATURE_RESISTANCE: Param<f64> = Param::new("Ra", 2.0).at_least(0.0);
+/// La (H), armature inductance; Ra/La = 1000 rad/s is the electrical pole.
+pub const ARMATURE_INDUCTANCE: Param<f64> = Param::new("La", 0.002).above(0.0);
+/// Kt (N·m/A = V·s/rad), torque constant, equal to the back-EMF constant.
+pub const TORQUE_CONSTANT: Param<f64> = Param::new("Kt", 0.25).at_least(0.0);
+/// Pendulum encoder counts per revolution (default 16 bits; 0 = exact angle).
+pub const PENDULUM_COUNTS: Param<i32> = Param::new("encoderCounts", 65536).at_least(0.0);

@@ -30,7 +30,7 @@ FMU_DIR = REPO_ROOT / "fmu"
 MD_DIR = REPO_ROOT / "modelDescription"
 
 # The FMUs this repository is meant to ship.
-KNOWN_FMUS = ("FlexibleJoint", "TsFuzzyMrac", "FlexibleJointMrac")
+KNOWN_FMUS = ("FlexibleJoint", "TsFuzzyMrac", "FlexibleJointMrac", "Pendulum", "MotorPendulum")
 
 # Value references of FlexibleJoint, as read from modelDescription/FlexibleJoint.xml; the
 # fixture `fj_vr` cross-checks them against the model description in the built FMU.

@@ -82,7 +82,7 @@ def test_model_description_is_fmi3_with_the_fmi2_guid_as_token(name):
         if e0.start is not None and a.shape:
             starts = [float(x) for x in str(a.start).split()]
             assert starts == [float(e.start) for e in elements], stem
-    assert v3["x"].shape == (4,)
+    assert v3["x"].shape == ({"Pendulum": 2, "MotorPendulum": 3}.get(name, 4),)
     if name == "TsFuzzyMrac":
         assert v3["K"].shape == (3, 4) and v3["Lg"].shape == (3,)
 

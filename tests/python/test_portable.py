@@ -21,7 +21,7 @@ import pytest
 fmpy = pytest.importorskip("fmpy")
 from fmpy.util import read_csv  # noqa: E402
 
-MODELS = ("FlexibleJoint", "TsFuzzyMrac", "FlexibleJointMrac")
+MODELS = ("FlexibleJoint", "TsFuzzyMrac", "FlexibleJointMrac", "Pendulum", "MotorPendulum")
 GLIBC_MAX = (2, 17)
 
 

@@ -19,7 +19,7 @@ import pytest
 fmpy = pytest.importorskip("fmpy")
 from fmpy.util import read_csv  # noqa: E402
 
-MODELS = ("FlexibleJoint", "TsFuzzyMrac", "FlexibleJointMrac")
+MODELS = ("FlexibleJoint", "TsFuzzyMrac", "FlexibleJointMrac", "Pendulum", "MotorPendulum")
 PREFIX = "documentation/reference/"
 
 
