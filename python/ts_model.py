@@ -13,7 +13,7 @@ Command line (``scripts/ts-model``)::
 
     scripts/ts-model PLANT.fmu --premise NAME --points P1,P2,... --input NAME --output NAME
                      [--states NAME=V,...] [--set NAME=V,...] [--at equilibrium|given]
-                     [--membership triangular|gaussian] [--name ID] [--out FILE.toml]
+                     [--membership triangular|gaussian|sector] [--name ID] [--out FILE.toml]
     scripts/ts-model check FILE.toml [--plant-only]
 
 Only numpy and fmpy are needed.
@@ -320,6 +320,8 @@ def default_memberships(points: list[float], kind: str = "triangular") -> list[d
     are shoulders (1 beyond the first and last point), or Gaussians crossing at 0.5 halfway."""
     pts = list(points)
     m = len(pts)
+    if kind == "sector":
+        return sector_memberships(pts)
     out = []
     for i, p in enumerate(pts):
         left = pts[i - 1] if i > 0 else -math.inf
@@ -331,9 +333,40 @@ def default_memberships(points: list[float], kind: str = "triangular") -> list[d
             sigma = min(gaps) / (2.0 * math.sqrt(2.0 * math.log(2.0)))
             out.append({"type": "gaussian", "parameters": [p, sigma]})
         else:
-            raise ModelRefused(f"--membership {kind}: the command writes triangular or gaussian "
-                               "memberships; edit the file for the other types")
+            raise ModelRefused(f"--membership {kind}: the command writes triangular, gaussian or "
+                               "sector memberships; edit the file for trapezoids")
     return out
+
+
+def sector_omega(p: float) -> float:
+    """The sector half-width omega in (0, pi) with sin(omega)/omega = cos(p), 0 < |p| < pi/2."""
+    target = math.cos(p)
+    lo, hi = 0.0, math.pi
+    for _ in range(200):  # sin(w)/w falls monotonically from 1 to 0 on (0, pi): bisection
+        mid = 0.5 * (lo + hi)
+        if math.sin(mid) / mid > target:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def sector_memberships(points: list[float]) -> list[dict]:
+    """The exact sector form of sin(premise) (docs/ts-model.md): two points, 0 (the upper rule, the
+    linearisation with slope cos 0 = 1) and p (the lower rule, slope cos p = alpha = sin(omega)/omega),
+    which fixes the sector |premise| <= omega on which the pair reproduces sin exactly."""
+    if len(points) != 2 or 0.0 not in points:
+        raise ModelRefused("--membership sector: give two points, 0 and p with 0 < |p| < pi/2 "
+                           "(the lower rule is the linearisation at p, whose slope cos p is "
+                           "alpha = sin(omega)/omega; for omega = 1: p = pi/2-1)")
+    p = points[0] if points[1] == 0.0 else points[1]
+    if not 0.0 < abs(p) < math.pi / 2:
+        raise ModelRefused(f"--membership sector: the second point {p!r} must satisfy "
+                           "0 < |p| < pi/2")
+    omega = sector_omega(abs(p))
+    side = {0.0: "upper", p: "lower"}
+    return [{"type": "sector", "parameters": [omega], "function": "sin", "side": side[q]}
+            for q in points]
 
 
 def linearize(fmu: str | Path, premise: str, points: list[float], input: str, output: str,
@@ -795,7 +828,10 @@ def main(argv: list[str] | None = None) -> int:
                     help="equilibrium: solve f(x, u) = 0 for the other states and u (default); "
                          "given: use --states / start values and the input's start value")
     ap.add_argument("--time", type=parse_number, default=0.0, help="time of the linearisation")
-    ap.add_argument("--membership", choices=("triangular", "gaussian"), default="triangular")
+    ap.add_argument("--membership", choices=("triangular", "gaussian", "sector"),
+                    default="triangular",
+                    help="sector: two points 0 and p, the exact sector form of sin(premise) on "
+                         "|premise| <= omega with sin(omega)/omega = cos(p) (docs/ts-model.md)")
     ap.add_argument("--strict-transform", action="store_true",
                     help="refuse unless z = O x is the same matrix O at every point")
     ap.add_argument("--name", help="model identifier (default: the FMU's model name + 'Ts')")
