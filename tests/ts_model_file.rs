@@ -264,8 +264,11 @@ fn the_rust_and_python_checkers_agree_on_every_file() {
         std::fs::write(&path, &text).unwrap();
         files.push((path, text, *want));
     }
-    let lfm = repo.join("examples/ts/flexible_joint_lfm.toml");
-    files.push((lfm.clone(), std::fs::read_to_string(&lfm).unwrap(), None));
+    for example in ["flexible_joint_lfm", "pendulum", "motor_pendulum"] {
+        let path = repo.join(format!("examples/ts/{example}.toml"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        files.push((path, text, None));
+    }
     // One interpreter for all files: `check` of python/ts_model.py on each, one line per file.
     let script = r#"
 import sys
