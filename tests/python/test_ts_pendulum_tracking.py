@@ -1,0 +1,98 @@
+"""Issue 21 item 4 through the FMUs: the controllers generated from the pendulums' model files
+(examples/ts/pendulum.toml, motor_pendulum.toml, extracted from the plant FMUs by scripts/ts-model,
+docs/ts-model.md) close the loop with the plant FMUs Pendulum and MotorPendulum and their 16-bit
+encoders (the measured angle y[1] is the controller's input y):
+
+- the nominal plant tracks qd = 0.5 sin(t) to an RMS error <= 1e-3 rad (over 1..6 s);
+- on the plants 30 % off the model (examples/ts/parameters_30_percent_off.toml) the adaptive
+  controller beats its own fixed gains (adaptive = false) and still tracks to <= 1e-3 rad, except
+  on the motor pendulum with all its parameters off at once (NOT_MET, an expected failure).
+
+The error is x[1] - qd, the true angle (not the quantised one), at every controller sample.
+FMI 2.0 Co-Simulation; the communication step is the controller's period (1 ms for the pendulum,
+0.2 ms for the motor pendulum)."""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from test_ts_generated import Slave, generated
+
+REPO = Path(__file__).resolve().parents[2]
+EXAMPLES = REPO / "examples" / "ts"
+PLANTS = {"Pendulum": ("pendulum.toml", "PendulumTs", "u"),
+          "MotorPendulum": ("motor_pendulum.toml", "MotorPendulumTs", "v")}
+T_END = 6.0
+RMS_MAX = 1e-3
+
+
+def run(require_fmu, tmp_path, plant: str, adaptive: bool, params: dict, tag: str):
+    """(RMS of x[1] - qd over t >= 1 s, max |x[1] - qd| there) of one closed-loop run."""
+    file, ident, inp = PLANTS[plant]
+    model = tomllib.loads((EXAMPLES / file).read_text())
+    h, n = model["period"], model["order"]
+    gen = Slave(generated(ident, EXAMPLES / file), tmp_path, f"gen{tag}")
+    if not adaptive:
+        gen.fmu.setBoolean([gen.vr["adaptive"]], [False])
+    p = Slave(require_fmu(plant), tmp_path, f"plant{tag}", real=params)
+    steps = int(round(T_END / h))
+    errs = np.empty(steps)
+    try:
+        for k in range(steps):
+            t = k * h
+            y, q = p.get(["y[1]", "x[1]"])
+            yd = [0.5 * math.sin(t + i * math.pi / 2) for i in range(n + 1)]
+            errs[k] = q - yd[0]
+            gen.set("y", y)
+            for i, v in enumerate(yd):
+                gen.set("yd" if i == 0 else f"yd_d{i}", v)
+            gen.step(t, h)
+            p.set(inp, gen.get(["u"])[0])
+            p.step(t, h)
+    finally:
+        gen.close()
+        p.close()
+    late = errs[int(round(1.0 / h)):]
+    return math.sqrt(float(np.mean(late ** 2))), float(np.max(np.abs(late)))
+
+
+@pytest.mark.parametrize("plant", list(PLANTS))
+def test_nominal_plant_tracks_under_the_16_bit_encoder(require_fmu, tmp_path, plant,
+                                                       record_property):
+    rms, worst = run(require_fmu, tmp_path, plant, True, {}, "nominal")
+    record_property(f"tracking_rms_{plant}", rms)
+    print(f"[tracking] {plant}: RMS {rms:.3e} rad, max {worst:.3e} rad after 1 s")
+    assert rms <= RMS_MAX
+
+
+# The one case the design does not meet: every motor-pendulum parameter 30 % off at once puts the
+# input gain b = Kt/(J La) 59 % below the model's; the adaptation then drives the voltage into its
+# 12 V limit and ends far above 1e-3 rad, barely below the fixed gains (over 1..6 s: RMS 6.1e-3 rad
+# adaptive, 7.3e-3 rad fixed, peak 12 V against 3.6 V; examples/ts_pendulum_probe.rs).
+NOT_MET = {("MotorPendulum", "all_off")}
+
+
+def off_cases():
+    cases = tomllib.loads((EXAMPLES / "parameters_30_percent_off.toml").read_text())["case"]
+    return [pytest.param(c, id=f"{c['plant']}-{c['name']}",
+                         marks=[pytest.mark.xfail(strict=True, reason="b 59 % off: saturates")]
+                         if (c["plant"], c["name"]) in NOT_MET else [])
+            for c in cases]
+
+
+@pytest.mark.parametrize("case", off_cases())
+def test_adaptation_beats_the_fixed_gains_30_percent_off(require_fmu, tmp_path, case,
+                                                         record_property):
+    plant = case["plant"]
+    rms_a, _ = run(require_fmu, tmp_path, plant, True, case["set"], "adaptive")
+    rms_f, _ = run(require_fmu, tmp_path, plant, False, case["set"], "fixed")
+    record_property(f"tracking_rms_{plant}_{case['name']}", [rms_a, rms_f])
+    print(f"[tracking] {plant} {case['name']}: RMS adaptive {rms_a:.3e}, fixed gains "
+          f"{rms_f:.3e} rad")
+    assert rms_a < rms_f
+    assert rms_a <= RMS_MAX
