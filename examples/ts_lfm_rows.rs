@@ -1,7 +1,7 @@
 //! Prints examples/ts/flexible_joint_lfm.toml: the TS model file of TsFuzzyMrac's LFM rule base
 //! with its default design (ESO estimator), the rule rows exactly as the controller computes
 //! them (`controller::rule_row` of the nominal arm, printed with full precision), so the
-//! generated controller reproduces TsFuzzyMrac bit for bit (tests/ts_generated.rs).
+//! generated controller reproduces TsFuzzyMrac bit for bit (tests/python/test_ts_generated.py).
 //!
 //! `cargo run --example ts_lfm_rows > examples/ts/flexible_joint_lfm.toml`
 
@@ -26,13 +26,24 @@ fn main() {
     println!(
         "# The generated controller reproduces TsFuzzyMrac with fuzzyModel = 2, estimator = 1,"
     );
-    println!("# esoStiffness = khat, startupTime = 0 bit for bit (tests/ts_generated.rs).");
+    println!(
+        "# startupTime = 0 bit for bit (tests/python/test_ts_generated.py); estimator_input_gain"
+    );
+    println!(
+        "# is its ESO's b0 = esoStiffness/(Ihat Jhat), esoStiffness = {:?}.",
+        c.eso_stiffness
+    );
     println!("name = \"FlexibleJointLfm\"");
     println!("order = 4");
     println!("premise = \"x[1]\"");
     println!("u_max = {:?}", c.u_max);
     println!("period = {:?}", c.sample_period);
     println!("estimator_bandwidth = {:?}", c.eso_bandwidth);
+    // b0 = esoStiffness/(Ihat Jhat), as the controller's ESO computes it
+    println!(
+        "estimator_input_gain = {:?}",
+        c.eso_stiffness / (n.link_inertia * n.rotor_inertia)
+    );
     println!();
     println!("[reference]");
     println!("omega0 = {:?}", c.omega0);

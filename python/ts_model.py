@@ -41,7 +41,9 @@ MEMBERSHIP_TYPES = ("triangular", "trapezoidal", "gaussian", "sector")
 REFERENCE_PATTERNS = ("paper", "binomial", "butterworth")
 PLANT_KEYS = ("name", "order", "premise", "premise_range", "rule", "source")
 DESIGN_KEYS = ("reference", "u_max", "period", "estimator_bandwidth", "adaptation")
-TOP_KEYS = PLANT_KEYS + DESIGN_KEYS
+# Optional design keys (defaults in docs/ts-model.md).
+OPTIONAL_KEYS = ("estimator_input_gain",)
+TOP_KEYS = PLANT_KEYS + DESIGN_KEYS + OPTIONAL_KEYS
 RULE_KEYS = ("a", "b", "point", "membership")
 IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
@@ -741,6 +743,8 @@ def _check_design(model: dict):
     _finite("u_max", model["u_max"], lo=0.0, lo_open=True)
     _finite("period", model["period"], lo=0.0, lo_open=True)
     _finite("estimator_bandwidth", model["estimator_bandwidth"], lo=0.0, lo_open=True)
+    if "estimator_input_gain" in model:
+        _finite("estimator_input_gain", model["estimator_input_gain"], lo=0.0, lo_open=True)
     ad = _table(model, "adaptation", ("gamma_bar", "sigma"))
     for k in ("gamma_bar", "sigma"):
         if k not in ad:

@@ -82,6 +82,21 @@ const CASES: &[(&str, &str, Option<&str>)] = &[
     ("period = 1e-3", "period = -1", Some("period")),
     ("u_max = 2.0", "u_max = -1.0", Some("u_max")),
     (
+        "u_max = 2.0",
+        "u_max = 2.0\nestimator_input_gain = 6.0",
+        None,
+    ),
+    (
+        "u_max = 2.0",
+        "u_max = 2.0\nestimator_input_gain = 0",
+        Some("estimator_input_gain"),
+    ),
+    (
+        "u_max = 2.0",
+        "u_max = 2.0\nestimator_input_gain = \"big\"",
+        Some("estimator_input_gain"),
+    ),
+    (
         "estimator_bandwidth = 100.0",
         "estimator_bandwidth = \"fast\"",
         Some("estimator_bandwidth"),

@@ -22,7 +22,8 @@ use tsfuzzy_fmu_fuzz::CpuBudget;
 const SEED: &str = include_str!("../../examples/ts/flexible_joint_lfm.toml");
 
 /// The lines of the seed whose value the input may replace.
-const KEYS: [&str; 10] = [
+const KEYS: [&str; 11] = [
+    "estimator_input_gain = ",
     "order = ",
     "u_max = ",
     "period = ",

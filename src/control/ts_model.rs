@@ -29,6 +29,8 @@ const DESIGN_KEYS: [&str; 5] = [
     "estimator_bandwidth",
     "adaptation",
 ];
+/// Optional design keys.
+const OPTIONAL_KEYS: [&str; 1] = ["estimator_input_gain"];
 const RULE_KEYS: [&str; 4] = ["a", "b", "point", "membership"];
 /// Points of the coverage grid on the premise range (as the Python checker).
 const COVERAGE_POINTS: usize = 4001;
@@ -210,6 +212,8 @@ pub struct TsModel {
     pub period: f64,
     /// Observer bandwidth (rad/s).
     pub estimator_bandwidth: f64,
+    /// The observer's input gain b0 (`estimator_input_gain`; None: max b_j).
+    pub estimator_input_gain: Option<f64>,
     /// γ̄.
     pub gamma_bar: f64,
     /// σ (1/s).
@@ -326,8 +330,14 @@ pub fn parse(text: &str, design: bool) -> Result<TsModel, ModelFileError> {
 /// Check a parsed file (see [`parse`]).
 pub fn check(m: &Table, design: bool) -> Result<TsModel, ModelFileError> {
     for k in m.keys() {
-        if !PLANT_KEYS.contains(&k.as_str()) && !DESIGN_KEYS.contains(&k.as_str()) {
-            let all: Vec<&str> = PLANT_KEYS.iter().chain(&DESIGN_KEYS).copied().collect();
+        let known = |list: &[&str]| list.contains(&k.as_str());
+        if !known(&PLANT_KEYS) && !known(&DESIGN_KEYS) && !known(&OPTIONAL_KEYS) {
+            let all: Vec<&str> = PLANT_KEYS
+                .iter()
+                .chain(&DESIGN_KEYS)
+                .chain(&OPTIONAL_KEYS)
+                .copied()
+                .collect();
             return err(
                 k.as_str(),
                 format!("unknown key (the keys are: {})", all.join(", ")),
@@ -440,6 +450,7 @@ pub fn check(m: &Table, design: bool) -> Result<TsModel, ModelFileError> {
         u_max: f64::NAN,
         period: f64::NAN,
         estimator_bandwidth: f64::NAN,
+        estimator_input_gain: None,
         gamma_bar: f64::NAN,
         sigma: f64::NAN,
         source_output: None,
@@ -689,6 +700,9 @@ fn check_design(m: &Table, model: &mut TsModel) -> Result<(), ModelFileError> {
         &m["estimator_bandwidth"],
         Some((0.0, true)),
     )?;
+    if let Some(v) = m.get("estimator_input_gain") {
+        model.estimator_input_gain = Some(finite("estimator_input_gain", v, Some((0.0, true)))?);
+    }
     let ad = sub_table(m, "adaptation", &["gamma_bar", "sigma"])?;
     let get = |k: &str| -> Result<f64, ModelFileError> {
         let key = format!("adaptation.{k}");
@@ -751,7 +765,7 @@ membership = { type = "gaussian", parameters = [2.0, 0.8] }
             ("a = [-9.8, -0.1]", "a = [1.0, 2.0, 3.0]", "rule[1].a: expected 2 numbers (order = 2), got 3"),
             ("b = 4.0\nmembership = { type = \"trap", "b = -1.0\nmembership = { type = \"trap", "rule[1].b: must be > 0.0, got -1.0"),
             ("period = 1e-3", "period = 0", "period: must be > 0.0, got 0"),
-            ("period = 1e-3", "period = 1e-5\nperiode = 1", "periode: unknown key (the keys are: name, order, premise, premise_range, rule, source, reference, u_max, period, estimator_bandwidth, adaptation)"),
+            ("period = 1e-3", "period = 1e-5\nperiode = 1", "periode: unknown key (the keys are: name, order, premise, premise_range, rule, source, reference, u_max, period, estimator_bandwidth, adaptation, estimator_input_gain)"),
             ("[reference]\nomega0 = 20.0\npattern = \"binomial\"\n", "", "reference: missing (a design key: yours to add, see docs/ts-model.md)"),
             ("order = 2", "order = 2.0", "order: must be an integer 1..8, got 2.0"),
             ("parameters = [2.0, 0.8]", "parameters = [1.5, 2.0, 3.0]", "rule[2].membership.parameters: gaussian takes 2 numbers, got [1.5, 2.0, 3.0]"),

@@ -12,7 +12,8 @@
 //!   L̇_j = −γ γ_r m_j s r/ν − σ(L_j − L_j(0)), s = B_mᵀPe, γ = γ̄ ω0^(n+1)/b̂, Γ_φ =
 //!   diag(ω0^−2i), γ_r = ω0^−2n, ν = 1 + zᵀΓ_φz + γ_r r², frozen while the input saturates;
 //! - an extended-state observer of order n + 2 ([z, f, ḟ]) per rule, blended by the weights,
-//!   fed by y alone (z2…zn and the lumped disturbance f are estimated), input gain b0 = max b_j.
+//!   fed by y alone (z2…zn and the lumped disturbance f are estimated), input gain b0
+//!   (`estimator_input_gain`, default max b_j).
 //!
 //! For order 4, the paper pattern and the LFM rows, every number is computed by the same
 //! operations in the same order as [`super::Controller`] with the ESO: the generated controller
@@ -114,8 +115,11 @@ pub struct TsDesign {
     pub k0: [[f64; MAX_ORDER]; MAX_RULES],
     /// L_j(0).
     pub l0: [f64; MAX_RULES],
-    /// b̂ = max b_j: the law's scale and the observer's input gain b0.
+    /// b̂ = max b_j: the law's scale.
     pub b_hat: f64,
+    /// The observer's input gain b0 (`estimator_input_gain`, default b̂); the compensation
+    /// subtracts f̂/b0.
+    pub b0: f64,
     gamma_phi: [f64; MAX_ORDER],
     gamma_r: f64,
     observers: Box<[RuleObserver; MAX_RULES]>,
@@ -561,6 +565,7 @@ impl TsDesign {
         }
         .map_err(|e| design_error("reference", e))?;
         let b_hat = m.rules.iter().map(|r| r.b).fold(0.0, f64::max);
+        let b0 = m.estimator_input_gain.unwrap_or(b_hat);
         let mut k0 = [[0.0; MAX_ORDER]; MAX_RULES];
         let mut l0 = [0.0; MAX_RULES];
         let mut memberships = [Membership::Gaussian([0.0, 1.0]); MAX_RULES];
@@ -572,14 +577,14 @@ impl TsDesign {
             l0[j] = 1.0 / r.b;
             memberships[j] = r.membership;
             observers[j] = match n {
-                1 => observer::<3, 4, 6>(&r.a, b_hat, wo, h),
-                2 => observer::<4, 5, 8>(&r.a, b_hat, wo, h),
-                3 => observer::<5, 6, 10>(&r.a, b_hat, wo, h),
-                4 => observer::<6, 7, 12>(&r.a, b_hat, wo, h),
-                5 => observer::<7, 8, 14>(&r.a, b_hat, wo, h),
-                6 => observer::<8, 9, 16>(&r.a, b_hat, wo, h),
-                7 => observer::<9, 10, 18>(&r.a, b_hat, wo, h),
-                _ => observer::<10, 11, 20>(&r.a, b_hat, wo, h),
+                1 => observer::<3, 4, 6>(&r.a, b0, wo, h),
+                2 => observer::<4, 5, 8>(&r.a, b0, wo, h),
+                3 => observer::<5, 6, 10>(&r.a, b0, wo, h),
+                4 => observer::<6, 7, 12>(&r.a, b0, wo, h),
+                5 => observer::<7, 8, 14>(&r.a, b0, wo, h),
+                6 => observer::<8, 9, 16>(&r.a, b0, wo, h),
+                7 => observer::<9, 10, 18>(&r.a, b0, wo, h),
+                _ => observer::<10, 11, 20>(&r.a, b0, wo, h),
             }
             .map_err(|e| {
                 design_error(
@@ -619,6 +624,7 @@ impl TsDesign {
             k0,
             l0,
             b_hat,
+            b0,
             gamma_phi,
             gamma_r,
             observers,
@@ -838,7 +844,7 @@ impl TsMrac {
             u_free += m[j] * (next.l[j] * r - kz);
         }
         if self.tuning.disturbance_compensation {
-            u_free -= f_hat / d.b_hat;
+            u_free -= f_hat / d.b0;
         }
         let u_max = self.tuning.u_max;
         let u = u_free.clamp(-u_max, u_max);
@@ -958,13 +964,11 @@ mod tests {
 
     /// The arm's controller in the configuration the LFM file describes.
     fn arm_controller() -> Controller {
-        let base = ControllerConfig::default();
         Controller::new(ControllerConfig {
             fuzzy_model: FuzzyModel::Lfm,
             estimator: Estimator::Eso,
-            eso_stiffness: base.nominal.stiffness,
             startup_time: 0.0,
-            ..base
+            ..ControllerConfig::default()
         })
         .unwrap()
     }

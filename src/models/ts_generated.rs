@@ -151,7 +151,9 @@ fn declarations(m: &TsModel) -> Vec<Decl> {
             .doc("adapt the gains (false: the fixed nominal PDC gains)"),
         Decl::boolean("disturbanceCompensation", COMPENSATION.0, false)
             .tunable()
-            .doc("subtract the lumped-disturbance estimate fHat / max b_j from u"),
+            .doc(
+                "subtract the lumped-disturbance estimate fHat / b0 (estimator_input_gain) from u",
+            ),
     ]);
     decls
 }

@@ -154,7 +154,7 @@ def test_generated_lfm_controller_reproduces_ts_fuzzy_mrac_bit_for_bit(require_f
     gen_path = generated("FlexibleJointLfm", LFM_FILE, fmi3)
     assert validate_fmu(str(gen_path)) == []
     ref = Slave(require_fmu("TsFuzzyMrac"), tmp_path, "ref",
-                real={"esoStiffness": 28.0, "startupTime": 0.0},
+                real={"startupTime": 0.0},
                 integer={"fuzzyModel": 2, "estimator": 1})
     gen = Slave(gen_path, tmp_path, "gen")
     plant = Slave(require_fmu("FlexibleJoint"), tmp_path, "plant")
