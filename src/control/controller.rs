@@ -66,8 +66,37 @@ pub struct Controller {
     motor_lowpass: f64,
     /// Per rule g_j·M̂ĝL̂/Î, the gravity rate of the rule rows.
     rule_gravity: [f64; MAX_RULES],
+    /// M̂ĝL̂ (N·m), the nominal gravity torque per unit sin q1.
+    mgl: f64,
+    /// The matching gains of the latest sample with identification, which the next sample
+    /// needs again as its previous ones (recomputed whenever the state is not that sample's).
+    matching: Option<Matching>,
     /// Mutable state; public so the FMI layer can snapshot it.
     pub state: ControllerState,
+}
+
+/// Matching gains K_j, L_j of the rule rows for one stiffness and pair of inertias, with b and
+/// the inertias, and the words of the state they were computed from.
+#[derive(Clone, Copy, Debug)]
+struct Matching {
+    /// Bits of k̂, κ̂ and Ĵ of a started state (all the inertias in use depend on).
+    key: [u64; 3],
+    /// The link and rotor inertias in use.
+    inertias: (f64, f64),
+    /// b = k/(IJ).
+    b: f64,
+    k: [[f64; 4]; MAX_RULES],
+    l: [f64; MAX_RULES],
+}
+
+impl Matching {
+    fn key_of(s: &ControllerState) -> [u64; 3] {
+        [
+            s.id.k_hat.to_bits(),
+            s.inertia.kappa.to_bits(),
+            s.inertia.j_hat.to_bits(),
+        ]
+    }
 }
 
 impl Controller {
@@ -115,7 +144,10 @@ impl Controller {
             *g = s * n.gravity_rate();
         }
         let state = ControllerState::initial(k0, l0);
+        let mgl = n.mass * n.gravity * n.length;
         Ok(Self {
+            mgl,
+            matching: None,
             link_obs,
             motor_obs,
             identifier,
@@ -255,8 +287,22 @@ impl Controller {
     /// model to this sample, compute the torque for the interval that follows, adapt.
     /// The first sample after `reset` primes the estimator and the reference model from x and qd.
     pub fn step(&mut self, x: &[f64; 4], qd: &[f64; 5], h: f64) -> ControllerOutput {
-        let st = self.state;
-        let mut next = st;
+        self.step_if(x, qd, h, |_, _| true).0
+    }
+
+    /// [`step`](Self::step), keeping the new state only if `accept(output, new state)` says so:
+    /// otherwise the state stays what it was, as if the sample had not been taken (the FMI layer
+    /// refuses a non-finite sample this way). Returns the output and whether it was accepted.
+    #[inline]
+    pub fn step_if(
+        &mut self,
+        x: &[f64; 4],
+        qd: &[f64; 5],
+        h: f64,
+        accept: impl FnOnce(&ControllerOutput, &ControllerState) -> bool,
+    ) -> (ControllerOutput, bool) {
+        let st = &self.state;
+        let mut next = *st;
         if !st.started {
             next.run_time = 0.0;
             next.blend_offset = if self.config.startup_time > 0.0 {
@@ -269,7 +315,16 @@ impl Controller {
         }
         let qd = self.blended(qd, next.blend_offset, next.run_time);
         let r = reference_input(&self.c, &qd);
-        let m = self.rules.weights(x[0]);
+        let encoders = self.config.estimator == Estimator::Encoders;
+        // With the encoder estimator sin q1 enters the EFM's weights, the link observer's known
+        // acceleration and the sector-error torque: computed once (the same value each time).
+        let sin_q1 = encoders.then(|| x[0].sin());
+        let m = match sin_q1 {
+            Some(s1) => self.rules.weights_with_sin(x[0], s1),
+            None => self.rules.weights(x[0]),
+        };
+        // The previous sample's matching gains and inertias, which the gains move from.
+        let previous = (self.identifying() && st.started).then(|| self.matching_of(st));
         let z = if !st.started {
             next.xm = self.initial_reference(x, &qd);
             next.xi = [x[0], x[1], 0.0, 0.0, 0.0, 0.0];
@@ -286,11 +341,22 @@ impl Controller {
                     [x[0], next.xi[1], next.xi[2], next.xi[3]]
                 }
                 Estimator::Differences => link_coordinates(x, st.x2_prev, st.z3_prev, h),
-                Estimator::Encoders => self.encoder_coordinates(&st, &mut next, x),
+                Estimator::Encoders => {
+                    let used = previous.map_or_else(|| self.inertias(st), |p| p.inertias);
+                    let s1 = sin_q1.unwrap_or_else(|| x[0].sin());
+                    self.encoder_coordinates(st, &mut next, x, used, s1)
+                }
             }
         };
         // The inertias in use after this sample's identification, once for the whole step.
         let inertias = self.inertias(&next);
+        // With an identified stiffness the gains move with the matching gains of k̂; the direct
+        // adaptation acts on top of them and leaks toward them.
+        // Identified inertias enter the matching gains the same way (certainty equivalence).
+        let matching = self.identifying().then(|| Matching {
+            key: Matching::key_of(&next),
+            ..self.matching_for(next.id.k_hat, inertias)
+        });
         let f_hat = match self.config.estimator {
             Estimator::Eso => next.xi[4],
             Estimator::Differences => 0.0,
@@ -308,34 +374,35 @@ impl Controller {
             z[3] - next.xm[3],
         ];
         let n = self.rules.n_rules();
-        // With an identified stiffness the gains move with the matching gains of k̂; the direct
-        // adaptation acts on top of them and leaks toward them.
-        // Identified inertias enter the matching gains the same way (certainty equivalence).
-        let (km, lm) = if self.identifying() && st.started {
-            let (km_new, lm_new) = self.matching_for(next.id.k_hat, inertias);
-            let (km_old, lm_old) = self.matching_for(st.id.k_hat, self.inertias(&st));
-            for j in 0..n {
-                for i in 0..4 {
-                    next.k[j][i] += km_new[j][i] - km_old[j][i];
+        let (km, lm) = match (&matching, &previous) {
+            (Some(new), Some(old)) => {
+                for j in 0..n {
+                    for i in 0..4 {
+                        next.k[j][i] += new.k[j][i] - old.k[j][i];
+                    }
+                    next.l[j] += new.l[j] - old.l[j];
                 }
-                next.l[j] += lm_new[j] - lm_old[j];
+                (new.k, new.l)
             }
-            (km_new, lm_new)
-        } else if self.identifying() {
-            self.matching_for(next.id.k_hat, inertias)
-        } else {
-            (self.k0, self.l0)
+            (Some(new), None) => (new.k, new.l),
+            _ => (self.k0, self.l0),
         };
         let mut u_free = pdc_torque(&m, &next.k, &next.l, &z, r, n);
         // The encoder estimator's design includes the compensation of its lumped terms.
-        if self.config.disturbance_compensation || self.config.estimator == Estimator::Encoders {
+        if self.config.disturbance_compensation || encoders {
             u_free -= match self.config.estimator {
-                Estimator::Encoders => f_hat / input_gain_for(next.id.k_hat, inertias),
+                Estimator::Encoders => {
+                    f_hat
+                        / matching
+                            .as_ref()
+                            .map_or_else(|| input_gain_for(next.id.k_hat, inertias), |g| g.b)
+                }
                 _ => f_hat / self.eso_input_gain,
             };
         }
-        if self.config.estimator == Estimator::Encoders {
-            u_free += self.sector_error_torque(x[0], &m);
+        if encoders {
+            let s1 = sin_q1.unwrap_or_else(|| x[0].sin());
+            u_free += self.sector_error_torque(x[0], s1, &m);
             // The slow part of the motor-side lumped term (friction, mostly) costs Ĵ·d2 of
             // torque; below the spring band, so the loop it closes around the rotor cannot reach
             // the spring mode (docs/formulation.md §7e).
@@ -365,20 +432,41 @@ impl Controller {
         next.z3_prev = z[2];
         next.u_prev = u;
         next.r_prev = r;
-        self.state = next;
 
-        ControllerOutput {
+        let out = ControllerOutput {
             u,
             e1: e[0],
             v: self.tracking_energy(&e),
             z,
             f_hat,
-            k_estimate: if self.config.estimator == Estimator::Encoders {
+            k_estimate: if encoders {
                 next.id.k_hat
             } else {
                 self.config.nominal.stiffness
             },
             inertia_estimates: inertias,
+        };
+        let accepted = accept(&out, &next);
+        if accepted {
+            self.state = next;
+            if matching.is_some() {
+                self.matching = matching;
+            }
+        }
+        (out, accepted)
+    }
+
+    /// The matching gains and inertias of a started state with identification: the cached ones
+    /// when they were computed from that state's k̂, κ̂ and Ĵ, else computed.
+    #[inline]
+    fn matching_of(&self, s: &ControllerState) -> Matching {
+        let key = Matching::key_of(s);
+        match self.matching {
+            Some(m) if m.key == key => m,
+            _ => Matching {
+                key,
+                ..self.matching_for(s.id.k_hat, self.inertias(s))
+            },
         }
     }
 
@@ -422,14 +510,14 @@ impl Controller {
     /// EFM on its sector; the LFM's linearisation error, affine term included). It enters q⁗1
     /// as −b·Δτ, matched, so the torque adds it back.
     #[inline]
-    fn sector_error_torque(&self, q1: f64, m: &[f64; MAX_RULES]) -> f64 {
+    fn sector_error_torque(&self, q1: f64, sin_q1: f64, m: &[f64; MAX_RULES]) -> f64 {
         let n = &self.config.nominal;
         let mut rule = 0.0;
         for (w, g) in m.iter().zip(self.rule_gravity).take(self.rules.n_rules()) {
             rule += w * g;
         }
         // rule_gravity holds g_j M̂ĝL̂/Î
-        n.mass * n.gravity * n.length * q1.sin() - rule * n.link_inertia * q1
+        self.mgl * sin_q1 - rule * n.link_inertia * q1
     }
 
     fn identifying_inertias(&self) -> bool {
@@ -458,27 +546,30 @@ impl Controller {
     }
 
     /// Matching gains K_j = (a_j + c)/b, L_j = 1/b of the rule rows with stiffness k and
-    /// inertias (I, J): b = k/(IJ), the gravity rate M̂ĝL̂/I.
+    /// inertias (I, J): b = k/(IJ), the gravity rate M̂ĝL̂/I. (The key is left for the caller.)
     #[inline]
-    fn matching_for(
-        &self,
-        k: f64,
-        (i, jr): (f64, f64),
-    ) -> ([[f64; 4]; MAX_RULES], [f64; MAX_RULES]) {
+    fn matching_for(&self, k: f64, (i, jr): (f64, f64)) -> Matching {
         let n = &self.config.nominal;
         let b = input_gain_for(k, (i, jr));
         let (ki, kj) = (k / i, k / jr);
         let g_scale = n.link_inertia / i;
+        // a_j[1] = a_j[3] = 0 in every rule (`rule_row`): K_j[1], K_j[3] and L_j are the same
+        // quotients for every j, computed once.
+        let (k1, k3, l) = ((0.0 + self.c[1]) / b, (0.0 + self.c[3]) / b, 1.0 / b);
         let mut km = [[0.0; 4]; MAX_RULES];
         let mut lm = [0.0; MAX_RULES];
         for j in 0..self.rules.n_rules() {
             let a = rule_row(self.rule_gravity[j] * g_scale, ki, kj);
-            for i in 0..4 {
-                km[j][i] = (a[i] + self.c[i]) / b;
-            }
-            lm[j] = 1.0 / b;
+            km[j] = [(a[0] + self.c[0]) / b, k1, (a[2] + self.c[2]) / b, k3];
+            lm[j] = l;
         }
-        (km, lm)
+        Matching {
+            key: [0; 3],
+            inertias: (i, jr),
+            b,
+            k: km,
+            l: lm,
+        }
     }
 
     /// First sample of the encoder estimator: the arm is taken at rest in its measured pose
@@ -509,7 +600,7 @@ impl Controller {
         next.q2_prev = x[2];
         if self.identifying() {
             // the gains start at the matching gains of the (clipped) designer's k̂
-            let (km, lm) = self.matching_for(k, self.inertias(next));
+            let Matching { k: km, l: lm, .. } = self.matching_for(k, self.inertias(next));
             let (k0, l0) = (self.k0, self.l0);
             for j in 0..self.rules.n_rules() {
                 for i in 0..4 {
@@ -522,22 +613,23 @@ impl Controller {
     }
 
     /// Encoder estimator, one sample: both observers with the known spring torque k̂δ, the
-    /// identifier, then z = [q1, q̇1, β + d1, (k̂δ̇ − M̂ĝL̂ cos q1 q̇1)/Î + ḋ1].
+    /// identifier, then z = [q1, q̇1, β + d1, (k̂δ̇ − M̂ĝL̂ cos q1 q̇1)/Î + ḋ1]. `inertias` are
+    /// those in use before this sample (`inertias(st)`), `s1` = sin q1.
     #[inline]
     fn encoder_coordinates(
         &self,
         st: &ControllerState,
         next: &mut ControllerState,
         x: &[f64; 4],
+        (i_use, j_use): (f64, f64),
+        s1: f64,
     ) -> [f64; 4] {
-        let n = &self.config.nominal;
         let k = st.id.k_hat;
         let delta = x[2] - x[0];
-        let (s1, c1) = x[0].sin_cos();
-        let mgl = n.mass * n.gravity * n.length;
+        let c1 = x[0].cos();
+        let mgl = self.mgl;
         // The observers divide by the inertias in use: a link inertia off by more than about
         // 10 % destabilises the spring mode (docs/formulation.md §7d), hence their identification.
-        let (i_use, j_use) = self.inertias(st);
         let inv_i = 1.0 / i_use;
         let kappa = k * inv_i;
         let beta = kappa * delta - mgl * s1 * inv_i;

@@ -44,8 +44,20 @@ impl RuleBase {
 
     /// Normalised weights m_j(x1) = μ_j/Σμ; unused entries are 0.
     pub fn weights(&self, x1: f64) -> [f64; MAX_RULES] {
+        self.weights_by(x1, f64::sin)
+    }
+
+    /// [`weights`](Self::weights) with `sin_x1` = `x1.sin()` given by a caller that needs the
+    /// sine anyway (the same value, so the same weights, without a second `sin`).
+    #[inline]
+    pub fn weights_with_sin(&self, x1: f64, sin_x1: f64) -> [f64; MAX_RULES] {
+        self.weights_by(x1, |_| sin_x1)
+    }
+
+    #[inline]
+    fn weights_by(&self, x1: f64, sin: impl FnOnce(f64) -> f64) -> [f64; MAX_RULES] {
         let mu = match self.model {
-            FuzzyModel::Efm => self.efm_memberships(x1),
+            FuzzyModel::Efm => self.efm_memberships(x1, sin),
             FuzzyModel::Lfm => lfm_memberships(x1),
         };
         let sum: f64 = mu.iter().sum();
@@ -60,13 +72,14 @@ impl RuleBase {
     /// μ1 = (sinc x1 − α)/(1 − α) (docs/formulation.md D6). Outside the sector the sinc is saturated at α
     /// (rule 2 fully active) rather than clipped, because sin(x)/x exceeds α again beyond π
     /// (e.g. at x ≈ 7.7) and a clipped sinc would switch rule 1 back on far from the origin.
-    fn efm_memberships(&self, x1: f64) -> [f64; MAX_RULES] {
+    #[inline]
+    fn efm_memberships(&self, x1: f64, sin: impl FnOnce(f64) -> f64) -> [f64; MAX_RULES] {
         let s = if x1.abs() >= self.omega {
             self.alpha
         } else if x1 == 0.0 {
             1.0
         } else {
-            (x1.sin() / x1).clamp(self.alpha, 1.0)
+            (sin(x1) / x1).clamp(self.alpha, 1.0)
         };
         let mu1 = ((s - self.alpha) / (1.0 - self.alpha)).clamp(0.0, 1.0);
         [mu1, 1.0 - mu1, 0.0]
@@ -142,6 +155,22 @@ mod tests {
                         assert_eq!(w, 0.0);
                     }
                 }
+            }
+        }
+    }
+
+    /// The weights from a sine the caller computed are the weights, bit for bit.
+    #[test]
+    fn weights_with_the_callers_sine_are_the_same() {
+        for model in [FuzzyModel::Efm, FuzzyModel::Lfm] {
+            let rb = RuleBase::new(model, 2.85);
+            for x in grid() {
+                let (a, b) = (rb.weights(x), rb.weights_with_sin(x, x.sin()));
+                assert_eq!(
+                    a.map(f64::to_bits),
+                    b.map(f64::to_bits),
+                    "{model:?} x = {x}"
+                );
             }
         }
     }

@@ -451,12 +451,22 @@ impl Instance {
                 ));
             }
         }
-        self.step_backup.clone_from(&self.values.reals);
+        // A model that checks its own step needs neither the copy nor the scan.
+        let checked = self.model.step_checks_itself();
+        if !checked {
+            self.step_backup.clone_from(&self.values.reals);
+        }
         match self.model.do_step(&mut self.values, t, h) {
             Ok(()) => {
-                if let Some(vr) = self.values.reals.iter().position(|v| !v.is_finite()) {
-                    return self.discard_non_finite(function, vr, t, h);
+                if !checked {
+                    if let Some(vr) = self.values.reals.iter().position(|v| !v.is_finite()) {
+                        return self.discard_non_finite(function, vr, t, h);
+                    }
                 }
+                debug_assert!(
+                    self.values.reals.iter().all(|v| v.is_finite()),
+                    "{function}: a self-checked step left a non-finite value"
+                );
                 self.time = t + h;
                 self.last_successful_time = self.time;
                 Status::Ok
@@ -467,7 +477,9 @@ impl Instance {
             }) => {
                 self.log
                     .log(Status::Discard, &format!("{function}: {message}"));
-                self.values.reals.clone_from(&self.step_backup);
+                if !checked {
+                    self.values.reals.clone_from(&self.step_backup);
+                }
                 self.last_successful_time = last_successful_time;
                 self.state = State::StepFailed;
                 Status::Discard

@@ -29,6 +29,14 @@ pub trait Model: Send {
     /// Advance from t to t + h (h > 0 and finite, checked by the caller). No allocation on success.
     fn do_step(&mut self, values: &mut Values, t: f64, h: f64) -> Result<(), StepError>;
 
+    /// Whether `do_step` checks its own results: on `Ok` it has written only finite values, on
+    /// `Err` nothing at all. The layer then keeps no copy of the values to put back and does not
+    /// scan them after the step (the values it holds otherwise are finite: fmi2SetReal and
+    /// fmi2DeSerializeFMUstate accept nothing else). False unless a model says so.
+    fn step_checks_itself(&self) -> bool {
+        false
+    }
+
     /// A master changed tunable parameters between steps (already written to `values`): check
     /// them and update what was precomputed from them, keeping the dynamic state. On Err the
     /// layer restores the previous values.

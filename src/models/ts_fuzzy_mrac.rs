@@ -110,12 +110,11 @@ impl Model for TsFuzzyMracModel {
         if t < due - tol {
             return Ok(()); // between samples: the torque is held
         }
-        let saved = r.controller.state;
-        let out = r.controller.step(&x, &qd, r.period);
-        if !controller_io::output_is_finite(&out)
-            || !controller_io::state_is_finite(&r.controller.state)
-        {
-            r.controller.state = saved;
+        // A sample whose torque, outputs or new state would not be finite is not taken.
+        let (out, accepted) = r.controller.step_if(&x, &qd, r.period, |out, state| {
+            controller_io::output_is_finite(out) && controller_io::state_is_finite(state)
+        });
+        if !accepted {
             return Err(StepError::Discard {
                 message: format!("controller diverged at t = {t}: torque, gains, reference or estimator state became non-finite; outputs keep their last finite values"),
                 last_successful_time: t,
@@ -126,9 +125,14 @@ impl Model for TsFuzzyMracModel {
         let behind = ((t - r.start_time) / r.period + GRID_TOLERANCE).floor();
         // (Saturating: a restored start time far in the past makes `behind` huge.)
         r.next_sample = (r.next_sample.saturating_add(1)).max((behind as u64).saturating_add(1));
-        let state = r.controller.state;
-        controller_io::write_outputs(v, &self.io, &state, &out);
+        controller_io::write_outputs(v, &self.io, &r.controller.state, &out);
         Ok(())
+    }
+
+    /// A sample writes the outputs only when every one is finite (`step_if`), other steps and
+    /// refused ones write nothing, and the first step always samples (over the initial outputs).
+    fn step_checks_itself(&self) -> bool {
+        true
     }
 
     fn parameters_changed(&mut self, v: &mut Values) -> Result<(), String> {
