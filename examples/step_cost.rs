@@ -9,7 +9,9 @@
 //! `-- <steps> TsFuzzyMrac held [estimator]` is the benchmark `controller_EFM/doStep` instead
 //! (benches/fmi_step.rs): EFM, adaptive, the inputs set once to the bench's row and held, only
 //! fmi2DoStep in the loop; `estimator` is the item (1 = ESO, 3 = encoders, the default), and
-//! `held 3 lfm` the LFM's benchmark.
+//! `held 3 lfm` the LFM's benchmark; further arguments name Boolean parameters to switch off
+//! (`held 3 efm identifyInertias`). It prints the loop's thread CPU time per step, which leaves
+//! out the time the loop waits for a core on a loaded machine (wall time alongside).
 
 #[path = "../tests/common/linked.rs"]
 mod linked;
@@ -103,7 +105,12 @@ fn held(steps: usize, estimator: Option<i32>, lfm: bool) {
         set_int("estimator", e);
     }
     set_int("fuzzyModel", if lfm { 2 } else { 1 });
-    let t0 = std::time::Instant::now();
+    // Further arguments name Boolean parameters to switch off (e.g. identifyInertias).
+    for a in std::env::args().skip(6) {
+        let vr = linked::vr(id, &a);
+        // SAFETY: c is a live component; one-element arrays.
+        assert_eq!(unsafe { fmi2SetBoolean(c, &vr, 1, &0) }, Status::Ok);
+    }
     // SAFETY: c is a live component; the arrays hold as many elements as passed.
     unsafe {
         let r0 = row(0);
@@ -111,13 +118,42 @@ fn held(steps: usize, estimator: Option<i32>, lfm: bool) {
         assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
         let r = row(4096 / 3);
         assert_eq!(fmi2SetReal(c, inputs.as_ptr(), 9, r.as_ptr()), Status::Ok);
+        let (t0, c0) = (std::time::Instant::now(), thread_cpu_s());
         for k in 0..steps {
             assert_eq!(fmi2DoStep(c, k as f64 * 1e-3, 1e-3, FMI2_FALSE), Status::Ok);
         }
+        let (wall, cpu) = (t0.elapsed().as_secs_f64(), thread_cpu_s() - c0);
         let u = linked::vr(id, "u");
         let mut y = 0.0;
         assert_eq!(fmi2GetReal(c, &u, 1, &mut y), Status::Ok);
         fmi2FreeInstance(c);
-        println!("{id} held: {steps} steps in {:?}, u = {y}", t0.elapsed());
+        println!(
+            "{id} held: {steps} steps, {:.1} ns per step thread CPU time ({:.1} ns wall), u = {y}",
+            cpu / steps as f64 * 1e9,
+            wall / steps as f64 * 1e9
+        );
     }
+}
+
+#[repr(C)]
+struct Timespec {
+    tv_sec: i64,
+    tv_nsec: i64,
+}
+
+extern "C" {
+    fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
+}
+
+/// This thread's CPU time (CLOCK_THREAD_CPUTIME_ID = 3 on Linux), s: leaves out the time the
+/// loop waits for a core on a loaded machine.
+fn thread_cpu_s() -> f64 {
+    let mut ts = Timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: glibc's clock_gettime writes one timespec into a valid pointer.
+    let rc = unsafe { clock_gettime(3, &mut ts) };
+    assert_eq!(rc, 0, "clock_gettime failed");
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
 }

@@ -29,6 +29,7 @@ const SMOOTH: [f64; 5] = [126.0, -420.0, 540.0, -315.0, 70.0];
 
 impl Trajectory {
     /// [qd, qd', qd'', qd''', qd''''] at time t.
+    #[inline]
     pub fn sample(&self, t: f64) -> [f64; 5] {
         match *self {
             Trajectory::Regulation => [0.0; 5],
@@ -48,6 +49,8 @@ impl Trajectory {
     }
 }
 
+/// The ends inline (the controller's start-up blend is past its rise at almost every sample).
+#[inline]
 fn smooth_step(amp: f64, duration: f64, t: f64) -> [f64; 5] {
     if duration.is_nan() || duration <= 0.0 || t >= duration {
         return [amp, 0.0, 0.0, 0.0, 0.0];
@@ -55,6 +58,12 @@ fn smooth_step(amp: f64, duration: f64, t: f64) -> [f64; 5] {
     if t <= 0.0 {
         return [0.0; 5];
     }
+    rise(amp, duration, t)
+}
+
+/// The rise itself, 0 < t < duration.
+#[inline(never)]
+fn rise(amp: f64, duration: f64, t: f64) -> [f64; 5] {
     let tau = t / duration;
     let mut out = [0.0; 5];
     let mut scale = amp;

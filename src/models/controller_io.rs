@@ -95,36 +95,45 @@ pub fn build(v: &Values, c: &ControllerVars, period: f64) -> Result<Controller, 
     Ok(controller)
 }
 
-/// True if any gain, reference or estimator state is not finite: the loop has diverged.
+/// True if every word is finite, without a branch per word (so it vectorises): x − x is 0 for a
+/// finite x and NaN for an infinite or NaN one.
+#[inline]
+fn all_finite(words: &[f64]) -> bool {
+    words.iter().fold(true, |ok, &x| ok & (x - x == 0.0))
+}
+
+/// False if any gain, reference or estimator state is not finite: the loop has diverged.
 pub fn state_is_finite(s: &ControllerState) -> bool {
-    s.k.iter()
-        .flatten()
-        .chain(&s.l)
-        .chain(&s.xm)
-        .chain(&s.xi)
-        .all(|x| x.is_finite())
-        && s.x2_prev.is_finite()
-        && s.z3_prev.is_finite()
-        && s.u_prev.is_finite()
-        && s.r_prev.is_finite()
-        && s.link.iter().chain(&s.motor).all(|x| x.is_finite())
-        && s.id.k_hat.is_finite()
-        && s.id.p.is_finite()
-        && s.inertia.kappa.is_finite()
-        && s.inertia.j_hat.is_finite()
-        && s.motor_compensation.is_finite()
+    all_finite(s.k.as_flattened())
+        & all_finite(&s.l)
+        & all_finite(&s.xm)
+        & all_finite(&s.xi)
+        & all_finite(&s.link)
+        & all_finite(&s.motor)
+        & all_finite(&[
+            s.x2_prev,
+            s.z3_prev,
+            s.u_prev,
+            s.r_prev,
+            s.id.k_hat,
+            s.id.p,
+            s.inertia.kappa,
+            s.inertia.j_hat,
+            s.motor_compensation,
+        ])
 }
 
 /// True if every value `write_outputs` would expose is finite.
 pub fn output_is_finite(out: &ControllerOutput) -> bool {
-    out.u.is_finite()
-        && out.e1.is_finite()
-        && out.v.is_finite()
-        && out.f_hat.is_finite()
-        && out.k_estimate.is_finite()
-        && out.inertia_estimates.0.is_finite()
-        && out.inertia_estimates.1.is_finite()
-        && out.z.iter().all(|z| z.is_finite())
+    all_finite(&[
+        out.u,
+        out.e1,
+        out.v,
+        out.f_hat,
+        out.k_estimate,
+        out.inertia_estimates.0,
+        out.inertia_estimates.1,
+    ]) & all_finite(&out.z)
 }
 
 /// The controller's outputs after a sample (or at initialization): torque, reference model,
@@ -197,5 +206,35 @@ pub fn sample_counter(word: f64, what: &str) -> Result<u64, String> {
         Ok(word as u64)
     } else {
         Err(format!("{what} state has an invalid sample counter {word}"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::all_finite;
+
+    /// The branch-free test agrees with `is_finite` on every kind of f64.
+    #[test]
+    fn all_finite_is_is_finite() {
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            -3.5e300,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+        ];
+        for x in specials {
+            assert_eq!(all_finite(&[x]), x.is_finite(), "{x}");
+            assert_eq!(all_finite(&[1.0, x, 2.0]), x.is_finite(), "{x}");
+        }
+        assert!(all_finite(&[]));
     }
 }
