@@ -122,7 +122,9 @@ impl Model for TsFuzzyMracModel {
         }
         // A late sample (communication points off the grid) moves the grid on, never back:
         // one sample per step at most, whatever history a restored state carries.
-        let behind = ((t - r.start_time) / r.period + GRID_TOLERANCE).floor();
+        // (`as u64` truncates toward zero and saturates, so it takes the floor of the values it
+        // keeps; a negative one becomes 0 either way: no floor call needed.)
+        let behind = (t - r.start_time) / r.period + GRID_TOLERANCE;
         // (Saturating: a restored start time far in the past makes `behind` huge.)
         r.next_sample = (r.next_sample.saturating_add(1)).max((behind as u64).saturating_add(1));
         controller_io::write_outputs(v, &self.io, &r.controller.state, &out);
@@ -179,5 +181,33 @@ impl Model for TsFuzzyMracModel {
 
     fn box_clone(&self) -> Box<dyn Model> {
         Box::new(self.clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// The sample counter's `as u64` of a sample index is the `as u64` of its floor, whatever
+    /// the f64 (negative, fractional, huge, infinite, NaN).
+    #[test]
+    fn truncating_cast_is_the_floor_for_the_counter() {
+        for v in [
+            0.0,
+            -0.0,
+            0.999_999_999,
+            1.0,
+            1.5,
+            12_345.000_000_001,
+            -0.5,
+            -1.0,
+            -7.25,
+            4.5e15,
+            1.9e19,
+            1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ] {
+            assert_eq!(v as u64, v.floor() as u64, "{v}");
+        }
     }
 }
