@@ -98,6 +98,7 @@ pub fn build(v: &Values, c: &ControllerVars, period: f64) -> Result<Controller, 
 /// True if every word is finite, without a branch per word (so it vectorises): x − x is 0 for a
 /// finite x and NaN for an infinite or NaN one.
 #[inline]
+#[allow(clippy::eq_op)] // x − x is the point: 0 or NaN
 fn all_finite(words: &[f64]) -> bool {
     words.iter().fold(true, |ok, &x| ok & (x - x == 0.0))
 }
