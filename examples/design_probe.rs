@@ -5,14 +5,14 @@
 //! the FMUs (studies/, tests/python/test_robust.py); this is for trying a design change in seconds.
 //!
 //! `cargo run --release --example design_probe -- [eso|enc] [lfm] [fixed] [tach|tachexact] [noid]
-//!  [khat=..] [Ihat=..] [Jhat=..] [Mhat=..] [wo=..] [gb=..] [w0=..] [sg=..] [I=..] [J=..] [M0=..] [Mamp=..] [Mfreq=..] [b1=..]
+//!  [khat=..] [Ihat=..] [Jhat=..] [Mhat=..] [vch=..] [wo=..] [gb=..] [w0=..] [sg=..] [I=..] [J=..] [M0=..] [Mamp=..] [Mfreq=..] [b1=..]
 //!  [b2=..] [fc=..] [tn=..] [k=.. ...] [reg] [mc=N [cheatI] [cheatJ] [cheatM] [oracleI] [oracleJ]]`
 //!
 //! `mc=N` runs N arms of the ± 30 % Monte-Carlo family (its own draws), adaptive against fixed;
 //! `cheatI`/`cheatJ`/`cheatM` give the controller the true I, J or M0 there (both runs);
 //! `oracleI`/`oracleJ` tell only the adaptive run the true I or J. `Ihat=`, `Jhat=`, `Mhat=` set the
 //! controller's nominal values. `PROBE_DUMP=FILE`
-//! writes every sample, `PROBE_VERBOSE=1` prints the estimates once a second.
+//! writes every sample, `PROBE_VERBOSE=1` prints the estimates once a second (`=N`: every N samples; 1 counts as 1000).
 use tsfuzzy_fmu::control::{Controller, ControllerConfig, FuzzyModel, Trajectory};
 use tsfuzzy_fmu::plant::sensor::{SensorConfig, Sensors, VelocitySensor};
 use tsfuzzy_fmu::plant::{advance, FlexibleJointParams};
@@ -77,14 +77,20 @@ fn run(
             ndu += 1;
         }
         u_prev = Some(out.u);
-        if std::env::var("PROBE_VERBOSE").is_ok() && i % 1000 == 0 {
+        let every = std::env::var("PROBE_VERBOSE")
+            .ok()
+            .and_then(|v| v.parse::<usize>().ok())
+            .filter(|&n| n > 1)
+            .unwrap_or(1000);
+        if std::env::var("PROBE_VERBOSE").is_ok() && i % every == 0 {
             let st = &ctl.state;
             eprintln!(
-                "t {t:5.1} k̂ {:.3} Î {:.5} (true {:.5}) Ĵ {:.5} |e| {:.2e} u {:.3}",
+                "t {t:6.3} k̂ {:.3} Î {:.5} (true {:.5}) Ĵ {:.5} τ̂c {:.4} |e| {:.2e} u {:.3}",
                 st.id.k_hat,
                 st.id.k_hat / st.inertia.kappa,
                 p.link_inertia,
                 st.inertia.j_hat,
+                st.id.tau_c,
                 e.abs(),
                 out.u
             );
@@ -116,6 +122,9 @@ fn main() {
     if has("noid") {
         cfg.identify_stiffness = false;
     }
+    if has("nofric") {
+        cfg.identify_friction = false;
+    }
     if has("dc") {
         cfg.disturbance_compensation = true;
     }
@@ -125,6 +134,9 @@ fn main() {
     for a in &args {
         if let Some(v) = a.strip_prefix("khat=") {
             cfg.nominal.stiffness = v.parse().unwrap();
+        }
+        if let Some(v) = a.strip_prefix("vch=") {
+            cfg.coulomb_velocity_hat = v.parse().unwrap();
         }
         if let Some(v) = a.strip_prefix("Ihat=") {
             cfg.nominal.link_inertia = v.parse().unwrap();
@@ -356,13 +368,16 @@ fn monte_carlo(cfg0: ControllerConfig, sensors: SensorConfig, n: usize) {
         }
         if bad || a.rms_late > 2e-3 {
             println!(
-                "plant {i}: k {:.1} I/Î {:.3} J/Ĵ {:.3} M0 {:.3} Mamp {:.3} Mfreq {:.1}: adaptive {:.3e}{} fixed {:.3e}",
+                "plant {i}: k {:.1} I/Î {:.3} J/Ĵ {:.3} M0 {:.3} Mamp {:.3} Mfreq {:.1} b1 {:.4} b2 {:.4} fc {:.4}: adaptive {:.3e}{} fixed {:.3e}",
                 p.stiffness,
                 p.link_inertia / cfg0.nominal.link_inertia,
                 p.rotor_inertia / cfg0.nominal.rotor_inertia,
                 p.mass_mean,
                 p.mass_amplitude,
                 p.mass_frequency,
+                p.link_damping,
+                p.motor_damping,
+                p.coulomb_torque,
                 a.rms_late,
                 if a.lost { " LOST" } else { "" },
                 f.rms_late

@@ -74,7 +74,7 @@ fn main() {
     dyn_idx.extend([up, up + 1]); // u_prev, r_prev
     let side = tsfuzzy_fmu::control::joint_observer::N;
     dyn_idx.extend(up + 2..up + 2 + 2 * side); // link, motor
-    let after = up + 2 + 2 * side + 6 + 2;
+    let after = up + 2 + 2 * side + tsfuzzy_fmu::control::stiffness_id::STATE_LEN;
     // beta, delta, q2 prev; the inertia identifier is off (fixed gains); then the motor-side
     // compensation
     dyn_idx.extend([after, after + 1, after + 2]);
@@ -109,6 +109,10 @@ fn main() {
             jac[(r, c)] = (fa[r] - fb[r]) / (2.0 * e);
         }
     }
+    // The observer chains' states span many decades (d⃛ scales with ωo⁴): balance the Jacobian
+    // by a diagonal similarity (Parlett–Reinsch), which keeps its eigenvalues and makes their
+    // computation well conditioned.
+    balance(&mut jac);
     let eig = jac.complex_eigenvalues();
     let mut ev: Vec<_> = eig.iter().map(|z| (z.norm(), *z)).collect();
     ev.sort_by(|a, b| b.0.total_cmp(&a.0));
@@ -119,4 +123,48 @@ fn main() {
         print!(" |{m:.5}| (s = {:.1}{:+.1}i)", s.re, s.im);
     }
     println!();
+}
+
+/// Parlett–Reinsch balancing: scale row i by 1/f and column i by f until the off-diagonal row and
+/// column norms match (powers of 2, so the scaling itself is exact).
+fn balance(a: &mut DMatrix<f64>) {
+    let n = a.nrows();
+    for _ in 0..100 {
+        let mut done = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in 0..n {
+                if j != i {
+                    c += a[(j, i)].abs();
+                    r += a[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let mut f = 1.0;
+            let s = c + r;
+            let (mut cc, mut rr) = (c, r);
+            while cc < rr / 2.0 {
+                cc *= 2.0;
+                rr /= 2.0;
+                f *= 2.0;
+            }
+            while cc > rr * 2.0 {
+                cc /= 2.0;
+                rr *= 2.0;
+                f /= 2.0;
+            }
+            if (cc + rr) < 0.95 * s {
+                done = false;
+                for j in 0..n {
+                    a[(i, j)] /= f;
+                    a[(j, i)] *= f;
+                }
+            }
+        }
+        if done {
+            break;
+        }
+    }
 }

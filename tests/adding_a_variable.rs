@@ -17,7 +17,7 @@ use tsfuzzy_fmu::fmi2::model_description;
 use tsfuzzy_fmu::fmi2::types::Status;
 use tsfuzzy_fmu::models::declarations::{
     ControllerInputVars, ControllerOutputVars, ControllerParameterVars, EstimatorOutputVars,
-    EstimatorVars, IdentificationOutputVars, InertiaIdVars, RobustVars, SamplePeriodVars,
+    EstimatorVars, FrictionIdVars, IdentificationOutputVars, InertiaIdVars, RobustVars, SamplePeriodVars,
     TS_FUZZY_MRAC, UNITS,
 };
 use tsfuzzy_fmu::models::documentation;
@@ -46,7 +46,8 @@ declare_model! {
         robust: RobustVars = at(54, 0, 4),
         identified: IdentificationOutputVars = at(62, 0, 0),
         inertias: InertiaIdVars = at(63, 0, 6),
-        plus: PlusVars = at(69, 0, 0),
+        friction_id: FrictionIdVars = at(69, 0, 7),
+        plus: PlusVars = at(72, 0, 0),
     }
 }
 
@@ -104,7 +105,7 @@ fn spec() -> &'static ModelSpec {
 fn the_new_output_is_in_the_xml_and_nothing_moved() {
     let (xml, _) = model_description::generate(interface());
     assert!(xml.contains(
-        r#"<ScalarVariable name="uAbs" valueReference="69" description="magnitude of the torque u" causality="output" variability="continuous" initial="calculated">"#
+        r#"<ScalarVariable name="uAbs" valueReference="72" description="magnitude of the torque u" causality="output" variability="continuous" initial="calculated">"#
     ));
     let index = interface().variables.len(); // uAbs is the last variable
     assert!(xml.contains(&format!(r#"<Unknown index="{index}" dependencies=""/>"#)));
@@ -138,11 +139,11 @@ fn the_new_output_is_dispatched_by_its_value_reference() {
     );
     assert_eq!(inst.do_step("fmi2DoStep", 0.0, 1e-3), Status::Ok);
     let mut out = [0.0; 2];
-    assert_eq!(inst.get_real("fmi2GetReal", &[9, 69], &mut out), Status::Ok); // u, uAbs
+    assert_eq!(inst.get_real("fmi2GetReal", &[9, 72], &mut out), Status::Ok); // u, uAbs
     assert!(out[0] != 0.0, "the controller should act: u = {}", out[0]);
     assert_eq!(out[1], out[0].abs());
     assert_eq!(
-        inst.set_real("fmi2SetReal", &[69], &[1.0]),
+        inst.set_real("fmi2SetReal", &[72], &[1.0]),
         Status::Error,
         "outputs are not settable"
     );
@@ -151,7 +152,7 @@ fn the_new_output_is_dispatched_by_its_value_reference() {
 #[test]
 fn the_new_output_is_documented() {
     let html = documentation::index_html(interface(), spec().guid);
-    assert!(html.contains("<tr><td><code>uAbs</code></td><td>output</td><td>Real</td><td>69</td>"));
+    assert!(html.contains("<tr><td><code>uAbs</code></td><td>output</td><td>Real</td><td>72</td>"));
     let md = documentation::markdown_table(interface());
     assert!(md.contains("| `uAbs` | output | Real |  |  | N.m | magnitude of the torque u |"));
 }

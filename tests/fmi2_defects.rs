@@ -769,8 +769,11 @@ isolated_test!(
             cycle(50);
         }
         let grown = live_bytes() - before;
+        // The test harness's own thread may allocate a little while this runs (seen: 144 bytes,
+        // depending on the machine's load); one leaked state per instance would be 20 states of
+        // more than 1 KiB each.
         assert!(
-            grown <= 0,
+            grown <= 1024,
             "{grown} bytes still allocated after 20 instances x 52 states"
         );
     }

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="FlexibleJointMrac" instantiationToken="{bb5b6245-a404-11b8-299a-ffd6f5be3064}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="FlexibleJointMrac" instantiationToken="{dc00267a-05e5-6cc4-14c6-4a3878d48688}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="FlexibleJointMrac" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -155,7 +155,7 @@
     <Float64 name="bMotor" valueReference="79" description="viscous friction on the motor: torque -bMotor x4" causality="parameter" variability="tunable" initial="exact" unit="N.m.s/rad" start="0" min="0"/>
     <Float64 name="tauCoulomb" valueReference="80" description="Coulomb friction on the motor, smooth: torque -tauCoulomb tanh(x4 / coulombVelocity)" causality="parameter" variability="tunable" initial="exact" unit="N.m" start="0" min="0"/>
     <Float64 name="coulombVelocity" valueReference="81" description="velocity scale of the smooth Coulomb friction (the tanh reaches 76 % of tauCoulomb at this speed)" causality="parameter" variability="tunable" initial="exact" unit="rad/s" start="0.01" min="0"/>
-    <Float64 name="observerBandwidth" valueReference="82" description="bandwidth of the two joint-side observers of estimator 3: faster follows the lumped terms better and passes more encoder noise into the torque" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="120" min="0" max="600"/>
+    <Float64 name="observerBandwidth" valueReference="82" description="bandwidth of the two joint-side observers of estimator 3: faster follows the lumped terms better and passes more encoder noise into the torque" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="105" min="0" max="600"/>
     <Float64 name="tachometerNoise" valueReference="83" description="standard deviation of the tachometer noise per sample, used when useTachometers (0 = exact)" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="0.01" min="0"/>
     <Float64 name="angleNoise" valueReference="84" description="standard deviation of the angle measurements (2.77e-5 rad: the quantisation of a 16-bit encoder); only its ratio to tachometerNoise matters" causality="parameter" variability="fixed" initial="exact" unit="rad" start="0.0000277" min="0"/>
     <Float64 name="kMin" valueReference="85" description="lower physical bound of the joint stiffness: the identified kEstimate stays in [kMin, kMax]" causality="parameter" variability="fixed" initial="exact" unit="N.m/rad" start="5" min="0"/>
@@ -173,6 +173,10 @@
     <Float64 name="IEstimate" valueReference="95" description="identified link inertia (Ihat until identified, and with estimators 1, 2 or identifyInertias false)" causality="output" variability="continuous" initial="calculated" unit="kg.m2"/>
     <Float64 name="JEstimate" valueReference="96" description="identified rotor inertia (Jhat until identified, and with estimators 1, 2 or identifyInertias false)" causality="output" variability="continuous" initial="calculated" unit="kg.m2"/>
     <Boolean name="identifyInertias" valueReference="2006" description="identify the link and rotor inertias online in the band of the spring mode (with identifyStiffness, adaptive; estimator 3)" causality="parameter" variability="fixed" initial="exact" start="true"/>
+    <Float64 name="tauCoulombMax" valueReference="97" description="upper physical bound of the motor's Coulomb friction: the identified tauCoulombEstimate stays in [0, tauCoulombMax]" causality="parameter" variability="fixed" initial="exact" unit="N.m" start="0.2" min="0"/>
+    <Float64 name="coulombVelocityHat" valueReference="98" description="velocity scale of the controller's Coulomb model tauCoulombEstimate tanh(motor velocity / coulombVelocityHat)" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="0.01" min="0"/>
+    <Float64 name="tauCoulombEstimate" valueReference="99" description="identified Coulomb friction of the motor, compensated in the torque (0 until identified, and with estimators 1, 2, identifyFriction false or adaptive false)" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
+    <Boolean name="identifyFriction" valueReference="2007" description="identify the motor's Coulomb friction with the stiffness and compensate it (with identifyStiffness, adaptive; estimator 3)" causality="parameter" variability="fixed" initial="exact" start="true"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="0" dependencies=""/>
@@ -195,6 +199,7 @@
     <Output valueReference="90" dependencies=""/>
     <Output valueReference="95" dependencies=""/>
     <Output valueReference="96" dependencies=""/>
+    <Output valueReference="99" dependencies=""/>
     <InitialUnknown valueReference="0"/>
     <InitialUnknown valueReference="4"/>
     <InitialUnknown valueReference="5"/>
@@ -215,5 +220,6 @@
     <InitialUnknown valueReference="90"/>
     <InitialUnknown valueReference="95"/>
     <InitialUnknown valueReference="96"/>
+    <InitialUnknown valueReference="99"/>
   </ModelStructure>
 </fmiModelDescription>

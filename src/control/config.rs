@@ -157,6 +157,12 @@ pub struct ControllerConfig {
     /// Time (s) over which the reference starts from the measured link angle and blends into
     /// the trajectory (0 = start on the trajectory).
     pub startup_time: f64,
+    /// Identify the motor's Coulomb friction with k, and compensate it.
+    pub identify_friction: bool,
+    /// Upper bound of the identified Coulomb motor friction (N·m).
+    pub tau_coulomb_max: f64,
+    /// Velocity scale (rad/s) of the controller's Coulomb model tanh(q̇2/v̂c).
+    pub coulomb_velocity_hat: f64,
 }
 
 impl Default for ControllerConfig {
@@ -193,6 +199,9 @@ impl Default for ControllerConfig {
             i_max: d::I_MAX.default,
             j_min: d::J_MIN.default,
             j_max: d::J_MAX.default,
+            identify_friction: d::IDENTIFY_FRICTION.default,
+            tau_coulomb_max: d::TAU_COULOMB_MAX.default,
+            coulomb_velocity_hat: d::COULOMB_VELOCITY_HAT.default,
             startup_time: d::STARTUP_TIME.default,
         }
     }
@@ -234,6 +243,8 @@ impl ControllerConfig {
             (d::I_MAX, self.i_max),
             (d::J_MIN, self.j_min),
             (d::J_MAX, self.j_max),
+            (d::TAU_COULOMB_MAX, self.tau_coulomb_max),
+            (d::COULOMB_VELOCITY_HAT, self.coulomb_velocity_hat),
         ])?;
         for (lo, hi, what) in [
             (

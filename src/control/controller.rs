@@ -12,7 +12,7 @@ use super::joint_observer::{SideDesign, SideObserver};
 use super::lyapunov::{scaled_solution, unit_solution, Mat4};
 use super::reference::{advance_foh, companion_coefficients, reference_input};
 use super::state::ControllerState;
-use super::stiffness_id::StiffnessId;
+use super::stiffness_id::{FrictionDesign, StiffnessId};
 use super::trajectory::Trajectory;
 use super::MAX_RULES;
 
@@ -34,6 +34,9 @@ pub struct ControllerOutput {
     /// Link and rotor inertia estimates in use (kg·m²): identified with the encoder estimator,
     /// else Î, Ĵ.
     pub inertia_estimates: (f64, f64),
+    /// Coulomb friction estimate of the motor in use (N·m): identified with the encoder
+    /// estimator, else 0.
+    pub coulomb_estimate: f64,
 }
 
 /// Adaptive TS-fuzzy model-reference controller.
@@ -127,6 +130,11 @@ impl Controller {
             config.sample_period,
             (config.k_min, config.k_max),
             n.rotor_inertia,
+            FrictionDesign {
+                identify: config.identify_friction,
+                tc_max: config.tau_coulomb_max,
+                velocity: config.coulomb_velocity_hat,
+            },
         );
         let inertia_bounds = (config.i_min, config.i_max);
         let rotor_bounds = (config.j_min, config.j_max);
@@ -200,7 +208,10 @@ impl Controller {
             && config.i_max == c.i_max
             && config.j_min == c.j_min
             && config.j_max == c.j_max
-            && config.startup_time == c.startup_time;
+            && config.startup_time == c.startup_time
+            && config.identify_friction == c.identify_friction
+            && config.tau_coulomb_max == c.tau_coulomb_max
+            && config.coulomb_velocity_hat == c.coulomb_velocity_hat;
         if !same_design {
             return Err(
                 "only adaptive, gammaBar, sigma, normalized, uMax and disturbanceCompensation can change during a run"
@@ -406,13 +417,18 @@ impl Controller {
             // The slow part of the motor-side lumped term (friction, mostly) costs Ĵ·d2 of
             // torque; below the spring band, so the loop it closes around the rotor cannot reach
             // the spring mode (docs/formulation.md §7e).
+            // The identified friction, at the observed motor velocity, is compensated directly:
+            // the Coulomb part switches at a velocity reversal faster than the low-pass follows.
+            // The low-pass then carries only what is left of d2 (docs/formulation.md §7e).
+            let v2 = next.motor[1];
+            let friction = next.id.tau_c * self.identifier.coulomb_shape(v2);
             let a = self.motor_lowpass;
             next.motor_compensation = if st.started {
-                a * st.motor_compensation + (1.0 - a) * next.motor[2]
+                a * st.motor_compensation + (1.0 - a) * (next.motor[2] + friction / inertias.1)
             } else {
                 0.0
             };
-            u_free -= inertias.1 * next.motor_compensation;
+            u_free += friction - inertias.1 * next.motor_compensation;
         }
         let u_max = self.config.u_max;
         let u = u_free.clamp(-u_max, u_max);
@@ -445,6 +461,7 @@ impl Controller {
                 self.config.nominal.stiffness
             },
             inertia_estimates: inertias,
+            coulomb_estimate: next.id.tau_c,
         };
         let accepted = accept(&out, &next);
         if accepted {
@@ -540,6 +557,15 @@ impl Controller {
         }
     }
 
+    /// The motor's Coulomb friction estimate in use (0 when not identified).
+    pub fn coulomb_estimate(&self) -> f64 {
+        if self.config.estimator == Estimator::Encoders && self.state.started {
+            self.state.id.tau_c
+        } else {
+            0.0
+        }
+    }
+
     /// The link and rotor inertia estimates in use (the designer's Î, Ĵ when not identified).
     pub fn inertia_estimates(&self) -> (f64, f64) {
         self.inertias(&self.state)
@@ -584,8 +610,8 @@ impl Controller {
             .clamp(self.config.k_min, self.config.k_max);
         let delta = x[2] - x[0];
         let beta = (k * delta - n.mass * n.gravity * n.length * x[0].sin()) / n.link_inertia;
-        next.link = [x[0], x[1], -beta, 0.0, 0.0];
-        next.motor = [x[2], x[3], 0.0, 0.0, 0.0];
+        next.link = [x[0], x[1], -beta, 0.0, 0.0, 0.0];
+        next.motor = [x[2], x[3], 0.0, 0.0, 0.0, 0.0];
         next.id = self.identifier.start(k, x[2], delta, k * delta);
         let (i0, j0) = (
             n.link_inertia
@@ -649,6 +675,7 @@ impl Controller {
                 delta_mean,
                 st.u_prev,
                 x[2],
+                0.5 * (st.motor[1] + next.motor[1]),
             );
             if self.config.identify_inertias {
                 next.inertia = self.inertia_id.update(

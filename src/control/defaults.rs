@@ -62,7 +62,7 @@ pub const DISTURBANCE_COMPENSATION: Param<bool> = Param::new("disturbanceCompens
 pub const CONTROL_PERIOD: Param<f64> = Param::new("controlPeriod", 1e-3).above(0.0).at_most(2e-3);
 
 /// Bandwidth (rad/s) of the encoder estimator's two joint-side observers.
-pub const OBSERVER_BANDWIDTH: Param<f64> = Param::new("observerBandwidth", 120.0)
+pub const OBSERVER_BANDWIDTH: Param<f64> = Param::new("observerBandwidth", 105.0)
     .above(0.0)
     .at_most(600.0);
 /// Standard deviation (rad/s) of the tachometer noise per sample (0 = exact).
@@ -87,6 +87,12 @@ pub const USE_TACHOMETERS: Param<bool> = Param::new("useTachometers", false);
 pub const IDENTIFY_STIFFNESS: Param<bool> = Param::new("identifyStiffness", true);
 /// Identify the link and rotor inertias online in the spring band (with identifyStiffness).
 pub const IDENTIFY_INERTIAS: Param<bool> = Param::new("identifyInertias", true);
+/// Identify the motor's Coulomb friction with the stiffness, and compensate it.
+pub const IDENTIFY_FRICTION: Param<bool> = Param::new("identifyFriction", true);
+/// Upper physical bound (N·m) of the identified Coulomb motor friction.
+pub const TAU_COULOMB_MAX: Param<f64> = Param::new("tauCoulombMax", 0.2).above(0.0);
+/// Velocity scale (rad/s) of the controller's smooth Coulomb model tanh(q̇2/coulombVelocityHat).
+pub const COULOMB_VELOCITY_HAT: Param<f64> = Param::new("coulombVelocityHat", 0.01).above(0.0);
 /// Lower physical bound (kg·m²) of the identified link inertia (half the paper's 0.03).
 pub const I_MIN: Param<f64> = Param::new("IMin", 0.015).above(0.0);
 /// Upper physical bound (kg·m²) of the identified link inertia (twice the paper's 0.03).

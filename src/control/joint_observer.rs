@@ -17,7 +17,7 @@ use nalgebra::{SMatrix, SVector};
 use super::riccati::{discretize, kalman_gain};
 
 /// States per side: angle, velocity, lumped acceleration disturbance and its two rates.
-pub const N: usize = 5;
+pub const N: usize = 6;
 type Mat = SMatrix<f64, N, N>;
 
 /// Design inputs of one side.

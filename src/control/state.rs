@@ -3,7 +3,7 @@
 
 use super::inertia_id::{InertiaIdState, STATE_LEN as INERTIA_LEN};
 use super::joint_observer::N as SIDE;
-use super::stiffness_id::StiffnessIdState;
+use super::stiffness_id::{StiffnessIdState, STATE_LEN as ID_LEN};
 use super::MAX_RULES;
 
 /// Everything `Controller::step` changes: adaptive gains, reference-model state and the memory
@@ -82,7 +82,7 @@ impl ControllerState {
     /// q2_prev, the inertia identifier's filters, sums and estimates, the motor-side compensation, blend_offset, run_time,
     /// started (0 or 1).
     pub const LEN: usize =
-        4 * MAX_RULES + MAX_RULES + 4 + 2 + 6 + 2 + 2 * SIDE + 8 + 5 + INERTIA_LEN + 1 + 1;
+        4 * MAX_RULES + MAX_RULES + 4 + 2 + 6 + 2 + 2 * SIDE + ID_LEN + 5 + INERTIA_LEN + 1 + 1;
 
     /// Write the flat layout into `out[..LEN]`. Panics if `out.len() < LEN` (a caller bug).
     pub fn write_to(&self, out: &mut [f64]) {
@@ -102,9 +102,7 @@ impl ControllerState {
         put(self.r_prev);
         self.link.iter().for_each(|&v| put(v));
         self.motor.iter().for_each(|&v| put(v));
-        self.id.filters.iter().flatten().for_each(|&v| put(v));
-        put(self.id.k_hat);
-        put(self.id.p);
+        self.id.write(&mut put);
 
         put(self.beta_prev);
         put(self.delta_prev);
@@ -163,10 +161,7 @@ impl ControllerState {
         link.iter_mut().for_each(|v| *v = next());
         let mut motor = [0.0; SIDE];
         motor.iter_mut().for_each(|v| *v = next());
-        let mut id = StiffnessIdState::default();
-        id.filters.iter_mut().flatten().for_each(|v| *v = next());
-        id.k_hat = next();
-        id.p = next();
+        let id = StiffnessIdState::read(&mut next);
 
         let beta_prev = next();
         let delta_prev = next();

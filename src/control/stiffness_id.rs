@@ -7,11 +7,21 @@
 //!
 //! which is linear in k and holds whatever the link does (mass, gravity, link friction never
 //! enter it). Filtering every signal by F(s) = λ²/(s + λ)² gives F\[u\] − Ĵ s²F\[q2\] = k F\[δ\] + ε
-//! without differentiating a measurement (s²F is proper), where ε collects the friction and the
-//! rotor-inertia error, small and nearly uncorrelated with δ. The scalar k is then estimated by
-//! recursive least squares with exponential forgetting, a bounded covariance (no wind-up when the
-//! arm stands still) and projection onto the declared interval [kMin, kMax] — for a scalar the
-//! projection is the clip, which never increases the distance to a true k inside the interval.
+//! without differentiating a measurement (s²F is proper). The friction is part of the regression:
+//!
+//! ```text
+//! F[u] − Ĵ s²F[q2] = k F[δ] + τc F[σ(q̇2)] + ε,   σ(v) = tanh(v/v̂c)
+//! ```
+//!
+//! with q̇2 the motor observer's velocity and v̂c the controller's Coulomb velocity scale; ε
+//! collects the viscous friction (smooth, left to the low-passed lumped term of the motor side:
+//! its regressor, q̇2, is nearly collinear with σ over a half period) and the rotor-inertia error.
+//! θ = [k, τc] is estimated by recursive least squares with exponential forgetting, a covariance
+//! bounded per parameter (no wind-up when the arm stands still) and projection onto the declared
+//! box [kMin, kMax] × [0, tauCoulombMax] (the clip of each component). τc starts at 0 with a small
+//! covariance that the forgetting opens over the memory: until the arm has moved both ways, a
+//! Coulomb torque cannot be told from a stiffness error. Without friction identification the
+//! regression is in k alone.
 
 /// Design constants of the identifier, fixed at initialization.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -23,23 +33,73 @@ pub struct StiffnessId {
     lambda: f64,
     /// Forgetting factor per sample.
     forget: f64,
-    /// Covariance bound (N·m/rad)² per unit residual variance.
-    p_max: f64,
     k_min: f64,
     k_max: f64,
     rotor_inertia: f64,
+    /// Identify τc too (else the regression is in k alone).
+    friction: bool,
+    /// Upper bound of τc (the lower bound is 0).
+    tc_max: f64,
+    /// 1/v̂c of σ(v) = tanh(v/v̂c).
+    inv_vc: f64,
 }
 
-/// The identifier's memory: three filters, the estimate and its covariance.
+/// The friction part of the identifier's design: bounds and the Coulomb velocity scale.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrictionDesign {
+    /// Identify the motor's Coulomb friction with k.
+    pub identify: bool,
+    /// Largest Coulomb torque τc (N·m).
+    pub tc_max: f64,
+    /// Velocity scale v̂c of the smooth sign tanh(v/v̂c) (rad/s).
+    pub velocity: f64,
+}
+
+/// The identifier's memory: four filters, the estimates and their covariance.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct StiffnessIdState {
-    /// Filter states of q2, δ and u: [F x, sF x] each.
-    pub filters: [[f64; 2]; 3],
+    /// Filter states of q2, δ, u and σ(q̇2): [F x, sF x] each.
+    pub filters: [[f64; 2]; 4],
     /// Estimate k̂ (N·m/rad).
     pub k_hat: f64,
-    /// Covariance of k̂ (normalised).
-    pub p: f64,
+    /// Estimate of the motor's Coulomb friction τ̂c (N·m).
+    pub tau_c: f64,
+    /// Covariance of [k̂, τ̂c] (normalised): P11, P12, P22.
+    pub p: [f64; 3],
 }
+
+/// Words of [`StiffnessIdState`] in the controller's flat state.
+pub const STATE_LEN: usize = 8 + 1 + 1 + 3;
+
+impl StiffnessIdState {
+    /// Append the words in a fixed order.
+    pub fn write(&self, put: &mut impl FnMut(f64)) {
+        self.filters.iter().flatten().for_each(|&v| put(v));
+        put(self.k_hat);
+        put(self.tau_c);
+        self.p.iter().for_each(|&v| put(v));
+    }
+
+    /// Inverse of [`write`](Self::write).
+    pub fn read(next: &mut impl FnMut() -> f64) -> Self {
+        let mut s = Self::default();
+        s.filters.iter_mut().flatten().for_each(|v| *v = next());
+        s.k_hat = next();
+        s.tau_c = next();
+        s.p.iter_mut().for_each(|v| *v = next());
+        s
+    }
+
+    /// Every word finite.
+    pub fn is_finite(&self) -> bool {
+        self.filters.iter().flatten().all(|v| v.is_finite())
+            && self.k_hat.is_finite()
+            && self.tau_c.is_finite()
+            && self.p.iter().all(|v| v.is_finite())
+    }
+}
+
+
 
 impl StiffnessId {
     /// Filter bandwidth λ (rad/s), forgetting time constant (s), period h (s), bounds and the
@@ -50,6 +110,7 @@ impl StiffnessId {
         h: f64,
         (k_min, k_max): (f64, f64),
         rotor_inertia: f64,
+        friction: FrictionDesign,
     ) -> Self {
         // w1' = w2, w2' = λ²(x − w1) − 2λw2: a double pole at −λ. ZOH exact solution.
         let e = (-lambda * h).exp();
@@ -64,21 +125,39 @@ impl StiffnessId {
             b,
             lambda,
             forget: (-h / memory).exp(),
-            p_max: P_MAX,
             k_min,
             k_max,
             rotor_inertia,
+            friction: friction.identify,
+            tc_max: friction.tc_max,
+            inv_vc: 1.0 / friction.velocity,
         }
+    }
+
+    /// σ(v) = tanh(v/v̂c), the shape of the Coulomb friction.
+    #[inline]
+    pub fn coulomb_shape(&self, v: f64) -> f64 {
+        (v * self.inv_vc).tanh()
     }
 
     /// The state at the first sample of a run: filters at rest at the measured values (so a
     /// standing start is no transient), k̂ = the designer's k̂, covariance at its bound.
     pub fn start(&self, k_hat: f64, q2: f64, delta: f64, u: f64) -> StiffnessIdState {
+        let [pk, pc] = self.p_bounds();
         StiffnessIdState {
-            filters: [[q2, 0.0], [delta, 0.0], [u, 0.0]],
+            filters: [[q2, 0.0], [delta, 0.0], [u, 0.0], [0.0, 0.0]],
             k_hat: k_hat.clamp(self.k_min, self.k_max),
-            p: self.p_max,
+            tau_c: 0.0,
+            p: [pk, 0.0, COULOMB_PRIOR * pc],
         }
+    }
+
+    /// Per-parameter covariance bounds: P_MAX for k; for τc, P_MAX scaled by the squared ratio
+    /// of the typical regressors (δ ≈ 0.03 rad against σ ≈ 1), so that the same excitation can
+    /// move either; 0 when the friction is not identified.
+    fn p_bounds(&self) -> [f64; 2] {
+        let f = if self.friction { 1.0 } else { 0.0 };
+        [P_MAX, f * P_MAX * DELTA_SCALE * DELTA_SCALE]
     }
 
     #[inline]
@@ -89,8 +168,8 @@ impl StiffnessId {
         ]
     }
 
-    /// One sample: the interval means of q2 and δ, the torque u held over the interval, and the
-    /// values of q2 at the sample (for s²F q2). Returns the updated state.
+    /// One sample: the interval means of q2, δ and of the motor velocity, the torque u held over
+    /// the interval, and the value of q2 at the sample (for s²F q2). Returns the updated state.
     #[inline]
     pub fn update(
         &self,
@@ -99,21 +178,39 @@ impl StiffnessId {
         delta_mean: f64,
         u_held: f64,
         q2_now: f64,
+        v2_mean: f64,
     ) -> StiffnessIdState {
         let fq = self.filter(&s.filters[0], q2_mean);
         let fd = self.filter(&s.filters[1], delta_mean);
         let fu = self.filter(&s.filters[2], u_held);
+        let fs = self.filter(&s.filters[3], self.coulomb_shape(v2_mean));
         let l = self.lambda;
         let q2_dd = l * l * (q2_now - fq[0]) - 2.0 * l * fq[1];
         let y = fu[0] - self.rotor_inertia * q2_dd;
-        let phi = fd[0];
-        let denom = self.forget + phi * phi * s.p;
-        let g = s.p * phi / denom;
-        let k_hat = (s.k_hat + g * (y - phi * s.k_hat)).clamp(self.k_min, self.k_max);
-        let p = ((s.p - g * phi * s.p) / self.forget).min(self.p_max);
+        let phi = [fd[0], fs[0]];
+        let [p11, p12, p22] = s.p;
+        let pphi = [p11 * phi[0] + p12 * phi[1], p12 * phi[0] + p22 * phi[1]];
+        let denom = self.forget + phi[0] * pphi[0] + phi[1] * pphi[1];
+        let err = y - (phi[0] * s.k_hat + phi[1] * s.tau_c);
+        let k_hat = (s.k_hat + pphi[0] / denom * err).clamp(self.k_min, self.k_max);
+        let tau_c = (s.tau_c + pphi[1] / denom * err).clamp(0.0, self.tc_max);
+        // P⁺ = (P − PφφᵀP/denom)/λ, each diagonal bounded (its row and column scaled with it,
+        // so P stays positive semi-definite).
+        let mut p = [
+            (p11 - pphi[0] * pphi[0] / denom) / self.forget,
+            (p12 - pphi[0] * pphi[1] / denom) / self.forget,
+            (p22 - pphi[1] * pphi[1] / denom) / self.forget,
+        ];
+        let [b1, b2] = self.p_bounds();
+        let s1 = if p[0] > b1 { (b1 / p[0]).sqrt() } else { 1.0 };
+        let s2 = if p[2] > b2 { (b2 / p[2]).sqrt() } else { 1.0 };
+        p[0] *= s1 * s1;
+        p[1] *= s1 * s2;
+        p[2] *= s2 * s2;
         StiffnessIdState {
-            filters: [fq, fd, fu],
+            filters: [fq, fd, fu, fs],
             k_hat,
+            tau_c,
             p,
         }
     }
@@ -123,9 +220,22 @@ impl StiffnessId {
 /// by the whole residual; without excitation the estimate stays where it is.
 const P_MAX: f64 = 1e4;
 
+/// Typical spring deflection (rad) in the scaling of the friction's covariance bounds.
+const DELTA_SCALE: f64 = 0.03;
+
+/// τc's starting covariance as a fraction of its bound: the forgetting opens it over about
+/// ln(1/COULOMB_PRIOR) memories (two with the default 2 s memory: 9 s).
+const COULOMB_PRIOR: f64 = 0.01;
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    const NO_FRICTION: FrictionDesign = FrictionDesign {
+        identify: false,
+        tc_max: 0.2,
+        velocity: 0.01,
+    };
 
     /// A rotor driven by a rich torque against a known link motion: k̂ converges to the true k
     /// from either end of the interval (an independent simulation of the motor equation).
@@ -133,7 +243,7 @@ mod tests {
     fn converges_to_the_true_stiffness() {
         for (k, start) in [(14.0, 28.0), (56.0, 28.0), (31.0, 60.0), (31.0, 16.0)] {
             let (j, h) = (0.004, 1e-3);
-            let id = StiffnessId::new(20.0, 2.0, h, (5.0, 120.0), j);
+            let id = StiffnessId::new(20.0, 2.0, h, (5.0, 120.0), j, NO_FRICTION);
             let q1 = |t: f64| 0.5 * (t).sin();
             // motor angle chosen, torque from the motor equation (exact second derivative)
             let q2 = |t: f64| q1(t) + 0.04 * (t).sin() + 0.01 * (9.0 * t).sin();
@@ -146,7 +256,7 @@ mod tests {
                 let u = j * q2dd(tm) + k * (q2(tm) - q1(tm));
                 let qm = 0.5 * (q2(t) + q2(t1));
                 let dm = 0.5 * (q2(t) - q1(t) + q2(t1) - q1(t1));
-                s = id.update(&s, qm, dm, u, q2(t1));
+                s = id.update(&s, qm, dm, u, q2(t1), 0.0);
                 t = t1;
             }
             assert!(

@@ -3,7 +3,7 @@
 
 use super::declarations::{
     ControllerOutputVars, ControllerParameterVars, EstimatorOutputVars, EstimatorVars,
-    IdentificationOutputVars, InertiaIdVars, RobustVars, ESTIMATOR, FUZZY_MODEL, GAIN_ROWS,
+    FrictionIdVars, IdentificationOutputVars, InertiaIdVars, RobustVars, ESTIMATOR, FUZZY_MODEL, GAIN_ROWS,
 };
 use crate::control::{
     Controller, ControllerConfig, ControllerOutput, ControllerState, Estimator, FuzzyModel,
@@ -28,6 +28,8 @@ pub struct ControllerVars {
     pub identified: IdentificationOutputVars,
     /// The inertia identification's bounds, switch and estimates.
     pub inertias: InertiaIdVars,
+    /// The Coulomb friction identification's bound, model, switch and estimate.
+    pub friction: FrictionIdVars,
 }
 
 /// The configuration from the parameters; `period` is the model's control period.
@@ -82,6 +84,9 @@ pub fn read_config(
         j_min: v.real(c.inertias.j_min),
         j_max: v.real(c.inertias.j_max),
         startup_time: v.real(rb.startup_time),
+        identify_friction: v.boolean(c.friction.identify),
+        tau_coulomb_max: v.real(c.friction.tc_max),
+        coulomb_velocity_hat: v.real(c.friction.velocity),
     };
     config.validate()?;
     Ok(config)
@@ -111,13 +116,14 @@ pub fn state_is_finite(s: &ControllerState) -> bool {
         & all_finite(&s.xi)
         & all_finite(&s.link)
         & all_finite(&s.motor)
+        & all_finite(&s.id.p)
         & all_finite(&[
             s.x2_prev,
             s.z3_prev,
             s.u_prev,
             s.r_prev,
             s.id.k_hat,
-            s.id.p,
+            s.id.tau_c,
             s.inertia.kappa,
             s.inertia.j_hat,
             s.motor_compensation,
@@ -134,6 +140,7 @@ pub fn output_is_finite(out: &ControllerOutput) -> bool {
         out.k_estimate,
         out.inertia_estimates.0,
         out.inertia_estimates.1,
+        out.coulomb_estimate,
     ]) & all_finite(&out.z)
 }
 
@@ -165,6 +172,7 @@ pub fn write_outputs(
     v.set_real(c.identified.k_estimate, out.k_estimate);
     v.set_real(c.inertias.i_estimate, out.inertia_estimates.0);
     v.set_real(c.inertias.j_estimate, out.inertia_estimates.1);
+    v.set_real(c.friction.tc_estimate, out.coulomb_estimate);
 }
 
 /// Outputs before the first sample: zero torque, the gains, and the reference model and
@@ -185,6 +193,7 @@ pub fn initial_output(
         f_hat: 0.0,
         k_estimate: c.stiffness_estimate(),
         inertia_estimates: c.inertia_estimates(),
+        coulomb_estimate: c.coulomb_estimate(),
     };
     (s, out)
 }

@@ -396,6 +396,21 @@ declare_block! {
 }
 
 declare_block! {
+    /// The motor's Coulomb friction, identified with the stiffness (estimator 3): bound, model and
+    /// estimate.
+    pub struct FrictionIdVars, FrictionIdDecls = FRICTION_IDENTIFICATION {
+        tc_max: RealVar = [Decl::real_param(ctl::TAU_COULOMB_MAX, 0).unit("N.m")
+            .doc("upper physical bound of the motor's Coulomb friction: the identified tauCoulombEstimate stays in [0, tauCoulombMax]")],
+        velocity: RealVar = [Decl::real_param(ctl::COULOMB_VELOCITY_HAT, 1).unit("rad/s")
+            .doc("velocity scale of the controller's Coulomb model tauCoulombEstimate tanh(motor velocity / coulombVelocityHat)")],
+        tc_estimate: RealVar = [Decl::output("tauCoulombEstimate", 2).unit("N.m")
+            .doc("identified Coulomb friction of the motor, compensated in the torque (0 until identified, and with estimators 1, 2, identifyFriction false or adaptive false)")],
+        identify: BoolVar = [Decl::bool_param(ctl::IDENTIFY_FRICTION, 0)
+            .doc("identify the motor's Coulomb friction with the stiffness and compensate it (with identifyStiffness, adaptive; estimator 3)")],
+    }
+}
+
+declare_block! {
     /// What the controller identified.
     pub struct IdentificationOutputVars, IdentificationOutputDecls = IDENTIFICATION_OUTPUTS {
         k_estimate: RealVar = [Decl::output("kEstimate", 0).unit("N.m/rad")
@@ -473,6 +488,7 @@ declare_model! {
         robust: RobustVars = at(54, 0, 4),
         identified: IdentificationOutputVars = at(62, 0, 0),
         inertias: InertiaIdVars = at(63, 0, 6),
+        friction_id: FrictionIdVars = at(69, 0, 7),
     }
 }
 
@@ -496,6 +512,7 @@ declare_model! {
         robust: RobustVars = at(82, 0, 4),
         identified: IdentificationOutputVars = at(90, 0, 0),
         inertias: InertiaIdVars = at(91, 0, 6),
+        friction_id: FrictionIdVars = at(97, 0, 7),
     }
 }
 

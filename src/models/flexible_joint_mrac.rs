@@ -108,6 +108,7 @@ impl FlexibleJointMracModel {
                 robust: vars.robust,
                 identified: vars.identified,
                 inertias: vars.inertias,
+                friction: vars.friction_id,
             },
             vars,
             running: None,

@@ -56,6 +56,7 @@ impl TsFuzzyMracModel {
                 robust: vars.robust,
                 identified: vars.identified,
                 inertias: vars.inertias,
+                friction: vars.friction_id,
             },
             vars,
             running: None,

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="TsFuzzyMrac" instantiationToken="{461c1eb2-6bd3-e283-705e-e1f88146f1e8}" description="Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data at controlPeriod: one sample per period, longer steps refused, shorter steps hold the torque" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="TsFuzzyMrac" instantiationToken="{1b8e0523-6d0a-f08d-5444-735a3f348d79}" description="Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data at controlPeriod: one sample per period, longer steps refused, shorter steps hold the torque" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
   <ScheduledExecution modelIdentifier="TsFuzzyMrac" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -113,7 +113,7 @@
     </Float64>
     <Float64 name="fHat" valueReference="52" description="ESO estimate of the lumped disturbance in the link jerk's derivative (0 with differences)" causality="output" variability="discrete" clocks="4000" initial="calculated" unit="rad/s4"/>
     <Float64 name="controlPeriod" valueReference="53" description="sample period the controller is designed for; a communication step longer than it is refused, shorter steps hold the torque between samples" causality="parameter" variability="fixed" initial="exact" unit="s" start="0.001" min="0" max="0.002"/>
-    <Float64 name="observerBandwidth" valueReference="54" description="bandwidth of the two joint-side observers of estimator 3: faster follows the lumped terms better and passes more encoder noise into the torque" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="120" min="0" max="600"/>
+    <Float64 name="observerBandwidth" valueReference="54" description="bandwidth of the two joint-side observers of estimator 3: faster follows the lumped terms better and passes more encoder noise into the torque" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="105" min="0" max="600"/>
     <Float64 name="tachometerNoise" valueReference="55" description="standard deviation of the tachometer noise per sample, used when useTachometers (0 = exact)" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="0.01" min="0"/>
     <Float64 name="angleNoise" valueReference="56" description="standard deviation of the angle measurements (2.77e-5 rad: the quantisation of a 16-bit encoder); only its ratio to tachometerNoise matters" causality="parameter" variability="fixed" initial="exact" unit="rad" start="0.0000277" min="0"/>
     <Float64 name="kMin" valueReference="57" description="lower physical bound of the joint stiffness: the identified kEstimate stays in [kMin, kMax]" causality="parameter" variability="fixed" initial="exact" unit="N.m/rad" start="5" min="0"/>
@@ -131,6 +131,10 @@
     <Float64 name="IEstimate" valueReference="67" description="identified link inertia (Ihat until identified, and with estimators 1, 2 or identifyInertias false)" causality="output" variability="discrete" clocks="4000" initial="calculated" unit="kg.m2"/>
     <Float64 name="JEstimate" valueReference="68" description="identified rotor inertia (Jhat until identified, and with estimators 1, 2 or identifyInertias false)" causality="output" variability="discrete" clocks="4000" initial="calculated" unit="kg.m2"/>
     <Boolean name="identifyInertias" valueReference="2006" description="identify the link and rotor inertias online in the band of the spring mode (with identifyStiffness, adaptive; estimator 3)" causality="parameter" variability="fixed" initial="exact" start="true"/>
+    <Float64 name="tauCoulombMax" valueReference="69" description="upper physical bound of the motor's Coulomb friction: the identified tauCoulombEstimate stays in [0, tauCoulombMax]" causality="parameter" variability="fixed" initial="exact" unit="N.m" start="0.2" min="0"/>
+    <Float64 name="coulombVelocityHat" valueReference="70" description="velocity scale of the controller's Coulomb model tauCoulombEstimate tanh(motor velocity / coulombVelocityHat)" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="0.01" min="0"/>
+    <Float64 name="tauCoulombEstimate" valueReference="71" description="identified Coulomb friction of the motor, compensated in the torque (0 until identified, and with estimators 1, 2, identifyFriction false or adaptive false)" causality="output" variability="discrete" clocks="4000" initial="calculated" unit="N.m"/>
+    <Boolean name="identifyFriction" valueReference="2007" description="identify the motor's Coulomb friction with the stiffness and compensate it (with identifyStiffness, adaptive; estimator 3)" causality="parameter" variability="fixed" initial="exact" start="true"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="9" dependencies=""/>
@@ -144,5 +148,6 @@
     <Output valueReference="62" dependencies=""/>
     <Output valueReference="67" dependencies=""/>
     <Output valueReference="68" dependencies=""/>
+    <Output valueReference="71" dependencies=""/>
   </ModelStructure>
 </fmiModelDescription>
