@@ -17,8 +17,8 @@ use tsfuzzy_fmu::fmi2::model_description;
 use tsfuzzy_fmu::fmi2::types::Status;
 use tsfuzzy_fmu::models::declarations::{
     ControllerInputVars, ControllerOutputVars, ControllerParameterVars, EstimatorOutputVars,
-    EstimatorVars, FrictionIdVars, IdentificationOutputVars, InertiaIdVars, RobustVars, SamplePeriodVars,
-    TS_FUZZY_MRAC, UNITS,
+    EstimatorVars, FrictionIdVars, IdentificationOutputVars, InertiaIdVars, RobustVars,
+    SamplePeriodVars, TS_FUZZY_MRAC, UNITS,
 };
 use tsfuzzy_fmu::models::documentation;
 use tsfuzzy_fmu::models::ts_fuzzy_mrac::TsFuzzyMracModel;

@@ -99,8 +99,6 @@ impl StiffnessIdState {
     }
 }
 
-
-
 impl StiffnessId {
     /// Filter bandwidth λ (rad/s), forgetting time constant (s), period h (s), bounds and the
     /// nominal rotor inertia Ĵ.

@@ -3,7 +3,8 @@
 
 use super::declarations::{
     ControllerOutputVars, ControllerParameterVars, EstimatorOutputVars, EstimatorVars,
-    FrictionIdVars, IdentificationOutputVars, InertiaIdVars, RobustVars, ESTIMATOR, FUZZY_MODEL, GAIN_ROWS,
+    FrictionIdVars, IdentificationOutputVars, InertiaIdVars, RobustVars, ESTIMATOR, FUZZY_MODEL,
+    GAIN_ROWS,
 };
 use crate::control::{
     Controller, ControllerConfig, ControllerOutput, ControllerState, Estimator, FuzzyModel,
