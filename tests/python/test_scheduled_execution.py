@@ -151,7 +151,7 @@ def test_scheduled_controller_reproduces_the_cosimulation(tmp_path, model):
     ref = cosim.run_two_fmu(FMU_DIR / "FlexibleJoint.fmu", FMU_DIR / "TsFuzzyMrac.fmu", stop,
                             controller_start={"fuzzyModel": model},
                             plant_start={"x0[1]": 0.0, "x0[3]": 0.0}, record_gains=False)
-    assert np.ptp(ref["x1"]) > 0.5
+    assert np.ptp(ref["x1"]) > 0.45  # the arm follows 0.5 sin t over 2 s: it moves
     for i in range(4):
         assert np.array_equal(xs[:, i], ref[f"x{i + 1}"]), i
     assert np.array_equal(us, ref["u"])

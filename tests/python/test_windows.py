@@ -56,17 +56,23 @@ TOL_OF = {("FlexibleJointMrac", "xm[4]"): 3e-11}
 # states (gains up to ~observerBandwidth^4) on the measured angles: in the closed loop the same
 # last-bit differences of sin/cos reach the estimated jerk and the lumped terms at up to 5e-12 of
 # their scale (measured 1.0e-11 / 1.91 for x[4], 4.6e-11 / 15.8 for zHat[3]).
-TOL_OF.update({("FlexibleJointMrac", n): 1e-11
+# With four extended states (gains up to ~observerBandwidth^5) and the Coulomb model's tanh, itself
+# a C-library function that differs in the last bit between the platforms, the run-level metrics
+# reach 4.4e-11 of their scale (rmsErrorLate: 1.6e-15 of 3.6e-5).
+TOL_OF.update({("FlexibleJointMrac", n): 1e-10
                for n in ("x[4]", "y[4]", "u", "zHat[3]", "zHat[4]", "fHat", "rmsError", "rmsErrorLate",
-                         "maxAbsError", "peakTorque", "torqueChangeStd")})
+                         "maxAbsError", "peakTorque", "torqueChangeStd", "IEstimate", "JEstimate",
+                         "kEstimate", "tauCoulombEstimate")})
 # The controller alone replays the closed loop's states from the 10 ms rows of its _in.csv,
 # linearly interpolated: the motor angle it is fed was not caused by the torque it computes, so
 # its stiffness identifier runs to the projection bound kMax and its internal loop (u -> motor
 # observer, identifier -> gains -> u) carries the platform's last-bit differences of sin/exp up to
 # 8e-8 of an output's scale (zHat[4]; kEstimate 1.5e-9). The closed loop above, where the data are
-# consistent, stays at 5e-12.
+# consistent, stays at 5e-12. The identified inertias and Coulomb torque of the replay: 9.4e-13 of
+# 0.06 and 4.7e-11 of 0.2 (tanh and exp of the two C libraries).
 TOL_OF.update({("TsFuzzyMrac", n): 1e-6
-               for n in ("u", "xm[4]", "V", "zHat[2]", "zHat[3]", "zHat[4]", "fHat", "kEstimate")
+               for n in ("u", "xm[4]", "V", "zHat[2]", "zHat[3]", "zHat[4]", "fHat", "kEstimate",
+                         "IEstimate", "JEstimate", "tauCoulombEstimate")
                + tuple(f"K[{j},{i}]" for j in (1, 2, 3) for i in (1, 2, 3, 4))
                + tuple(f"Lg[{j}]" for j in (1, 2, 3))})
 FOLDERS = {"2.0": ("linux64", "win64"), "3.0": ("x86_64-linux", "x86_64-windows")}
