@@ -13,6 +13,8 @@
 //! `oracleI`/`oracleJ` tell only the adaptive run the true I or J. `Ihat=`, `Jhat=`, `Mhat=` set the
 //! controller's nominal values. `PROBE_DUMP=FILE`
 //! writes every sample, `PROBE_VERBOSE=1` prints the estimates once a second (`=N`: every N samples; 1 counts as 1000).
+//! `noiid` turns the inertia identification off; `lcounts=`, `mcounts=` set the encoders' counts
+//! per turn (0: exact). `reg` prints the maximum |x1| after 5 s too.
 use tsfuzzy_fmu::control::{Controller, ControllerConfig, FuzzyModel, Trajectory};
 use tsfuzzy_fmu::plant::sensor::{SensorConfig, Sensors, VelocitySensor};
 use tsfuzzy_fmu::plant::{advance, FlexibleJointParams};
@@ -22,6 +24,7 @@ const H: f64 = 1e-3;
 struct Metrics {
     rms: f64,
     rms_late: f64,
+    max_late: f64,
     peak_u: f64,
     du_std: f64,
     lost: bool,
@@ -39,7 +42,7 @@ fn run(
     let mut sens = Sensors::new(s);
     let mut x = [q0, 0.0, p.rest_motor_angle(q0), 0.0];
     let n = (t_end / H).round() as usize;
-    let (mut ss, mut ssl, mut nl, mut peak) = (0.0, 0.0, 0usize, 0.0f64);
+    let (mut ss, mut ssl, mut nl, mut peak, mut maxl) = (0.0, 0.0, 0usize, 0.0f64, 0.0f64);
     let (mut du1, mut du2, mut ndu, mut u_prev) = (0.0, 0.0, 0usize, None::<f64>);
     let mut lost = false;
     let mut dump = std::env::var("PROBE_DUMP")
@@ -68,6 +71,7 @@ fn run(
         if t >= 5.0 {
             ssl += e * e;
             nl += 1;
+            maxl = maxl.max(e.abs());
         }
         peak = peak.max(out.u.abs());
         if let Some(up) = u_prev {
@@ -106,6 +110,7 @@ fn run(
     Metrics {
         rms: (ss / n as f64).sqrt() + inf,
         rms_late: (ssl / nl.max(1) as f64).sqrt() + inf,
+        max_late: maxl + inf,
         peak_u: peak,
         du_std: (du2 / ndu.max(1) as f64 - mean * mean).max(0.0).sqrt(),
         lost,
@@ -121,6 +126,9 @@ fn main() {
     }
     if has("noid") {
         cfg.identify_stiffness = false;
+    }
+    if has("noiid") {
+        cfg.identify_inertias = false;
     }
     if has("nofric") {
         cfg.identify_friction = false;
@@ -201,6 +209,15 @@ fn main() {
             seed: 1,
         }
     };
+    let mut sensors = sensors;
+    for a in &args {
+        if let Some(v) = a.strip_prefix("lcounts=") {
+            sensors.link_counts = v.parse().unwrap();
+        }
+        if let Some(v) = a.strip_prefix("mcounts=") {
+            sensors.motor_counts = v.parse().unwrap();
+        }
+    }
     let ks: Vec<f64> = args
         .iter()
         .filter_map(|a| a.strip_prefix("k="))
@@ -286,8 +303,8 @@ fn main() {
             10.0,
         );
         println!(
-            "regulation from pi/6: peak_u {:.3} rms {:.3e} late {:.3e}",
-            m.peak_u, m.rms, m.rms_late
+            "regulation from pi/6: peak_u {:.3} rms {:.3e} late {:.3e} max after 5 s {:.3e}",
+            m.peak_u, m.rms, m.rms_late, m.max_late
         );
     }
 }

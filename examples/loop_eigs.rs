@@ -3,7 +3,10 @@
 //! Jacobian of the one-sample map (plant state + the controller's dynamic memory) by central
 //! differences, and its eigenvalues. Prints the spectral radius and the slowest-decaying modes.
 //!
-//! `cargo run --release --example loop_eigs -- [I=..] [J=..] [k=..] [khat=..] [lfm] [eso]`
+//! `cargo run --release --example loop_eigs -- [I=..] [J=..] [k=..] [khat=..] [wo=..] [w0=..] [lfm]
+//! [eso] [tachexact] [g1=..] [g2=..]`: `g1`, `g2` scale the increments the controller sees of the
+//! link and motor encoders (gain margins per channel: a quantiser acts like a gain in [0, 4/π]);
+//! `tachexact` has the controller trust exact tachometers.
 use nalgebra::DMatrix;
 use tsfuzzy_fmu::control::{Controller, ControllerConfig, ControllerState, Estimator, FuzzyModel};
 use tsfuzzy_fmu::plant::{advance, FlexibleJointParams};
@@ -29,6 +32,10 @@ fn main() {
     if args.iter().any(|a| a == "eso") {
         cfg.estimator = Estimator::Eso;
     }
+    if args.iter().any(|a| a == "tachexact") {
+        cfg.use_tachometers = true;
+        cfg.tachometer_noise = 0.0;
+    }
     if let Some(v) = get("khat=") {
         cfg.nominal.stiffness = v;
     }
@@ -51,6 +58,9 @@ fn main() {
     if let Some(v) = get("k=") {
         p.stiffness = v;
     }
+    // Incremental gains on the two encoders (a quantizer's describing function is such a gain).
+    let g1 = get("g1=").unwrap_or(1.0);
+    let g2 = get("g2=").unwrap_or(1.0);
     let mut ctl = Controller::new(cfg).expect("config");
     let qd = [0.0; 5];
     let mut x = [0.0; 4];
@@ -72,14 +82,17 @@ fn main() {
     }
     let up = xi0 + 6;
     dyn_idx.extend([up, up + 1]); // u_prev, r_prev
-    let side = tsfuzzy_fmu::control::joint_observer::N;
-    dyn_idx.extend(up + 2..up + 2 + 2 * side); // link, motor
-    let after = up + 2 + 2 * side + tsfuzzy_fmu::control::stiffness_id::STATE_LEN;
-    // beta, delta, q2 prev; the inertia identifier is off (fixed gains); then the motor-side
-    // compensation
-    dyn_idx.extend([after, after + 1, after + 2]);
-    let comp = after + 3 + tsfuzzy_fmu::control::inertia_id::STATE_LEN;
-    dyn_idx.push(comp);
+                                  // The joint observers' memory only with the encoder estimator (the others leave it still).
+    if cfg.estimator == Estimator::Encoders {
+        let side = tsfuzzy_fmu::control::joint_observer::N;
+        dyn_idx.extend(up + 2..up + 2 + 2 * side); // link, motor
+        let after = up + 2 + 2 * side + tsfuzzy_fmu::control::stiffness_id::STATE_LEN;
+        // beta, delta, q2 prev; the inertia identifier is off (fixed gains); then the motor-side
+        // compensation
+        dyn_idx.extend([after, after + 1, after + 2]);
+        let comp = after + 3 + tsfuzzy_fmu::control::inertia_id::STATE_LEN;
+        dyn_idx.push(comp);
+    }
     let n = 4 + dyn_idx.len();
     let map = |v: &[f64]| -> Vec<f64> {
         let mut b = buf.clone();
@@ -89,7 +102,8 @@ fn main() {
         let mut c = ctl.clone();
         c.state = ControllerState::read_from(&b).expect("state");
         let xs = [v[0], v[1], v[2], v[3]];
-        let out = c.step(&xs, &qd, H);
+        let ys = [g1 * v[0], v[1], g2 * v[2], v[3]];
+        let out = c.step(&ys, &qd, H);
         let xn = advance(&p, 0.0, &xs, out.u, H, 1e-3);
         c.state.write_to(&mut b);
         let mut r = xn.to_vec();
