@@ -89,14 +89,6 @@ impl StiffnessIdState {
         s.p.iter_mut().for_each(|v| *v = next());
         s
     }
-
-    /// Every word finite.
-    pub fn is_finite(&self) -> bool {
-        self.filters.iter().flatten().all(|v| v.is_finite())
-            && self.k_hat.is_finite()
-            && self.tau_c.is_finite()
-            && self.p.iter().all(|v| v.is_finite())
-    }
 }
 
 impl StiffnessId {
