@@ -6,31 +6,8 @@ use std::path::PathBuf;
 use std::process::Command;
 use tsfuzzy_fmu::control::ts_model::parse;
 
-const GOOD: &str = r#"name = "Pendulum"
-order = 2
-premise = "q"
-u_max = 2.0
-period = 1e-3
-estimator_bandwidth = 100.0
-
-[reference]
-omega0 = 20.0
-pattern = "binomial"
-
-[adaptation]
-gamma_bar = 10.0
-sigma = 0.1
-
-[[rule]]
-a = [-9.8, -0.1]
-b = 4.0
-membership = { type = "trapezoidal", parameters = [-inf, -inf, -1.0, 1.0] }
-
-[[rule]]
-a = [9.8, -0.1]
-b = 4.0
-membership = { type = "gaussian", parameters = [2.0, 0.8] }
-"#;
+/// A model file both checkers accept (shared with the unit tests of `control::ts_model`).
+const GOOD: &str = include_str!("data/ts_model_good.toml");
 
 /// (edit of GOOD: replace `from` by `to`, and what to expect: None = accepted, Some(key)).
 const CASES: &[(&str, &str, Option<&str>)] = &[

@@ -720,32 +720,8 @@ fn check_design(m: &Table, model: &mut TsModel) -> Result<(), ModelFileError> {
 mod tests {
     use super::*;
 
-    const GOOD: &str = r#"
-name = "Pendulum"
-order = 2
-premise = "q"
-u_max = 2.0
-period = 1e-3
-estimator_bandwidth = 100.0
-
-[reference]
-omega0 = 20.0
-pattern = "binomial"
-
-[adaptation]
-gamma_bar = 10.0
-sigma = 0.1
-
-[[rule]]
-a = [-9.8, -0.1]
-b = 4.0
-membership = { type = "trapezoidal", parameters = [-inf, -inf, -1.0, 1.0] }
-
-[[rule]]
-a = [9.8, -0.1]
-b = 4.0
-membership = { type = "gaussian", parameters = [2.0, 0.8] }
-"#;
+    /// A model file the checker accepts (shared with tests/ts_model_file.rs).
+    const GOOD: &str = include_str!("../../tests/data/ts_model_good.toml");
 
     #[test]
     fn the_good_file_is_read() {
