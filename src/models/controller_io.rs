@@ -211,6 +211,48 @@ pub fn check_state_len(buf: &[f64], expected: usize, what: &str) -> Result<(), S
     }
 }
 
+/// Communication points within this fraction of the period of a grid instant are on it.
+pub const GRID_TOLERANCE: f64 = 1e-9;
+
+/// The sample schedule of the sampled-data controller FMUs, one contract for `TsFuzzyMrac` and
+/// the generated controllers: the samples fall on the grid start_time + n·period, and the step
+/// from t samples when t has reached the next grid instant (sample `next_sample`, within
+/// [`GRID_TOLERANCE`]·period). `Ok(true)`: sample now; `Ok(false)`: between samples (the output
+/// is held); `Err`: the step h is longer than the period and would skip samples (the start of
+/// the refusal's message).
+#[inline]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(t < due)`: the comparison the contract states
+pub fn sample_due(
+    t: f64,
+    h: f64,
+    period: f64,
+    start_time: f64,
+    next_sample: u64,
+) -> Result<bool, String> {
+    let tol = GRID_TOLERANCE * period;
+    if h > period + tol {
+        return Err(format!(
+            "communication step {h} s is longer than controlPeriod = {period} s: the controller samples once per period and would skip samples; step at most {period} s"
+        ));
+    }
+    let due = start_time + next_sample as f64 * period;
+    Ok(!(t < due - tol))
+}
+
+/// The index of the next sample after the sample at t was taken. A late sample (communication
+/// points off the grid) moves the grid on, never back: one sample per step at most, whatever
+/// history a restored state carries.
+#[inline]
+pub fn next_sample_after(t: f64, period: f64, start_time: f64, next_sample: u64) -> u64 {
+    // `as u64` truncates toward zero and saturates, so it takes the floor of the values it
+    // keeps; a negative one becomes 0 either way: no floor call needed.
+    let behind = (t - start_time) / period + GRID_TOLERANCE;
+    // (Saturating: a restored start time far in the past makes `behind` huge.)
+    next_sample
+        .saturating_add(1)
+        .max((behind as u64).saturating_add(1))
+}
+
 /// A saved sample counter: a whole number a run can have reached.
 pub fn sample_counter(word: f64, what: &str) -> Result<u64, String> {
     if (0.0..9.0e15).contains(&word) && word.fract() == 0.0 {

@@ -14,9 +14,6 @@ use crate::control::{Controller, ControllerState};
 use crate::engine::model::{Model, StepError};
 use crate::engine::values::Values;
 
-/// Communication points within this fraction of the period of a grid instant are on it.
-const GRID_TOLERANCE: f64 = 1e-9;
-
 #[derive(Clone)]
 struct Running {
     controller: Controller,
@@ -98,17 +95,15 @@ impl Model for TsFuzzyMracModel {
         let Some(r) = self.running.as_mut() else {
             return Err(StepError::Error("controller not initialized".into()));
         };
-        let tol = GRID_TOLERANCE * r.period;
-        if h > r.period + tol {
-            return Err(StepError::Error(format!(
-                "communication step {h} s is longer than controlPeriod = {} s: the controller samples once per period and would skip samples; step at most {} s, or set controlPeriod (this design tolerates up to {} s)",
-                r.period,
-                r.period,
-                r.controller.config().max_sample_period()
-            )));
-        }
-        let due = r.start_time + r.next_sample as f64 * r.period;
-        if t < due - tol {
+        let due = controller_io::sample_due(t, h, r.period, r.start_time, r.next_sample).map_err(
+            |refusal| {
+                StepError::Error(format!(
+                    "{refusal}, or set controlPeriod (this design tolerates up to {} s)",
+                    r.controller.config().max_sample_period()
+                ))
+            },
+        )?;
+        if !due {
             return Ok(()); // between samples: the torque is held
         }
         // A sample whose torque, outputs or new state would not be finite is not taken.
@@ -121,13 +116,7 @@ impl Model for TsFuzzyMracModel {
                 last_successful_time: t,
             });
         }
-        // A late sample (communication points off the grid) moves the grid on, never back:
-        // one sample per step at most, whatever history a restored state carries.
-        // (`as u64` truncates toward zero and saturates, so it takes the floor of the values it
-        // keeps; a negative one becomes 0 either way: no floor call needed.)
-        let behind = (t - r.start_time) / r.period + GRID_TOLERANCE;
-        // (Saturating: a restored start time far in the past makes `behind` huge.)
-        r.next_sample = (r.next_sample.saturating_add(1)).max((behind as u64).saturating_add(1));
+        r.next_sample = controller_io::next_sample_after(t, r.period, r.start_time, r.next_sample);
         controller_io::write_outputs(v, &self.io, &r.controller.state, &out);
         Ok(())
     }

@@ -7,7 +7,7 @@
 //! Sampling as `TsFuzzyMrac`: one sample per `controlPeriod` on the grid t_start + k·period, a
 //! communication step longer than the period refused, the input held between samples.
 
-use super::controller_io::{check_state_len, sample_counter};
+use super::controller_io::{check_state_len, next_sample_after, sample_counter, sample_due};
 use super::documentation;
 use crate::control::ts_model::{parse, ModelFileError, TsModel, MAX_ORDER};
 use crate::control::ts_mrac::{TsDesign, TsMrac, TsOutput, TsState, TsTuning};
@@ -24,9 +24,6 @@ pub const RESOURCE_FILE: &str = "ts-model.toml";
 
 /// Bumped when the generated interface or the design changes: part of the GUID.
 const GENERATOR_VERSION: &str = "tsfuzzy_fmu ts-model generator 1";
-
-/// Communication points within this fraction of the period of a grid instant are on it.
-const GRID_TOLERANCE: f64 = 1e-9;
 
 const UNITS: &[UnitDef] = &[
     UnitDef::new("s", [0, 0, 1, 0]),
@@ -426,16 +423,8 @@ impl Model for GeneratedModel {
         let Some(r) = self.running.as_mut() else {
             return Err(StepError::Error("controller not initialized".into()));
         };
-        let tol = GRID_TOLERANCE * r.period;
-        if h > r.period + tol {
-            return Err(StepError::Error(format!(
-                "communication step {h} s is longer than controlPeriod = {} s: the controller samples once per period and would skip samples; step at most {} s",
-                r.period, r.period
-            )));
-        }
-        let due = r.start_time + r.next_sample as f64 * r.period;
-        if t < due - tol {
-            return Ok(());
+        if !sample_due(t, h, r.period, r.start_time, r.next_sample).map_err(StepError::Error)? {
+            return Ok(()); // between samples: the input is held
         }
         let saved = r.controller.state;
         let out = r.controller.step(y, &yd, r.period);
@@ -446,8 +435,7 @@ impl Model for GeneratedModel {
                 last_successful_time: t,
             });
         }
-        let behind = ((t - r.start_time) / r.period + GRID_TOLERANCE).floor();
-        r.next_sample = (r.next_sample.saturating_add(1)).max((behind as u64).saturating_add(1));
+        r.next_sample = next_sample_after(t, r.period, r.start_time, r.next_sample);
         let state = r.controller.state;
         self.write_outputs(v, &state, &out);
         Ok(())
