@@ -12,7 +12,7 @@ use super::declarations::{
 use super::flexible_joint::check_substeps;
 use crate::engine::model::{Model, StepError};
 use crate::engine::values::Values;
-use crate::fmi::declaration::RealVar;
+use crate::fmi::declaration::{Decl, RealVar};
 use crate::plant::defaults as d;
 use crate::plant::sensor::{SensorConfig, Sensors, VelocitySensor, STATE_LEN as SENSOR_LEN};
 use crate::plant::{MotorPendulumParams, PendulumParams};
@@ -79,175 +79,187 @@ fn non_finite(t: f64, h: f64) -> StepError {
     }
 }
 
-/// The plant FMU `Pendulum`.
+/// The handles the shared code reads and writes, of a pendulum plant of N states.
+#[derive(Clone, Copy, Debug)]
+pub struct PlantHandles<const N: usize> {
+    /// The input held over the communication step (torque or voltage).
+    pub input: RealVar,
+    /// The state outputs x[1..N].
+    pub x: [RealVar; N],
+    /// The initial state x0[1..N].
+    pub x0: [RealVar; N],
+    /// The derivatives der(x[1..N]) (Model Exchange).
+    pub der_x: [RealVar; N],
+    /// `maxInternalStep`.
+    pub max_internal_step: RealVar,
+    /// The sensor parameters.
+    pub sensors: PendulumSensorVars,
+    /// The measured outputs y[1..2].
+    pub measured: PendulumMeasuredVars,
+}
+
+/// What `Pendulum` and `MotorPendulum` differ in, implemented by each one's handles: the number
+/// N of states, the input, the parameter block and the dynamics. The rest (sensors, stepping,
+/// Model Exchange, FMU state) is [`PendulumPlantModel`]'s, one code for both.
+pub trait PendulumPlant<const N: usize>: Clone + Send + 'static {
+    /// The plant's parameters (domain layer).
+    type Params: Clone + Default + Send;
+    /// The declaration of `maxInternalStep` (start value and range).
+    const MAX_INTERNAL_STEP: Decl;
+    /// The model's handles, placed as declared.
+    fn placed() -> Self;
+    /// The handles of the shared code.
+    fn handles(&self) -> PlantHandles<N>;
+    /// The parameters as set, not validated.
+    fn read_params(&self, v: &Values) -> Self::Params;
+    /// `Ok` if the parameters describe a plant, else the first bad one.
+    fn validate(params: &Self::Params) -> Result<(), String>;
+    /// dx/dt at state x and input u.
+    fn derivatives(params: &Self::Params, x: &[f64; N], u: f64) -> [f64; N];
+    /// The state after h with u held (RK4 in equal sub-steps).
+    fn advance(params: &Self::Params, x: &[f64; N], u: f64, h: f64, max_step: f64) -> [f64; N];
+    /// The longest RK4 sub-step `advance` takes for `maxInternalStep` = max_step.
+    fn max_substep(params: &Self::Params, max_step: f64) -> f64;
+}
+
+impl PendulumPlant<2> for PendulumVars {
+    type Params = PendulumParams;
+    const MAX_INTERNAL_STEP: Decl = PENDULUM_START.max_internal_step;
+    fn placed() -> Self {
+        PendulumVars::new()
+    }
+    fn handles(&self) -> PlantHandles<2> {
+        PlantHandles {
+            input: self.u.u,
+            x: self.out.x,
+            x0: self.start.x0,
+            der_x: self.der.der_x,
+            max_internal_step: self.start.max_internal_step,
+            sensors: self.sensors,
+            measured: self.measured,
+        }
+    }
+    fn read_params(&self, v: &Values) -> PendulumParams {
+        read_pendulum(v, &self.physics)
+    }
+    fn validate(params: &PendulumParams) -> Result<(), String> {
+        params.validate()
+    }
+    fn derivatives(params: &PendulumParams, x: &[f64; 2], u: f64) -> [f64; 2] {
+        params.derivatives(x, u)
+    }
+    fn advance(params: &PendulumParams, x: &[f64; 2], u: f64, h: f64, max_step: f64) -> [f64; 2] {
+        params.advance(x, u, h, max_step)
+    }
+    fn max_substep(params: &PendulumParams, max_step: f64) -> f64 {
+        params.max_substep(max_step)
+    }
+}
+
+impl PendulumPlant<3> for MotorPendulumVars {
+    type Params = MotorPendulumParams;
+    const MAX_INTERNAL_STEP: Decl = MOTOR_PENDULUM_START.max_internal_step;
+    fn placed() -> Self {
+        MotorPendulumVars::new()
+    }
+    fn handles(&self) -> PlantHandles<3> {
+        PlantHandles {
+            input: self.v.v,
+            x: self.out.x,
+            x0: self.start.x0,
+            der_x: self.der.der_x,
+            max_internal_step: self.start.max_internal_step,
+            sensors: self.sensors,
+            measured: self.measured,
+        }
+    }
+    fn read_params(&self, v: &Values) -> MotorPendulumParams {
+        MotorPendulumParams {
+            pendulum: read_pendulum(v, &self.physics),
+            resistance: v.real(self.motor.ra),
+            inductance: v.real(self.motor.la),
+            torque_constant: v.real(self.motor.kt),
+        }
+    }
+    fn validate(params: &MotorPendulumParams) -> Result<(), String> {
+        params.validate()
+    }
+    fn derivatives(params: &MotorPendulumParams, x: &[f64; 3], v: f64) -> [f64; 3] {
+        params.derivatives(x, v)
+    }
+    fn advance(
+        params: &MotorPendulumParams,
+        x: &[f64; 3],
+        v: f64,
+        h: f64,
+        max_step: f64,
+    ) -> [f64; 3] {
+        params.advance(x, v, h, max_step)
+    }
+    fn max_substep(params: &MotorPendulumParams, max_step: f64) -> f64 {
+        params.max_substep(max_step)
+    }
+}
+
+/// A pendulum plant FMU of N states: [`PendulumModel`] or [`MotorPendulumModel`].
 #[derive(Clone)]
-pub struct PendulumModel {
-    vars: PendulumVars,
-    params: PendulumParams,
+pub struct PendulumPlantModel<P: PendulumPlant<N>, const N: usize> {
+    vars: P,
+    h: PlantHandles<N>,
+    params: P::Params,
     max_step: f64,
     sensors: Sensors,
 }
 
-impl Default for PendulumModel {
-    fn default() -> Self {
-        Self {
-            vars: PendulumVars::new(),
-            params: PendulumParams::default(),
-            max_step: PENDULUM_START.max_internal_step.real_start(),
-            sensors: Sensors::new(SensorConfig::default()),
-        }
-    }
-}
-
-impl PendulumModel {
-    fn read_parameters(&self, v: &Values) -> Result<(PendulumParams, f64), String> {
-        let params = read_pendulum(v, &self.vars.physics);
-        params.validate()?;
-        let max_step = v.real(self.vars.start.max_internal_step);
-        PENDULUM_START.max_internal_step.check(max_step)?;
-        Ok((params, max_step))
-    }
-
-    fn state(&self, v: &Values) -> [f64; 2] {
-        self.vars.out.x.map(|r| v.real(r))
-    }
-
-    fn write_derivatives(&self, v: &mut Values, x: &[f64; 2]) {
-        let dx = self.params.derivatives(x, v.real(self.vars.u.u));
-        write_all(v, &self.vars.der.der_x, &dx);
-    }
-}
-
-impl Model for PendulumModel {
-    fn initialize(&mut self, v: &mut Values, _start_time: f64) -> Result<(), String> {
-        let (params, max_step) = self.read_parameters(v)?;
-        let mut sensors = read_sensors(v, &self.vars.sensors)?;
-        let x0 = self.vars.start.x0.map(|r| v.real(r));
-        let y = sensors.start(&sensed(&x0));
-        self.params = params;
-        self.max_step = max_step;
-        self.sensors = sensors;
-        write_all(v, &self.vars.out.x, &x0);
-        write_measured(v, &self.vars.measured, &y);
-        self.write_derivatives(v, &x0);
-        Ok(())
-    }
-
-    fn evaluate(&mut self, v: &mut Values, _t: f64) -> Result<(), String> {
-        let x = self.state(v);
-        self.write_derivatives(v, &x);
-        Ok(())
-    }
-
-    fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), StepError> {
-        check_substeps(h, self.params.max_substep(self.max_step))?;
-        let x = self.state(v);
-        let next = self
-            .params
-            .advance(&x, v.real(self.vars.u.u), h, self.max_step);
-        if next.iter().any(|c| !c.is_finite()) {
-            return Err(non_finite(t, h));
-        }
-        let y = self.sensors.measure(&sensed(&next), h);
-        write_all(v, &self.vars.out.x, &next);
-        write_measured(v, &self.vars.measured, &y);
-        self.write_derivatives(v, &next);
-        Ok(())
-    }
-
-    fn parameters_changed(&mut self, v: &mut Values) -> Result<(), String> {
-        self.params = self.read_parameters(v)?.0;
-        Ok(())
-    }
-
-    fn internal_len(&self) -> usize {
-        SENSOR_LEN
-    }
-
-    fn save_internal(&self, out: &mut [f64]) {
-        save_sensors(&self.sensors, out);
-    }
-
-    fn restore_internal(
-        &mut self,
-        v: &mut Values,
-        initialized: bool,
-        _start_time: f64,
-        buf: &[f64],
-    ) -> Result<(), String> {
-        let words = sensor_words(buf)?;
-        if initialized {
-            let (params, max_step) = self.read_parameters(v)?;
-            let mut sensors = read_sensors(v, &self.vars.sensors)?;
-            sensors.restore(words)?;
-            self.params = params;
-            self.max_step = max_step;
-            self.sensors = sensors;
-        }
-        Ok(())
-    }
-
-    fn box_clone(&self) -> Box<dyn Model> {
-        Box::new(self.clone())
-    }
-}
+/// The plant FMU `Pendulum`.
+pub type PendulumModel = PendulumPlantModel<PendulumVars, 2>;
 
 /// The plant FMU `MotorPendulum`.
-#[derive(Clone)]
-pub struct MotorPendulumModel {
-    vars: MotorPendulumVars,
-    params: MotorPendulumParams,
-    max_step: f64,
-    sensors: Sensors,
-}
+pub type MotorPendulumModel = PendulumPlantModel<MotorPendulumVars, 3>;
 
-impl Default for MotorPendulumModel {
+impl<P: PendulumPlant<N>, const N: usize> Default for PendulumPlantModel<P, N> {
     fn default() -> Self {
+        let vars = P::placed();
         Self {
-            vars: MotorPendulumVars::new(),
-            params: MotorPendulumParams::default(),
-            max_step: MOTOR_PENDULUM_START.max_internal_step.real_start(),
+            h: vars.handles(),
+            vars,
+            params: P::Params::default(),
+            max_step: P::MAX_INTERNAL_STEP.real_start(),
             sensors: Sensors::new(SensorConfig::default()),
         }
     }
 }
 
-impl MotorPendulumModel {
-    fn read_parameters(&self, v: &Values) -> Result<(MotorPendulumParams, f64), String> {
-        let motor = &self.vars.motor;
-        let params = MotorPendulumParams {
-            pendulum: read_pendulum(v, &self.vars.physics),
-            resistance: v.real(motor.ra),
-            inductance: v.real(motor.la),
-            torque_constant: v.real(motor.kt),
-        };
-        params.validate()?;
-        let max_step = v.real(self.vars.start.max_internal_step);
-        MOTOR_PENDULUM_START.max_internal_step.check(max_step)?;
+impl<P: PendulumPlant<N>, const N: usize> PendulumPlantModel<P, N> {
+    fn read_parameters(&self, v: &Values) -> Result<(P::Params, f64), String> {
+        let params = self.vars.read_params(v);
+        P::validate(&params)?;
+        let max_step = v.real(self.h.max_internal_step);
+        P::MAX_INTERNAL_STEP.check(max_step)?;
         Ok((params, max_step))
     }
 
-    fn state(&self, v: &Values) -> [f64; 3] {
-        self.vars.out.x.map(|r| v.real(r))
+    fn state(&self, v: &Values) -> [f64; N] {
+        self.h.x.map(|r| v.real(r))
     }
 
-    fn write_derivatives(&self, v: &mut Values, x: &[f64; 3]) {
-        let dx = self.params.derivatives(x, v.real(self.vars.v.v));
-        write_all(v, &self.vars.der.der_x, &dx);
+    fn write_derivatives(&self, v: &mut Values, x: &[f64; N]) {
+        let dx = P::derivatives(&self.params, x, v.real(self.h.input));
+        write_all(v, &self.h.der_x, &dx);
     }
 }
 
-impl Model for MotorPendulumModel {
+impl<P: PendulumPlant<N>, const N: usize> Model for PendulumPlantModel<P, N> {
     fn initialize(&mut self, v: &mut Values, _start_time: f64) -> Result<(), String> {
         let (params, max_step) = self.read_parameters(v)?;
-        let mut sensors = read_sensors(v, &self.vars.sensors)?;
-        let x0 = self.vars.start.x0.map(|r| v.real(r));
+        let mut sensors = read_sensors(v, &self.h.sensors)?;
+        let x0 = self.h.x0.map(|r| v.real(r));
         let y = sensors.start(&sensed(&x0));
         self.params = params;
         self.max_step = max_step;
         self.sensors = sensors;
-        write_all(v, &self.vars.out.x, &x0);
-        write_measured(v, &self.vars.measured, &y);
+        write_all(v, &self.h.x, &x0);
+        write_measured(v, &self.h.measured, &y);
         self.write_derivatives(v, &x0);
         Ok(())
     }
@@ -259,17 +271,15 @@ impl Model for MotorPendulumModel {
     }
 
     fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), StepError> {
-        check_substeps(h, self.params.max_substep(self.max_step))?;
+        check_substeps(h, P::max_substep(&self.params, self.max_step))?;
         let x = self.state(v);
-        let next = self
-            .params
-            .advance(&x, v.real(self.vars.v.v), h, self.max_step);
+        let next = P::advance(&self.params, &x, v.real(self.h.input), h, self.max_step);
         if next.iter().any(|c| !c.is_finite()) {
             return Err(non_finite(t, h));
         }
         let y = self.sensors.measure(&sensed(&next), h);
-        write_all(v, &self.vars.out.x, &next);
-        write_measured(v, &self.vars.measured, &y);
+        write_all(v, &self.h.x, &next);
+        write_measured(v, &self.h.measured, &y);
         self.write_derivatives(v, &next);
         Ok(())
     }
@@ -297,7 +307,7 @@ impl Model for MotorPendulumModel {
         let words = sensor_words(buf)?;
         if initialized {
             let (params, max_step) = self.read_parameters(v)?;
-            let mut sensors = read_sensors(v, &self.vars.sensors)?;
+            let mut sensors = read_sensors(v, &self.h.sensors)?;
             sensors.restore(words)?;
             self.params = params;
             self.max_step = max_step;
