@@ -4,7 +4,9 @@
 //! freed memory.
 //!
 //! Written against the exported C ABI only: the 34 functions are declared by their C names and
-//! resolved from the linked library, the GUIDs and variables come from modelDescription/*.xml.
+//! resolved from the linked library, the GUIDs and variables come from modelDescription/*.xml
+//! (those of the generated controller, which has no XML in the repository, from its model file:
+//! its hash is the GUID, its resolver's interface the variables).
 //! Every test runs its body in a child process (this test binary re-executed with
 //! FMI2_DEFECTS_CHILD=<test>), so a crash or a hang is a failed test, not a dead test runner,
 //! and the allocation counts of one test are not disturbed by the others.
@@ -172,6 +174,8 @@ extern "C" {
 struct Model {
     name: &'static str,
     guid: CString,
+    /// The resource URI passed to fmi2Instantiate.
+    resources: CString,
     reals: Vec<Vr>,
     real_inputs: Vec<Vr>,
 }
@@ -186,12 +190,17 @@ fn model(name: &'static str) -> Model {
     let xml = match name {
         "FlexibleJoint" => include_str!("../modelDescription/FlexibleJoint.xml"),
         "TsFuzzyMrac" => include_str!("../modelDescription/TsFuzzyMrac.xml"),
-        _ => include_str!("../modelDescription/FlexibleJointMrac.xml"),
+        "FlexibleJointMrac" => include_str!("../modelDescription/FlexibleJointMrac.xml"),
+        "Pendulum" => include_str!("../modelDescription/Pendulum.xml"),
+        "MotorPendulum" => include_str!("../modelDescription/MotorPendulum.xml"),
+        GENERATED => return generated(),
+        _ => panic!("no model {name}"),
     };
     let root = &xml[xml.find("<fmiModelDescription").unwrap()..];
     let mut m = Model {
         name,
         guid: CString::new(attr(root, "guid").unwrap()).unwrap(),
+        resources: CString::new("file:///nonexistent").unwrap(),
         reals: vec![],
         real_inputs: vec![],
     };
@@ -209,7 +218,55 @@ fn model(name: &'static str) -> Model {
     m
 }
 
-const MODELS: [&str; 3] = ["FlexibleJoint", "TsFuzzyMrac", "FlexibleJointMrac"];
+/// The controller generated from examples/ts/flexible_joint_lfm.toml (`cargo fmu --ts-model`).
+const GENERATED: &str = "FlexibleJointLfm";
+
+/// The generated controller: its model file in a resources folder of its own (the FMU's
+/// resources/), the GUID the file's hash, the Real variables those of its interface.
+fn generated() -> Model {
+    use tsfuzzy_fmu::fmi::{Causality, VarType};
+    use tsfuzzy_fmu::models::ts_generated::{guid_of_text, resolve, RESOURCE_FILE};
+    let text = include_str!("../examples/ts/flexible_joint_lfm.toml");
+    let dir = generated_resources();
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join(RESOURCE_FILE), text).unwrap();
+    let guid = guid_of_text(text);
+    let spec = resolve(&guid, Some(&dir)).unwrap();
+    assert_eq!(spec.model_identifier, GENERATED);
+    let iface = (spec.interface)();
+    let reals = || {
+        iface
+            .variables
+            .iter()
+            .filter(|v| v.decl.var_type == VarType::Real)
+    };
+    Model {
+        name: GENERATED,
+        guid: CString::new(guid).unwrap(),
+        resources: CString::new(format!("file://{}", dir.display())).unwrap(),
+        reals: reals().map(|v| v.value_reference).collect(),
+        real_inputs: reals()
+            .filter(|v| v.decl.causality == Causality::Input)
+            .map(|v| v.value_reference)
+            .collect(),
+    }
+}
+
+/// This process's resources folder of the generated controller (removed when the child's test ends).
+fn generated_resources() -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("fmi2_defects_{}", std::process::id()))
+}
+
+/// Every model: the five shipped ones (the plants FlexibleJoint, Pendulum and MotorPendulum, the
+/// controller, the closed loop) and a generated controller.
+const MODELS: [&str; 6] = [
+    "FlexibleJoint",
+    "TsFuzzyMrac",
+    "FlexibleJointMrac",
+    "Pendulum",
+    "MotorPendulum",
+    GENERATED,
+];
 
 // ------------------------------------------------------------------ logging and re-entrancy
 
@@ -289,7 +346,7 @@ impl Fmu {
                 c"defects".as_ptr(),
                 CO_SIMULATION,
                 m.guid.as_ptr(),
-                c"file:///nonexistent".as_ptr(),
+                m.resources.as_ptr(),
                 &cb,
                 0,
                 0,
@@ -390,6 +447,7 @@ impl Drop for Fmu {
 fn isolated(name: &str, limit: Duration, body: fn()) {
     if std::env::var("FMI2_DEFECTS_CHILD").as_deref() == Ok(name) {
         body();
+        let _ = std::fs::remove_dir_all(generated_resources());
         return;
     }
     let exe = std::env::current_exe().unwrap();

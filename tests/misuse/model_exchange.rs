@@ -1,13 +1,15 @@
-//! The misuse fuzzer's Model Exchange part: random FMI 2.0 ME call sequences on the plant
-//! (the one model with continuous states) against a shadow of the FMI 2.0 ME state machine
-//! written here from the standard (section 3.2.3), with valid and invalid arguments:
+//! The misuse fuzzer's Model Exchange part: random FMI 2.0 ME call sequences on the plants (the
+//! models with continuous states: FlexibleJoint, Pendulum, MotorPendulum, in turn) against a
+//! shadow of the FMI 2.0 ME state machine written here from the standard (section 3.2.3), with
+//! valid and invalid arguments:
 //!   * an illegal call, or a legal one with a certainly invalid argument (wrong nx or ni, null
 //!     array or event-info pointer, NaN/inf state or time, a state pointer that is not one),
 //!     returns fmi2Error with a log line and moves the shadow to the error state;
 //!   * a legal call with valid arguments returns fmi2OK; fmi2Fatal never happens;
 //!   * values: the state vector just set is the one read back, the nominals are 1, and the
-//!     derivatives at a time, state vector and torque the shadow knows equal Eq. (27) written out
-//!     here (docs/formulation.md D1), not the crate's plant code.
+//!     derivatives at a time, state vector and input the shadow knows equal the plant's equations
+//!     written out here (Eq. (27), docs/formulation.md D1; docs/plants.md), not the crate's plant
+//!     code.
 //!
 //! Seeded like the CS part (MISUSE_SEED); count MISUSE_ME_SEQUENCES (default 100,000 in release,
 //! 5,000 in debug builds).
@@ -36,7 +38,8 @@ enum Op {
     Reset,
     GetReal,
     SetU,
-    /// The tunable parameter k, at its start value (31): not in continuous-time mode.
+    /// A tunable parameter at its start value (the arm's k = 31, the pendulums' m = 0.2): not in
+    /// continuous-time mode.
     SetK,
     SaveRestore,
     DoStep,
@@ -138,17 +141,68 @@ fn happy_path(s: S, rng: &mut Rng) -> Op {
 }
 
 /// Eq. (27) with the paper's parameters (the FMU's defaults), u the torque.
-fn reference_derivatives(t: f64, x: [f64; 4], u: f64) -> [f64; 4] {
+fn flexible_joint(t: f64, x: &[f64], u: f64) -> Vec<f64> {
     let (i, j, l, g, k) = (0.03, 0.004, 1.0, 9.8, 31.0);
     let m = 0.2687 + 0.15 * (3.0 * std::f64::consts::PI * t).sin();
     let spring = k * (x[0] - x[2]);
-    [
+    vec![
         x[1],
         (-m * g * l * x[0].sin() - spring) / i,
         x[3],
         (spring + u) / j,
     ]
 }
+
+/// J q'' = u - b q' - m g l sin q with the defaults of docs/plants.md, u the torque.
+fn pendulum(_t: f64, x: &[f64], u: f64) -> Vec<f64> {
+    let (j, b, m, g, l) = (0.006, 0.002, 0.2, 9.81, 0.15);
+    vec![x[1], (u - b * x[1] - m * g * l * x[0].sin()) / j]
+}
+
+/// La i' = v - Ra i - Kt q', J q'' = Kt i - b q' - m g l sin q (docs/plants.md), v the voltage.
+fn motor_pendulum(_t: f64, x: &[f64], v: f64) -> Vec<f64> {
+    let (j, b, m, g, l) = (0.006, 0.002, 0.2, 9.81, 0.15);
+    let (ra, la, kt) = (2.0, 0.002, 0.25);
+    vec![
+        x[1],
+        (kt * x[2] - b * x[1] - m * g * l * x[0].sin()) / j,
+        (v - ra * x[2] - kt * x[1]) / la,
+    ]
+}
+
+/// A model with Model Exchange: its states, input, a tunable parameter at its start value, and
+/// its derivatives written out above.
+struct Plant {
+    name: &'static str,
+    nx: usize,
+    input: &'static str,
+    tunable: (&'static str, f64),
+    derivatives: fn(f64, &[f64], f64) -> Vec<f64>,
+}
+
+const PLANTS: [Plant; 3] = [
+    Plant {
+        name: "FlexibleJoint",
+        nx: 4,
+        input: "u",
+        tunable: ("k", 31.0),
+        derivatives: flexible_joint,
+    },
+    Plant {
+        name: "Pendulum",
+        nx: 2,
+        input: "u",
+        tunable: ("m", 0.2),
+        derivatives: pendulum,
+    },
+    Plant {
+        name: "MotorPendulum",
+        nx: 3,
+        input: "v",
+        tunable: ("m", 0.2),
+        derivatives: motor_pendulum,
+    },
+];
 
 struct Rng(u64);
 impl Rng {
@@ -171,24 +225,28 @@ impl Rng {
 #[derive(Clone, Copy, Debug)]
 struct Known {
     time: f64,
-    x: Option<[f64; 4]>,
+    /// The first nx words.
+    x: Option<[f64; 8]>,
     u: f64,
 }
 
 /// One call with (sometimes) invalid arguments; returns the status and whether an argument
 /// was certainly invalid.
+#[allow(clippy::too_many_arguments)]
 unsafe fn call(
     f: &Me,
     c: Component,
     op: Op,
     rng: &mut Rng,
     k: &mut Known,
+    plant: &Plant,
     vrs: (Vr, Vr, Vr),
     out: &mut [f64; 8],
-) -> (Status, bool, Option<[f64; 4]>) {
+) -> (Status, bool, Option<[f64; 8]>) {
     let a = api();
     let bad = rng.chance(10);
     let (vr_u, vr_k, vr_x1) = vrs;
+    let nx = plant.nx;
     unsafe {
         match op {
             Op::Setup => ((a.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0), false, None),
@@ -212,7 +270,7 @@ unsafe fn call(
                 }
                 (s, bad, None)
             }
-            Op::SetK => ((a.set_real)(c, &vr_k, 1, &31.0), false, None),
+            Op::SetK => ((a.set_real)(c, &vr_k, 1, &plant.tunable.1), false, None),
             Op::SaveRestore => {
                 let mut s: FmuState = null_mut();
                 let r = (a.get_fmu_state)(c, &mut s);
@@ -244,17 +302,17 @@ unsafe fn call(
                     *v = [0.4, -1.2, 0.3, 2.5, 0.0, 0.1][rng.below(6)];
                 }
                 let (p, n) = match (bad, rng.below(3)) {
-                    (false, _) => (x.as_ptr(), 4),
-                    (true, 0) => (x.as_ptr(), [0, 3, 5][rng.below(3)]),
-                    (true, 1) => (null(), 4),
+                    (false, _) => (x.as_ptr(), nx),
+                    (true, 0) => (x.as_ptr(), [0, nx - 1, nx + 1][rng.below(3)]),
+                    (true, 1) => (null(), nx),
                     _ => {
-                        x[rng.below(4)] = [f64::NAN, f64::INFINITY][rng.below(2)];
-                        (x.as_ptr(), 4)
+                        x[rng.below(nx)] = [f64::NAN, f64::INFINITY][rng.below(2)];
+                        (x.as_ptr(), nx)
                     }
                 };
                 let s = (f.set_states)(c, p, n);
                 if s == OK {
-                    k.x = Some([x[0], x[1], x[2], x[3]]);
+                    k.x = Some(x);
                 }
                 (s, bad, None)
             }
@@ -266,12 +324,15 @@ unsafe fn call(
                 };
                 out.fill(f64::NAN);
                 let (p, n) = match (bad, rng.below(2)) {
-                    (false, _) => (out.as_mut_ptr(), 4),
-                    (true, 0) => (out.as_mut_ptr(), [0, 1, 3, 5, 8][rng.below(5)]),
-                    _ => (null_mut(), 4),
+                    (false, _) => (out.as_mut_ptr(), nx),
+                    (true, 0) => (
+                        out.as_mut_ptr(),
+                        [0, nx - 1, nx + 1, nx + 3, 8][rng.below(5)],
+                    ),
+                    _ => (null_mut(), nx),
                 };
                 let s = fun(c, p, n);
-                (s, bad, Some([out[0], out[1], out[2], out[3]]))
+                (s, bad, Some(*out))
             }
             Op::GetEventIndicators => {
                 let n = if bad { 1 + rng.below(4) } else { 0 };
@@ -320,22 +381,32 @@ unsafe fn call(
     }
 }
 
+/// `count` sequences, on the plants in turn.
 pub fn random_model_exchange_sequences(seed: u64, count: usize) {
     let f = me();
     let a = api();
-    let info = models()
-        .into_iter()
-        .find(|m| m.name() == "FlexibleJoint")
-        .expect("plant");
-    let vr = |n: &str| info.iface.by_name(n).expect(n).value_reference;
-    let vrs = (vr("u"), vr("k"), vr("x[1]"));
+    let all = models();
+    let infos: Vec<_> = PLANTS
+        .iter()
+        .map(|p| {
+            let info = all.iter().find(|m| m.name() == p.name).expect(p.name);
+            assert!(info.iface.has_model_exchange(), "{}", p.name);
+            // The shadow's state count is the model's.
+            assert_eq!(info.iface.states().len(), p.nx, "{}", p.name);
+            let vr = |n: &str| info.iface.by_name(n).expect(n).value_reference;
+            (info, (vr(p.input), vr(p.tunable.0), vr("x[1]")))
+        })
+        .collect();
     let mut rng = Rng(seed ^ 0x4d45_5f53_4551);
     let log = Collector::new();
     let cb = callbacks(&log);
     let name = CString::new("me-misuse").unwrap();
     let mut out = [0.0; 8];
-    let mut checked_derivatives = 0usize;
+    let mut checked_derivatives = [0usize; PLANTS.len()];
     for n in 0..count {
+        let which = n % PLANTS.len();
+        let (plant, (info, vrs)) = (&PLANTS[which], infos[which]);
+        let nx = plant.nx;
         // SAFETY: valid strings and callbacks that outlive the instance.
         let c = unsafe {
             (a.instantiate)(
@@ -350,7 +421,8 @@ pub fn random_model_exchange_sequences(seed: u64, count: usize) {
         };
         assert!(
             !c.is_null(),
-            "fmi2Instantiate refused Model Exchange for the plant"
+            "fmi2Instantiate refused Model Exchange for {}",
+            plant.name
         );
         let mut s = S::Instantiated;
         let mut k = Known {
@@ -369,7 +441,7 @@ pub fn random_model_exchange_sequences(seed: u64, count: usize) {
             let before = k;
             // SAFETY: a live ME instance and buffers of the sizes passed.
             let (got, invalid, values) =
-                unsafe { call(&f, c, op, &mut rng, &mut k, vrs, &mut out) };
+                unsafe { call(&f, c, op, &mut rng, &mut k, plant, vrs, &mut out) };
             trace.push(format!(
                 "{op:?}{} in {s:?} -> {}",
                 if invalid { " (invalid)" } else { "" },
@@ -377,7 +449,8 @@ pub fn random_model_exchange_sequences(seed: u64, count: usize) {
             ));
             let ctx = || {
                 format!(
-                    "ME sequence {n} (MISUSE_SEED={seed}):\n  {}",
+                    "ME sequence {n} on {} (MISUSE_SEED={seed}):\n  {}",
+                    plant.name,
                     trace.join("\n  ")
                 )
             };
@@ -420,25 +493,25 @@ pub fn random_model_exchange_sequences(seed: u64, count: usize) {
             if got != OK {
                 continue;
             }
-            let v = values.unwrap_or([0.0; 4]);
+            let v = &values.unwrap_or([0.0; 8])[..nx];
             match op {
                 Op::GetStates => {
                     if let Some(x) = before.x {
-                        assert_eq!(v, x, "not the state vector just set: {}", ctx());
+                        assert_eq!(v, &x[..nx], "not the state vector just set: {}", ctx());
                     }
                 }
-                Op::GetNominals => assert_eq!(v, [1.0; 4], "nominals: {}", ctx()),
+                Op::GetNominals => assert_eq!(v, &[1.0; 8][..nx], "nominals: {}", ctx()),
                 Op::GetDerivatives if matches!(s, S::Event | S::Continuous) => {
                     if let Some(x) = before.x {
-                        let want = reference_derivatives(before.time, x, before.u);
-                        for (d, w) in v.iter().zip(want) {
+                        let want = (plant.derivatives)(before.time, &x[..nx], before.u);
+                        for (d, w) in v.iter().zip(&want) {
                             assert!(
                                 (d - w).abs() <= 1e-12 * w.abs().max(1.0),
-                                "derivatives {v:?}, Eq. (27) gives {want:?}: {}",
+                                "derivatives {v:?}, the equations give {want:?}: {}",
                                 ctx()
                             );
                         }
-                        checked_derivatives += 1;
+                        checked_derivatives[which] += 1;
                     }
                 }
                 _ => {}
@@ -448,9 +521,20 @@ pub fn random_model_exchange_sequences(seed: u64, count: usize) {
         unsafe { (a.free_instance)(c) };
         log.clear();
     }
-    assert!(
-        count < 100 || checked_derivatives > 0,
-        "no derivative was ever compared with Eq. (27)"
+    for (p, checked) in PLANTS.iter().zip(checked_derivatives) {
+        assert!(
+            count < 100 || checked > 0,
+            "{}: no derivative was ever compared with its equations",
+            p.name
+        );
+    }
+    println!(
+        "model exchange: {count} sequences, derivative vectors checked against the equations: {}",
+        PLANTS
+            .iter()
+            .zip(checked_derivatives)
+            .map(|(p, n)| format!("{} {n}", p.name))
+            .collect::<Vec<_>>()
+            .join(", ")
     );
-    println!("model exchange: {count} sequences, {checked_derivatives} derivative vectors checked against Eq. (27)");
 }
