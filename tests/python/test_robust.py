@@ -11,7 +11,7 @@ compared with the k the plant FMU was given), never the code's own output:
   the end without divergence or fmi2Discard;
 * a wrong khat (16, 60) on the paper's arm (k = 31): the same bars;
 * kEstimate within 5 % of the true k, IEstimate and JEstimate within 5 % of the true I and J, at 5 s
-  and at the end;
+  and at the end; tauCoulombEstimate below 1e-3 N·m on these arms without Coulomb friction;
 * link and rotor inertias 30 % off Ihat, Jhat (in both directions, together and opposed): the window
   bars and the estimates within 10 % at 5 s and 15 % at the end (the prior weight of
   docs/formulation.md §7d pulls the link inertia back toward Ihat as the spring band quietens);
@@ -19,7 +19,9 @@ compared with the k the plant FMU was given), never the code's own output:
   5 s — the quantised loop settles into a limit cycle over the levels −1, 0, 1 (measured 1.67e-4 rad,
   RMS 6.3e-5; the issue's bar of 1e-4 rad is not met, docs/formulation.md §7g);
 * tachometers declared exact (and exact): std of the per-sample torque change ≤ 0.05 N·m;
-* friction on both sides (bLink 0.02, bMotor 0.01, tauCoulomb 0.05): the window bars.
+* friction on both sides (bLink 0.02, bMotor 0.01, tauCoulomb 0.05): the window bars, and
+  tauCoulombEstimate within 20 % of 0.05 N·m at 5 s and at the end (the viscous motor friction,
+  not identified, biases it upward: docs/formulation.md §7c).
 """
 
 from __future__ import annotations
@@ -32,7 +34,10 @@ fmpy = pytest.importorskip("fmpy")
 
 Q16 = {"linkEncoderCounts": 65536, "motorEncoderCounts": 65536, "velocityNoise": 1e-2}
 TRACK = {"trajectory": 2, "qdAmp": 0.5, "qdFreq": 1.0, "x0[1]": 0.0, "x0[3]": 0.0}
-OUT = ["x[1]", "u", "qd", "kEstimate", "IEstimate", "JEstimate"]
+OUT = ["x[1]", "u", "qd", "kEstimate", "IEstimate", "JEstimate", "tauCoulombEstimate"]
+#: The largest Coulomb torque estimate accepted on an arm without Coulomb friction (N·m): 2 % of
+#: the largest friction of the Monte-Carlo family (0.05 N·m).
+TAU_C_NONE = 1e-3
 #: The paper's arm, which every case here runs unless it says otherwise.
 I_TRUE, J_TRUE = 0.03, 0.004
 
@@ -89,6 +94,9 @@ def assert_identified(r, name, k, i, j, early_tol=0.05, late_tol=0.05):
             got = float(np.interp(t, r["time"], r[var]))
             print(f"[robust] {name}: {var} at {t:g} s {got:.6g} ({(got - true) / true:+.2e} relative)")
             assert abs(got - true) <= tol * true, f"{name}: {var} {got} at {t} s, true {true}"
+        tau = float(np.interp(t, r["time"], r["tauCoulombEstimate"]))
+        print(f"[robust] {name}: tauCoulombEstimate at {t:g} s {tau:.3g} N.m (true 0)")
+        assert 0.0 <= tau <= TAU_C_NONE, f"{name}: tauCoulombEstimate {tau} at {t} s, true 0"
 
 
 @pytest.mark.parametrize(
@@ -117,9 +125,14 @@ def test_a_wrong_khat(mrac, record_property, khat):
 
 
 def test_friction_on_both_sides(mrac, record_property):
-    m = metrics(run(mrac, **TRACK, **Q16, bLink=0.02, bMotor=0.01, tauCoulomb=0.05))
+    r = run(mrac, **TRACK, **Q16, bLink=0.02, bMotor=0.01, tauCoulomb=0.05)
+    m = metrics(r)
     report(record_property, "friction", m)
     assert_bars(m, "friction")
+    for t in (5.0, 30.0):
+        tau = float(np.interp(t, r["time"], r["tauCoulombEstimate"]))
+        print(f"[robust] friction: tauCoulombEstimate at {t:g} s {tau:.4g} N.m (true 0.05)")
+        assert abs(tau - 0.05) <= 0.2 * 0.05, f"tauCoulombEstimate {tau} at {t} s, true 0.05"
 
 
 def test_regulation_from_pi_over_6_starts_smoothly(mrac, record_property):
