@@ -14,6 +14,9 @@
 //! (c) `closed_loop_30s/FlexibleJointMrac`: 30 000 fmi2DoStep + one fmi2GetReal (x, u) each;
 //! (d) `closed_loop_30s/coupled_ctrl_plant`: the same 30 s with TsFuzzyMrac and FlexibleJoint
 //!     coupled by a Rust master (set controller inputs, step, get u, set plant u, step, get x);
+//!     and `tracking_set9_doStep` / `tracking_set9`: the inputs of a recorded closed-loop run
+//!     (tests/common/tracking_inputs.rs) replayed, so doStep along a running controller is the
+//!     difference;
 //! plus `rust_core/…` (the plain-Rust controller step and plant advance, no FMI layer) and
 //! `instantiate_init/…` (fmi2Instantiate … fmi2ExitInitializationMode + fmi2FreeInstance).
 
@@ -28,6 +31,8 @@ use tsfuzzy_fmu::models::registry;
 
 #[path = "../tests/common/linked.rs"]
 mod linked;
+#[path = "../tests/common/tracking_inputs.rs"]
+mod tracking_inputs;
 use tsfuzzy_fmu::plant::FlexibleJointParams;
 
 const H: f64 = 1e-3;
@@ -377,6 +382,68 @@ fn bench_controller(c: &mut Criterion, ids: &mut Vec<BenchId>) {
                 })
             });
             ids.push(BenchId::per_step(&group_name, "set9_get1", Target::None));
+        }
+        // A running controller: the inputs of a recorded closed-loop run (the nominal arm
+        // tracking 0.5 sin t under 16-bit encoders, tests/common/tracking_inputs.rs) replayed
+        // from its first sample, set and stepped every call; the instance starts over (outside
+        // the timing) at the end of the recording. Its torque is the recording's, bit for bit.
+        {
+            let rec = tracking_inputs::record(model, tracking_inputs::STEPS);
+            let mut f = Some(controller_instance(model, &rec.inputs[0]));
+            let mut n = 0usize;
+            let mut mismatches = 0usize;
+            g.bench_function("tracking_set9_doStep", |b| {
+                b.iter_custom(|iters| {
+                    let mut total = Duration::ZERO;
+                    let mut left = iters as usize;
+                    while left > 0 {
+                        let (fmu, inputs, _) = f.as_ref().expect("instance");
+                        let chunk = left.min(rec.inputs.len() - n);
+                        let t0 = std::time::Instant::now();
+                        for _ in 0..chunk {
+                            fmu.set(inputs, &rec.inputs[n]);
+                            fmu.step(n as f64 * H, H);
+                            n += 1;
+                        }
+                        total += t0.elapsed();
+                        left -= chunk;
+                        let (fmu, _, u_vr) = f.as_ref().expect("instance");
+                        let mut u = [0.0];
+                        fmu.get(std::slice::from_ref(u_vr), &mut u);
+                        if u[0].to_bits() != rec.u[n - 1].to_bits() {
+                            mismatches += 1;
+                        }
+                        if n == rec.inputs.len() {
+                            f = None; // freed before the next instance
+                            f = Some(controller_instance(model, &rec.inputs[0]));
+                            n = 0;
+                        }
+                    }
+                    total
+                })
+            });
+            if mismatches > 0 {
+                eprintln!("  ({group_name}/tracking_set9_doStep: the FMU's torque differed from the recording's {mismatches} times)");
+            }
+            ids.push(BenchId::per_step(
+                &group_name,
+                "tracking_set9_doStep",
+                Target::None,
+            ));
+            // The set calls alone over the same inputs, for the difference.
+            let (fmu, inputs, _) = controller_instance(model, &rec.inputs[0]);
+            let mut n = 0usize;
+            g.bench_function("tracking_set9", |b| {
+                b.iter(|| {
+                    fmu.set(&inputs, &rec.inputs[n]);
+                    n = if n + 1 == rec.inputs.len() { 0 } else { n + 1 };
+                })
+            });
+            ids.push(BenchId::per_step(
+                &group_name,
+                "tracking_set9",
+                Target::None,
+            ));
         }
         g.finish();
     }
@@ -728,6 +795,16 @@ fn summary(ids: &[BenchId]) {
         ) {
             println!(
                 "{g}: doStep with varying inputs ≈ set9_doStep_get1 − set9_get1 = {} (RT factor {:.0}×)",
+                fmt_time(a - b),
+                H / ((a - b) * 1e-9)
+            );
+        }
+        if let (Some(a), Some(b)) = (
+            lookup.get(&format!("{g}/tracking_set9_doStep")),
+            lookup.get(&format!("{g}/tracking_set9")),
+        ) {
+            println!(
+                "{g}: doStep along the recorded tracking run ≈ tracking_set9_doStep − tracking_set9 = {} (RT factor {:.0}×)",
                 fmt_time(a - b),
                 H / ((a - b) * 1e-9)
             );

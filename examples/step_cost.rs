@@ -12,9 +12,19 @@
 //! `held 3 lfm` the LFM's benchmark; further arguments name Boolean parameters to switch off
 //! (`held 3 efm identifyInertias`). It prints the loop's thread CPU time per step, which leaves
 //! out the time the loop waits for a core on a loaded machine (wall time alongside).
+//!
+//! `-- <steps> TsFuzzyMrac tracking [estimator] [efm|lfm] [set]` replays the inputs of a recorded
+//! closed-loop run instead (the nominal arm tracking 0.5 sin t under 16-bit encoders,
+//! tests/common/tracking_inputs.rs, 40 s recorded whatever `steps`, at most 40,000): fmi2SetReal
+//! of the 9 inputs and fmi2DoStep per step, or (`set`) the fmi2SetReal alone, so the doStep of a
+//! running controller is the difference of the two counts; further arguments (after `set`, or
+//! `-` in its place) name Boolean parameters to switch off, as in `held`. The recording is the same work in
+//! every run, so it drops out of the N/2N difference.
 
 #[path = "../tests/common/linked.rs"]
 mod linked;
+#[path = "../tests/common/tracking_inputs.rs"]
+mod tracking_inputs;
 
 use tsfuzzy_fmu::fmi::Causality;
 use tsfuzzy_fmu::fmi2::exports::*;
@@ -31,6 +41,13 @@ fn main() {
         let estimator = std::env::args().nth(4).and_then(|a| a.parse().ok());
         let lfm = std::env::args().nth(5).as_deref() == Some("lfm");
         held(steps, estimator, lfm);
+        return;
+    }
+    if std::env::args().nth(3).as_deref() == Some("tracking") {
+        let estimator = std::env::args().nth(4).and_then(|a| a.parse().ok());
+        let lfm = std::env::args().nth(5).as_deref() == Some("lfm");
+        let set_only = std::env::args().nth(6).as_deref() == Some("set");
+        tracking(steps, estimator, lfm, set_only);
         return;
     }
     for spec in registry::MODELS {
@@ -131,6 +148,74 @@ fn held(steps: usize, estimator: Option<i32>, lfm: bool) {
             "{id} held: {steps} steps, {:.1} ns per step thread CPU time ({:.1} ns wall), u = {y}",
             cpu / steps as f64 * 1e9,
             wall / steps as f64 * 1e9
+        );
+    }
+}
+
+/// The recorded tracking run's inputs replayed: set + doStep (or set alone) per step.
+fn tracking(steps: usize, estimator: Option<i32>, lfm: bool, set_only: bool) {
+    use tsfuzzy_fmu::control::FuzzyModel;
+    let id = "TsFuzzyMrac";
+    let model = if lfm {
+        FuzzyModel::Lfm
+    } else {
+        FuzzyModel::Efm
+    };
+    let rec = tracking_inputs::record(model, tracking_inputs::STEPS);
+    assert!(
+        steps <= rec.inputs.len(),
+        "at most {} steps",
+        rec.inputs.len()
+    );
+    let c = linked::instantiate(id, "step_cost");
+    let inputs: Vec<u32> = [
+        "x[1]", "x[2]", "x[3]", "x[4]", "qd", "qd_d1", "qd_d2", "qd_d3", "qd_d4",
+    ]
+    .iter()
+    .map(|n| linked::vr(id, n))
+    .collect();
+    let set_int = |name: &str, v: i32| {
+        let vr = linked::vr(id, name);
+        // SAFETY: c is a live component; one-element arrays.
+        assert_eq!(unsafe { fmi2SetInteger(c, &vr, 1, &v) }, Status::Ok);
+    };
+    if let Some(e) = estimator {
+        set_int("estimator", e);
+    }
+    set_int("fuzzyModel", if lfm { 2 } else { 1 });
+    // Further arguments (after `set` or in its place) name Boolean parameters to switch off.
+    for a in std::env::args().skip(6).filter(|a| a != "set" && a != "-") {
+        let vr = linked::vr(id, &a);
+        // SAFETY: c is a live component; one-element arrays.
+        assert_eq!(unsafe { fmi2SetBoolean(c, &vr, 1, &0) }, Status::Ok);
+    }
+    let u = linked::vr(id, "u");
+    let mut y = 0.0;
+    // SAFETY: c is a live component; the arrays hold as many elements as passed.
+    unsafe {
+        let r0 = rec.inputs[0];
+        assert_eq!(fmi2SetReal(c, inputs.as_ptr(), 9, r0.as_ptr()), Status::Ok);
+        assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
+        let (t0, c0) = (std::time::Instant::now(), thread_cpu_s());
+        for (k, r) in rec.inputs[..steps].iter().enumerate() {
+            assert_eq!(fmi2SetReal(c, inputs.as_ptr(), 9, r.as_ptr()), Status::Ok);
+            if !set_only {
+                assert_eq!(fmi2DoStep(c, k as f64 * 1e-3, 1e-3, FMI2_FALSE), Status::Ok);
+            }
+        }
+        let (wall, cpu) = (t0.elapsed().as_secs_f64(), thread_cpu_s() - c0);
+        assert_eq!(fmi2GetReal(c, &u, 1, &mut y), Status::Ok);
+        fmi2FreeInstance(c);
+        let same = set_only
+            || estimator.is_some_and(|e| e != 3)
+            || std::env::args().len() > 7
+            || y.to_bits() == rec.u[steps - 1].to_bits();
+        println!(
+            "{id} tracking{}: {steps} steps, {:.1} ns per step thread CPU time ({:.1} ns wall), u = {y}{}",
+            if set_only { " (set only)" } else { "" },
+            cpu / steps as f64 * 1e9,
+            wall / steps as f64 * 1e9,
+            if same { "" } else { " (differs from the recording's torque)" }
         );
     }
 }
