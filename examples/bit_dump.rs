@@ -149,7 +149,7 @@ fn closed_loop(
             restored = true;
         }
         line += 1;
-        if line % per_s == 0 {
+        if line.is_multiple_of(per_s) {
             writeln!(out, "{name} {} {hash:016x}", line / per_s).expect("write");
         }
     }
@@ -179,7 +179,7 @@ fn coupled(out: &mut impl Write, name: &str, ctrl: &[Set], plant: &[Set]) {
     let mut hash = FNV0;
     let h = 1e-3;
     let mut status = Status::Ok;
-    let mut k = 0;
+    let mut k = 0usize;
     while k < 30_000 {
         let t = k as f64 * h;
         inp[..4].copy_from_slice(&p.get(&y));
@@ -197,7 +197,7 @@ fn coupled(out: &mut impl Write, name: &str, ctrl: &[Set], plant: &[Set]) {
         p.set(&["u"], &u);
         assert_eq!(p.step(t, h), Status::Ok);
         k += 1;
-        if k % 1000 == 0 {
+        if k.is_multiple_of(1000) {
             writeln!(out, "{name} {} {hash:016x}", k / 1000).expect("write");
         }
     }
@@ -231,10 +231,10 @@ fn held(out: &mut impl Write, name: &str, ctrl: &[Set]) {
     c.exit_init();
     c.set(&CTRL_INPUTS, &row(4096 / 3));
     let mut hash = FNV0;
-    for k in 0..20_000 {
+    for k in 0..20_000usize {
         assert_eq!(c.step(k as f64 * 1e-3, 1e-3), Status::Ok);
         c.hash_into(&mut hash);
-        if (k + 1) % 1000 == 0 {
+        if (k + 1).is_multiple_of(1000) {
             writeln!(out, "{name} {} {hash:016x}", (k + 1) / 1000).expect("write");
         }
     }

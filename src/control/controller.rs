@@ -334,8 +334,24 @@ impl Controller {
             Some(s1) => self.rules.weights_with_sin(x[0], s1),
             None => self.rules.weights(x[0]),
         };
-        // The previous sample's matching gains and inertias, which the gains move from.
-        let previous = (self.identifying() && st.started).then(|| self.matching_of(st));
+        // The previous sample's matching gains and inertias, which the gains move from: the
+        // cached ones when they were computed from this state's k̂, κ̂ and Ĵ, else computed.
+        let computed_previous;
+        let previous: Option<&Matching> = if self.identifying() && st.started {
+            let key = Matching::key_of(st);
+            match &self.matching {
+                Some(m) if m.key == key => Some(m),
+                _ => {
+                    computed_previous = Matching {
+                        key,
+                        ..self.matching_for(st.id.k_hat, self.inertias(st))
+                    };
+                    Some(&computed_previous)
+                }
+            }
+        } else {
+            None
+        };
         let z = if !st.started {
             next.xm = self.initial_reference(x, &qd);
             next.xi = [x[0], x[1], 0.0, 0.0, 0.0, 0.0];
@@ -471,20 +487,6 @@ impl Controller {
             }
         }
         (out, accepted)
-    }
-
-    /// The matching gains and inertias of a started state with identification: the cached ones
-    /// when they were computed from that state's k̂, κ̂ and Ĵ, else computed.
-    #[inline]
-    fn matching_of(&self, s: &ControllerState) -> Matching {
-        let key = Matching::key_of(s);
-        match self.matching {
-            Some(m) if m.key == key => m,
-            _ => Matching {
-                key,
-                ..self.matching_for(s.id.k_hat, self.inertias(s))
-            },
-        }
     }
 
     /// The stiffness estimate in use (the designer's k̂ when nothing is identified).

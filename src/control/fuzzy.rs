@@ -61,7 +61,12 @@ impl RuleBase {
             FuzzyModel::Lfm => lfm_memberships(x1),
         };
         let sum: f64 = mu.iter().sum();
-        if sum > 0.0 {
+        // Both rule bases' memberships are [w, 1 − w, 0] or [0, 1 − w, w] with w in [0, 1], whose
+        // floating-point sum is exactly 1 (1 − w is exact for w ≥ 1/2; below, its rounding error
+        // is at most 2⁻⁵⁴, which w + (1 − w) rounds away): the quotients would be μ itself.
+        if sum == 1.0 {
+            mu
+        } else if sum > 0.0 {
             [mu[0] / sum, mu[1] / sum, mu[2] / sum]
         } else {
             // Only reachable for NaN input: propagate it instead of inventing a rule.
@@ -183,5 +188,45 @@ mod tests {
         }
         assert_eq!(rb.weights(0.0), [1.0, 0.0, 0.0]);
         assert_eq!(rb.weights(1e-300), [1.0, 0.0, 0.0]);
+    }
+
+    /// The memberships of both rule bases sum to exactly 1 in floating point, so the weights
+    /// skip the quotients: μ_j/Σμ would be μ_j bit for bit. Checked on the grid and on every
+    /// w = 1 − i·2⁻²⁰ and w = i·2⁻⁴⁰ scale of the partition [w, 1 − w] and on pseudo-random w.
+    #[test]
+    fn memberships_sum_to_exactly_one() {
+        for model in [FuzzyModel::Efm, FuzzyModel::Lfm] {
+            let rb = RuleBase::new(model, 2.85);
+            for x in grid() {
+                let mu = match model {
+                    FuzzyModel::Efm => rb.efm_memberships(x, f64::sin),
+                    FuzzyModel::Lfm => lfm_memberships(x),
+                };
+                let sum: f64 = mu.iter().sum();
+                assert_eq!(sum, 1.0, "{model:?} x = {x}");
+                assert_eq!(
+                    rb.weights(x).map(f64::to_bits),
+                    mu.map(|m| (m / sum).to_bits()),
+                    "{model:?} x = {x}"
+                );
+            }
+        }
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut ws: Vec<f64> = (0..1_000_000)
+            .map(|_| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64
+            })
+            .collect();
+        ws.extend((0..=1 << 20).map(|i| 1.0 - i as f64 / (1u64 << 20) as f64));
+        ws.extend((0..100_000).map(|i| i as f64 * 2f64.powi(-40)));
+        ws.extend([f64::MIN_POSITIVE, 5e-324, 0.5, 0.5 - f64::EPSILON / 4.0]);
+        for w in ws {
+            for mu in [[w, 1.0 - w, 0.0], [0.0, 1.0 - w, w]] {
+                assert_eq!(mu.iter().sum::<f64>(), 1.0, "w = {w:e}");
+            }
+        }
     }
 }

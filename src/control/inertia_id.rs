@@ -34,6 +34,8 @@
 
 /// Number of first-order sections per signal: four high-pass, two low-pass (or differentiating).
 const SECTIONS: usize = 6;
+/// The first four of them are the high-pass sections.
+const HIGH_PASS: usize = 4;
 
 /// Design constants, fixed at initialization.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -163,7 +165,7 @@ impl InertiaId {
         new[0] = x;
         for i in 0..SECTIONS {
             let (xn, xo, yo) = (new[i], old[i], old[i + 1]);
-            new[i + 1] = if i < 4 {
+            new[i + 1] = if i < HIGH_PASS {
                 self.hp_a * yo + self.hp_b * (xn - xo)
             } else if differentiate {
                 self.lp_a * yo + self.dl_b * (xn - xo)
@@ -172,6 +174,32 @@ impl InertiaId {
             };
         }
         new
+    }
+
+    /// The two cascades of q2 (ending in F(q2) and in s²F(q2)). Their input and four high-pass
+    /// sections are the same arithmetic on the same numbers whenever those words of the two
+    /// states are the same (always, from `start`, unless a state was restored with other
+    /// words): then they are computed once, with the same result bit for bit.
+    #[inline]
+    fn q2_cascades(
+        &self,
+        old_z: &[f64; SECTIONS + 1],
+        old_a: &[f64; SECTIONS + 1],
+        x: f64,
+    ) -> ([f64; SECTIONS + 1], [f64; SECTIONS + 1]) {
+        let z = self.cascade(old_z, x, false);
+        let shared = old_z[..=HIGH_PASS]
+            .iter()
+            .zip(&old_a[..=HIGH_PASS])
+            .all(|(p, q)| p.to_bits() == q.to_bits());
+        if !shared {
+            return (z, self.cascade(old_a, x, true));
+        }
+        let mut a = z;
+        for i in HIGH_PASS..SECTIONS {
+            a[i + 1] = self.lp_a * old_a[i + 1] + self.dl_b * (a[i] - old_a[i]);
+        }
+        (z, a)
     }
 
     /// One sample with the measured link angle, deflection and motor angle, the torque held over
@@ -186,8 +214,7 @@ impl InertiaId {
     ) -> InertiaIdState {
         let fq = self.cascade(&s.q1, q1, true);
         let fd = self.cascade(&s.delta, delta, false);
-        let fz = self.cascade(&s.q2, q2, false);
-        let fa = self.cascade(&s.q2dd, q2, true);
+        let (fz, fa) = self.q2_cascades(&s.q2, &s.q2dd, q2);
         let fu = self.cascade(&s.u, u, false);
         let a = fa[SECTIONS];
         let s_ua = self.forget * s.s_ua + fu[SECTIONS] * a;
@@ -254,5 +281,28 @@ mod tests {
         }
         assert!((s.kappa / kappa - 1.0).abs() < 0.03, "kappa {}", s.kappa);
         assert!((s.j_hat / j - 1.0).abs() < 0.03, "J {}", s.j_hat);
+    }
+
+    /// The two q2 cascades computed together are the two computed apart, bit for bit, whether
+    /// their shared words agree (as from `start`) or not (a restored state).
+    #[test]
+    fn shared_q2_cascades_are_the_separate_ones() {
+        let id = InertiaId::new(50.0, 150.0, 10.0, 1e-3, (100.0, 1e4), 0.03);
+        let mut s = id.start(900.0, 0.5, 0.03, 0.53, 0.0, 0.004);
+        for i in 1..3000 {
+            let t = i as f64 * 1e-3;
+            let q2 = 0.53 * (t).sin() + 1e-3 * (90.0 * t).sin();
+            let (z, a) = id.q2_cascades(&s.q2, &s.q2dd, q2);
+            let (z0, a0) = (id.cascade(&s.q2, q2, false), id.cascade(&s.q2dd, q2, true));
+            assert_eq!(z.map(f64::to_bits), z0.map(f64::to_bits), "{i}");
+            assert_eq!(a.map(f64::to_bits), a0.map(f64::to_bits), "{i}");
+            let mut other = s.q2dd;
+            other[i % (SECTIONS + 1)] += 1e-9;
+            let (z, a) = id.q2_cascades(&s.q2, &other, q2);
+            assert_eq!(z.map(f64::to_bits), z0.map(f64::to_bits), "{i}");
+            let a1 = id.cascade(&other, q2, true);
+            assert_eq!(a.map(f64::to_bits), a1.map(f64::to_bits), "{i}");
+            s = id.update(&s, [0.5 * t.sin(), 0.03, q2, 0.1], 31.0, (0.002, 0.008));
+        }
     }
 }

@@ -20,6 +20,9 @@ use super::riccati::{discretize, kalman_gain};
 pub const N: usize = 6;
 type Mat = SMatrix<f64, N, N>;
 
+/// Rows of Γ the known acceleration enters (angle and velocity); the rest are +0.0 for a chain.
+const CHAIN_INPUT_ROWS: usize = 2;
+
 /// Design inputs of one side.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SideDesign {
@@ -45,6 +48,11 @@ pub struct SideObserver {
     /// Gain on the velocity innovation (zeros when the velocity is not measured).
     gain_v: [f64; N],
     uses_velocity: bool,
+    /// Φ is upper triangular (every entry below the diagonal +0.0) and Γ is +0.0 below its first
+    /// two rows, as the chain's discretisation gives (with the first row, Γ's first entry and the
+    /// first angle gain non-zero): `update` then skips those products (the result is the same to
+    /// the bit, see `update_chain`).
+    chain_structure: bool,
 }
 
 impl SideObserver {
@@ -75,6 +83,7 @@ impl SideObserver {
             gain_q: [0.0; N],
             gain_v: [0.0; N],
             uses_velocity: d.velocity_noise.is_some(),
+            chain_structure: false,
         };
         // Measurement rows in scaled coordinates: q = ξ̃1, q̇ = ωo ξ̃2.
         let (gq, gv) = match d.velocity_noise {
@@ -104,6 +113,14 @@ impl SideObserver {
             out.gain_q[i] = gq[i] / scale(i);
             out.gain_v[i] = gv[i] / scale(i);
         }
+        let zero = |v: &f64| v.to_bits() == 0; // +0.0 exactly
+        let nonzero = |v: &f64| v.is_finite() && *v != 0.0;
+        out.chain_structure = (0..N).all(|i| out.phi[i][..i].iter().all(zero))
+            && out.gamma[CHAIN_INPUT_ROWS..].iter().all(zero)
+            && (out.uses_velocity || out.gain_v.iter().all(zero))
+            && out.phi[0].iter().all(nonzero)
+            && nonzero(&out.gamma[0])
+            && nonzero(&out.gain_q[0]);
         Ok(out)
     }
 
@@ -111,6 +128,62 @@ impl SideObserver {
     /// measured angle `q` and (when used) velocity `v`.
     #[inline]
     pub fn update(&self, xi: &[f64; N], a: f64, q: f64, v: f64) -> [f64; N] {
+        if self.chain_structure {
+            self.update_chain(xi, a, q, v)
+        } else {
+            self.update_dense(xi, a, q, v)
+        }
+    }
+
+    /// [`update`](Self::update) of a chain: the products with the +0.0 entries of Φ below the
+    /// diagonal, of Γ below its first rows and (without the velocity) of the velocity gain are
+    /// left out, which leaves every result as the dense form gives it, bit for bit, or falls
+    /// back to the dense form. Proof: with ξ and a finite, a left-out product is a signed zero,
+    /// and adding a zero to a sum that is not zero leaves it unchanged (a sum is also unchanged
+    /// by a leading −0.0, where the dense form's fold starts); so where every row's short sum is
+    /// not zero the dense rows are the short ones. The velocity correction gv·iv of the dense form
+    /// without the velocity is (+0)·(+0) = +0, kept as the `+ 0.0` (it turns a −0 correction into
+    /// +0). A ξ or an a that is not finite makes the first result non-finite (every entry of Φ's
+    /// first row, Γ's first and the first angle gain are non-zero and finite, checked at
+    /// construction), and the dense form is then taken.
+    #[inline]
+    fn update_chain(&self, xi: &[f64; N], a: f64, q: f64, v: f64) -> [f64; N] {
+        let mut s = [0.0; N];
+        for (i, (si, row)) in s.iter_mut().zip(&self.phi).enumerate() {
+            let mut acc = row[i] * xi[i];
+            for k in i + 1..N {
+                acc += row[k] * xi[k];
+            }
+            *si = acc;
+        }
+        if s.contains(&0.0) {
+            return self.update_dense(xi, a, q, v);
+        }
+        let mut pred = s;
+        for i in 0..CHAIN_INPUT_ROWS {
+            pred[i] = self.gamma[i] * a + s[i];
+        }
+        let iq = q - pred[0];
+        let mut out = pred;
+        if self.uses_velocity {
+            let iv = v - pred[1];
+            for ((o, gq), gv) in out.iter_mut().zip(&self.gain_q).zip(&self.gain_v) {
+                *o += gq * iq + gv * iv;
+            }
+        } else {
+            for (o, gq) in out.iter_mut().zip(&self.gain_q) {
+                *o += gq * iq + 0.0;
+            }
+        }
+        if !out[0].is_finite() {
+            return self.update_dense(xi, a, q, v);
+        }
+        out
+    }
+
+    /// [`update`](Self::update) with every product of the dense matrices.
+    #[inline]
+    fn update_dense(&self, xi: &[f64; N], a: f64, q: f64, v: f64) -> [f64; N] {
         let mut pred = [0.0; N];
         for ((p, row), g) in pred.iter_mut().zip(&self.phi).zip(&self.gamma) {
             *p = g * a + row.iter().zip(xi).map(|(r, x)| r * x).sum::<f64>();
@@ -168,6 +241,49 @@ mod tests {
                 d(t)
             );
             assert!((xi[3] - 3.0).abs() < 1e-3, "{vn:?}: d' {}", xi[3]);
+        }
+    }
+
+    /// The chain form of the update is the dense one bit for bit: random states with signed
+    /// zeros, exact cancellations (ξ = 0 rows), huge and non-finite entries, both designs.
+    #[test]
+    fn chain_update_is_the_dense_update_bit_for_bit() {
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for vn in [None, Some(1e-2)] {
+            let obs = SideObserver::new(&design(vn)).unwrap();
+            assert!(obs.chain_structure, "{vn:?}");
+            let special = [0.0, -0.0, 1e300, -1e300, f64::INFINITY, f64::NAN, 5e-324];
+            for n in 0..200_000 {
+                let mut word = || {
+                    let r = next();
+                    match r % 8 {
+                        0 => special[(r >> 8) as usize % special.len()],
+                        1 => 0.0,
+                        2 => -0.0,
+                        _ => {
+                            ((r >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
+                                * 10f64.powi((r % 7) as i32 - 3)
+                        }
+                    }
+                };
+                let xi: [f64; N] = std::array::from_fn(|_| word());
+                let (a, q, v) = (word(), word(), word());
+                let (c, d) = (obs.update(&xi, a, q, v), obs.update_dense(&xi, a, q, v));
+                for i in 0..N {
+                    assert!(
+                        c[i].to_bits() == d[i].to_bits() || (c[i].is_nan() && d[i].is_nan()),
+                        "{vn:?} case {n}: row {i}: {} vs {} (xi {xi:?}, a {a}, q {q}, v {v})",
+                        c[i],
+                        d[i]
+                    );
+                }
+            }
         }
     }
 }

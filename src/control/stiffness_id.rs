@@ -42,6 +42,8 @@ pub struct StiffnessId {
     tc_max: f64,
     /// 1/v̂c of σ(v) = tanh(v/v̂c).
     inv_vc: f64,
+    /// [`p_bounds`](Self::p_bounds), computed once.
+    bounds: [f64; 2],
 }
 
 /// The friction part of the identifier's design: bounds and the Coulomb velocity scale.
@@ -110,7 +112,7 @@ impl StiffnessId {
             [-lambda * lambda * h * e, e * (1.0 - lh)],
         ];
         let b = [1.0 - e * (1.0 + lh), lambda * lambda * h * e];
-        Self {
+        let mut id = Self {
             a,
             b,
             lambda,
@@ -121,7 +123,10 @@ impl StiffnessId {
             friction: friction.identify,
             tc_max: friction.tc_max,
             inv_vc: 1.0 / friction.velocity,
-        }
+            bounds: [0.0; 2],
+        };
+        id.bounds = id.p_bounds();
+        id
     }
 
     /// σ(v) = tanh(v/v̂c), the shape of the Coulomb friction.
@@ -191,12 +196,15 @@ impl StiffnessId {
             (p12 - pphi[0] * pphi[1] / denom) / self.forget,
             (p22 - pphi[1] * pphi[1] / denom) / self.forget,
         ];
-        let [b1, b2] = self.p_bounds();
-        let s1 = if p[0] > b1 { (b1 / p[0]).sqrt() } else { 1.0 };
-        let s2 = if p[2] > b2 { (b2 / p[2]).sqrt() } else { 1.0 };
-        p[0] *= s1 * s1;
-        p[1] *= s1 * s2;
-        p[2] *= s2 * s2;
+        let [b1, b2] = self.bounds;
+        // (Within both bounds the factors would be 1·1: p stays as it is, bit for bit.)
+        if p[0] > b1 || p[2] > b2 {
+            let s1 = if p[0] > b1 { (b1 / p[0]).sqrt() } else { 1.0 };
+            let s2 = if p[2] > b2 { (b2 / p[2]).sqrt() } else { 1.0 };
+            p[0] *= s1 * s1;
+            p[1] *= s1 * s2;
+            p[2] *= s2 * s2;
+        }
         StiffnessIdState {
             filters: [fq, fd, fu, fs],
             k_hat,
