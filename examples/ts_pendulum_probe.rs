@@ -8,12 +8,15 @@
 //!
 //! `cargo run --release --example ts_pendulum_probe -- [pendulum|motor_pendulum] [T] [w]`
 //! (defaults: pendulum, T = 6 s, w = 1 rad/s, the run of tests/python/test_ts_pendulum_tracking.py;
-//! the environment variables GAMMA_BAR, SIGMA, OMEGA0 and BW override those design keys).
+//! the environment variables GAMMA_BAR, SIGMA, OMEGA0 and BW override those design keys; TACHO = s
+//! also feeds the velocity with noise s rad/s, declared as a measured derivative).
 
 use std::f64::consts::PI;
 use std::sync::Arc;
+use tsfuzzy_fmu::control::ts_model::MeasuredDerivative;
 use tsfuzzy_fmu::control::ts_model::{parse, MAX_ORDER};
 use tsfuzzy_fmu::control::ts_mrac::{TsDesign, TsMrac, TsTuning};
+use tsfuzzy_fmu::plant::sensor::NoiseGenerator;
 use tsfuzzy_fmu::plant::{MotorPendulumParams, PendulumParams};
 
 const COUNTS: f64 = 65536.0;
@@ -62,9 +65,19 @@ impl Plant {
     }
 }
 
-/// (RMS of q - qd over t >= 1 s, max |q - qd| there, peak |u|).
-fn run(plant: &Plant, design: &Arc<TsDesign>, tuning: TsTuning, t_end: f64, w: f64) -> [f64; 3] {
+/// (RMS of q - qd over t >= 1 s, max |q - qd| there, peak |u|). `tacho`: the velocity with this
+/// noise (standard deviation, rad/s) is measured too (TACHO, with the model file's
+/// `[measurements]` declaring it).
+fn run(
+    plant: &Plant,
+    design: &Arc<TsDesign>,
+    tuning: TsTuning,
+    t_end: f64,
+    w: f64,
+    tacho: Option<f64>,
+) -> [f64; 3] {
     let mut ctrl = TsMrac::new(design.clone(), tuning).expect("tuning");
+    let mut rng = NoiseGenerator::new(1);
     let n = design.n;
     let h = design.period;
     let steps = (t_end / h).round() as usize;
@@ -79,7 +92,14 @@ fn run(plant: &Plant, design: &Arc<TsDesign>, tuning: TsTuning, t_end: f64, w: f
             count += 1;
             worst = worst.max(e.abs());
         }
-        let u = ctrl.step(quantise(x[0]), &yd, h).u;
+        let u = match tacho {
+            None => ctrl.step(quantise(x[0]), &yd, h).u,
+            Some(s) => {
+                let mut dy = [0.0; MAX_ORDER];
+                dy[1] = x[1] + s * rng.normal_pair().0;
+                ctrl.step_measured(quantise(x[0]), &dy, &yd, h).u
+            }
+        };
         peak = peak.max(u.abs());
         match plant {
             Plant::Pendulum(p) => {
@@ -116,6 +136,13 @@ fn main() {
     }
     if let Some(v) = env("BW") {
         model.estimator_bandwidth = v;
+    }
+    // TACHO = noise (rad/s): the velocity measured as well, declared with that noise against the
+    // encoder's quantisation noise (step / sqrt 12).
+    let tacho = env("TACHO");
+    if let Some(s) = tacho {
+        model.y_noise = Some(2.0 * PI / COUNTS / 12f64.sqrt());
+        model.measured = vec![MeasuredDerivative { order: 1, noise: s }];
     }
     let design = Arc::new(TsDesign::new(&model, model.period).expect("design"));
     let adaptive = TsTuning::from_model(&model);
@@ -154,8 +181,8 @@ fn main() {
     println!("case | adaptive RMS | max | peak u | fixed RMS | max | peak u");
     println!("---|---|---|---|---|---|---");
     for (name, plant) in &runs {
-        let a = run(plant, &design, adaptive, t_end, w);
-        let f = run(plant, &design, fixed, t_end, w);
+        let a = run(plant, &design, adaptive, t_end, w, tacho);
+        let f = run(plant, &design, fixed, t_end, w, tacho);
         println!(
             "{name} | {:.3e} | {:.3e} | {:.3} | {:.3e} | {:.3e} | {:.3}",
             a[0], a[1], a[2], f[0], f[1], f[2]

@@ -42,7 +42,9 @@ REFERENCE_PATTERNS = ("paper", "binomial", "butterworth")
 PLANT_KEYS = ("name", "order", "premise", "premise_range", "rule", "source")
 DESIGN_KEYS = ("reference", "u_max", "period", "estimator_bandwidth", "adaptation")
 # Optional design keys (defaults in docs/ts-model.md).
-OPTIONAL_KEYS = ("estimator_input_gain",)
+OPTIONAL_KEYS = ("estimator_input_gain", "measurements")
+MEASUREMENT_KEYS = ("y_noise", "derivatives")
+DERIVATIVE_KEYS = ("order", "noise")
 TOP_KEYS = PLANT_KEYS + DESIGN_KEYS + OPTIONAL_KEYS
 RULE_KEYS = ("a", "b", "point", "membership")
 IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -750,6 +752,48 @@ def _check_design(model: dict):
         if k not in ad:
             raise ModelFileError(f"adaptation.{k}", "missing")
         _finite(f"adaptation.{k}", ad[k], lo=0.0)
+    if "measurements" in model:
+        _check_measurements(model)
+
+
+def _check_measurements(model: dict):
+    """[measurements]: y_noise > 0 and derivatives, a list of { order = k, noise = s } with k in
+    1..n-1 (each once) and s >= 0; y_noise is required with a derivative."""
+    t = _table(model, "measurements", MEASUREMENT_KEYS)
+    if "y_noise" in t:
+        _finite("measurements.y_noise", t["y_noise"], lo=0.0, lo_open=True)
+    if "derivatives" not in t:
+        return
+    dk = "measurements.derivatives"
+    lst = t["derivatives"]
+    if not isinstance(lst, list):
+        raise ModelFileError(dk, f"expected a list of {{ order = k, noise = s }} tables, got {lst!r}")
+    n = model["order"]
+    if lst and n == 1:
+        raise ModelFileError(dk, "order = 1: z = [y] has no derivative to measure")
+    seen: dict[int, int] = {}
+    for i, e in enumerate(lst, start=1):
+        key = f"{dk}[{i}]"
+        if not isinstance(e, dict):
+            raise ModelFileError(key, f"expected a table {{ order = k, noise = s }}, got {e!r}")
+        for k in e:
+            if k not in DERIVATIVE_KEYS:
+                raise ModelFileError(f"{key}.{k}", f"unknown key ({', '.join(DERIVATIVE_KEYS)})")
+        for k in DERIVATIVE_KEYS:
+            if k not in e:
+                raise ModelFileError(f"{key}.{k}", "missing")
+        order = e["order"]
+        if not isinstance(order, int) or isinstance(order, bool) or not 1 <= order < n:
+            raise ModelFileError(f"{key}.order", f"must be an integer 1..{n - 1} (a derivative "
+                                 f"of y below the order n = {n}), got {order!r}")
+        if order in seen:
+            raise ModelFileError(f"{key}.order", f"derivative {order} is declared twice "
+                                 f"(also {dk}[{seen[order]}])")
+        _finite(f"{key}.noise", e["noise"], lo=0.0)
+        seen[order] = i
+    if seen and "y_noise" not in t:
+        raise ModelFileError("measurements.y_noise", "missing (the measured derivatives' noise "
+                             "is weighed against the noise of y)")
 
 
 # --------------------------------------------------------------------------------------------

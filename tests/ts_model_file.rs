@@ -217,6 +217,156 @@ const CASES: &[(&str, &str, Option<&str>)] = &[
         "membership = 1",
         Some("rule[2].membership"),
     ),
+    // [measurements] (order 2: only the first derivative can be measured)
+    (
+        "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+        concat!(
+            "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+            "\n\n[measurements]\ny_noise = 1e-4\nderivatives = [{ order = 1, noise = 0.01 }]\n"
+        ),
+        None,
+    ),
+    (
+        "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+        concat!(
+            "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+            "\n\n[measurements]\ny_noise = 1e-4\nderivatives = [{ order = 1, noise = 0 }]\n"
+        ),
+        None,
+    ),
+    (
+        "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+        concat!(
+            "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+            "\n\n[measurements]\ny_noise = 1e-4\n"
+        ),
+        None,
+    ),
+    (
+        "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+        concat!(
+            "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+            "\n\n[measurements]\nderivatives = []\n"
+        ),
+        None,
+    ),
+    (
+        "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+        concat!(
+            "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+            "\n\n[measurements]\ny_noise = 1e-4\nderivatives = [{ order = 2, noise = 0.01 }]\n"
+        ),
+        Some("measurements.derivatives[1].order"),
+    ),
+    (
+        "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+        concat!(
+            "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+            "\n\n[measurements]\ny_noise = 1e-4\nderivatives = [{ order = 0, noise = 0.01 }]\n"
+        ),
+        Some("measurements.derivatives[1].order"),
+    ),
+    (
+        "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+        concat!(
+            "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+            "\n\n[measurements]\ny_noise = 1e-4\nderivatives = [{ order = 1.0, noise = 0.01 }]\n"
+        ),
+        Some("measurements.derivatives[1].order"),
+    ),
+    (
+        "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+        concat!(
+            "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+            "\n\n[measurements]\ny_noise = 1e-4\nderivatives = [{ order = true, noise = 0.01 }]\n"
+        ),
+        Some("measurements.derivatives[1].order"),
+    ),
+    (
+        "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+        concat!(
+            "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+            "\n\n[measurements]\ny_noise = 1e-4\nderivatives = [{ order = 1, noise = -0.1 }]\n"
+        ),
+        Some("measurements.derivatives[1].noise"),
+    ),
+    (
+        "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+        concat!(
+            "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+            "\n\n[measurements]\ny_noise = 1e-4\nderivatives = [{ order = 1, noise = inf }]\n"
+        ),
+        Some("measurements.derivatives[1].noise"),
+    ),
+    (
+        "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+        concat!(
+            "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+            "\n\n[measurements]\ny_noise = 1e-4\nderivatives = [{ order = 1, noise = 0.1 }, { order = 1, noise = 0.2 }]\n"
+        ),
+        Some("measurements.derivatives[2].order"),
+    ),
+    (
+        "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+        concat!(
+            "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+            "\n\n[measurements]\nderivatives = [{ order = 1, noise = 0.01 }]\n"
+        ),
+        Some("measurements.y_noise"),
+    ),
+    (
+        "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+        concat!(
+            "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+            "\n\n[measurements]\ny_noise = 0\nderivatives = [{ order = 1, noise = 0.01 }]\n"
+        ),
+        Some("measurements.y_noise"),
+    ),
+    (
+        "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+        concat!(
+            "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+            "\n\n[measurements]\ny_noise = 1e-4\ntachometer = 1\n"
+        ),
+        Some("measurements.tachometer"),
+    ),
+    (
+        "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+        concat!(
+            "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+            "\n\n[measurements]\ny_noise = 1e-4\nderivatives = [{ order = 1, noise = 0.1, unit = \"rad/s\" }]\n"
+        ),
+        Some("measurements.derivatives[1].unit"),
+    ),
+    (
+        "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+        concat!(
+            "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+            "\n\n[measurements]\ny_noise = 1e-4\nderivatives = [{ order = 1 }]\n"
+        ),
+        Some("measurements.derivatives[1].noise"),
+    ),
+    (
+        "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+        concat!(
+            "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+            "\n\n[measurements]\ny_noise = 1e-4\nderivatives = 3\n"
+        ),
+        Some("measurements.derivatives"),
+    ),
+    (
+        "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+        concat!(
+            "membership = { type = \"gaussian\", parameters = [2.0, 0.8] }",
+            "\n\n[measurements]\ny_noise = 1e-4\nderivatives = [1]\n"
+        ),
+        Some("measurements.derivatives[1]"),
+    ),
+    (
+        "u_max = 2.0",
+        "u_max = 2.0\nmeasurements = 3",
+        Some("measurements"),
+    ),
     ("[source]", "[source]", None),
     ("order = 2", "order = [", Some("(file)")),
 ];
@@ -256,7 +406,12 @@ fn the_rust_and_python_checkers_agree_on_every_file() {
         std::fs::write(&path, &text).unwrap();
         files.push((path, text, *want));
     }
-    for example in ["flexible_joint_lfm", "pendulum", "motor_pendulum"] {
+    for example in [
+        "flexible_joint_lfm",
+        "pendulum",
+        "motor_pendulum",
+        "motor_pendulum_tachometer",
+    ] {
         let path = repo.join(format!("examples/ts/{example}.toml"));
         let text = std::fs::read_to_string(&path).unwrap();
         files.push((path, text, None));

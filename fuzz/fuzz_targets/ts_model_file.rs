@@ -1,6 +1,7 @@
 //! TS model files (docs/ts-model.md) into the Rust checker and the design step of the
 //! generated controllers: `control::ts_model::parse`, `control::ts_mrac::TsDesign::new` at the
-//! file's and at two other periods, and 200 samples of the controller on a fuzzed output signal.
+//! file's and at two other periods, and 200 samples of the controller on a fuzzed output signal
+//! (and fuzzed measured derivatives, for a file that declares `[measurements]`).
 //! (`models::ts_generated::Generated::new` is left out: the interface it declares lives as long
 //! as the library, by design, which LeakSanitizer would report.)
 //!
@@ -83,7 +84,12 @@ fuzz_target!(|data: &[u8]| {
             yd[0] = (t * 3.0).sin() * 0.5;
             yd[1.min(n)] += (t * 3.0).cos() * 1.5;
             let b = data.get(k % data.len().max(1)).copied().unwrap_or(0);
-            let out = c.step(y + f64::from(b) * 1e-4, &yd, period);
+            // measured derivatives (read only where the file declares them, [measurements])
+            let mut dy = [0.0; MAX_ORDER];
+            for (i, d) in dy.iter_mut().enumerate().skip(1) {
+                *d = yd[i] + f64::from(b) * 1e-3 * i as f64;
+            }
+            let out = c.step_measured(y + f64::from(b) * 1e-4, &dy, &yd, period);
             if !out.is_finite() {
                 break;
             }

@@ -30,7 +30,11 @@ const DESIGN_KEYS: [&str; 5] = [
     "adaptation",
 ];
 /// Optional design keys.
-const OPTIONAL_KEYS: [&str; 1] = ["estimator_input_gain"];
+const OPTIONAL_KEYS: [&str; 2] = ["estimator_input_gain", "measurements"];
+/// Keys of the `[measurements]` table.
+const MEASUREMENT_KEYS: [&str; 2] = ["y_noise", "derivatives"];
+/// Keys of one measured derivative.
+const DERIVATIVE_KEYS: [&str; 2] = ["order", "noise"];
 const RULE_KEYS: [&str; 4] = ["a", "b", "point", "membership"];
 /// Points of the coverage grid on the premise range (as the Python checker).
 const COVERAGE_POINTS: usize = 4001;
@@ -189,6 +193,16 @@ pub struct Rule {
     pub membership: Membership,
 }
 
+/// A measured derivative of y (`[measurements] derivatives`): y^(order) = z[order + 1] is an
+/// input of the generated controller, with the declared noise.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeasuredDerivative {
+    /// The derivative order k, 1 ≤ k ≤ n − 1.
+    pub order: usize,
+    /// Standard deviation of the measurement noise per sample (unit of y / s^k); 0: exact.
+    pub noise: f64,
+}
+
 /// A checked model file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TsModel {
@@ -220,6 +234,10 @@ pub struct TsModel {
     pub sigma: f64,
     /// `source.output`, if the linearizer wrote it: the premise must be that output.
     pub source_output: Option<String>,
+    /// `measurements.y_noise`: standard deviation of the y measurement per sample.
+    pub y_noise: Option<f64>,
+    /// The measured derivatives, in increasing order (none: z2…zn are estimated from y alone).
+    pub measured: Vec<MeasuredDerivative>,
 }
 
 type Table = toml::Table;
@@ -454,6 +472,8 @@ pub fn check(m: &Table, design: bool) -> Result<TsModel, ModelFileError> {
         gamma_bar: f64::NAN,
         sigma: f64::NAN,
         source_output: None,
+        y_noise: None,
+        measured: Vec::new(),
     };
     if design {
         check_design(m, &mut model)?;
@@ -713,6 +733,93 @@ fn check_design(m: &Table, model: &mut TsModel) -> Result<(), ModelFileError> {
     };
     model.gamma_bar = get("gamma_bar")?;
     model.sigma = get("sigma")?;
+    if m.contains_key("measurements") {
+        check_measurements(m, model)?;
+    }
+    Ok(())
+}
+
+/// `[measurements]`: `y_noise` > 0 and `derivatives`, a list of `{ order = k, noise = s }` with
+/// k in 1..n−1 (each once) and s ≥ 0; y_noise is required with a derivative (the derivatives'
+/// noise is weighed against it).
+fn check_measurements(m: &Table, model: &mut TsModel) -> Result<(), ModelFileError> {
+    let t = sub_table(m, "measurements", &MEASUREMENT_KEYS)?;
+    if let Some(v) = t.get("y_noise") {
+        model.y_noise = Some(finite("measurements.y_noise", v, Some((0.0, true)))?);
+    }
+    let Some(d) = t.get("derivatives") else {
+        return Ok(());
+    };
+    let dk = "measurements.derivatives";
+    let Value::Array(list) = d else {
+        return err(
+            dk,
+            format!(
+                "expected a list of {{ order = k, noise = s }} tables, got {}",
+                py_repr(d)
+            ),
+        );
+    };
+    let n = model.order;
+    if !list.is_empty() && n == 1 {
+        return err(dk, "order = 1: z = [y] has no derivative to measure");
+    }
+    let mut measured: Vec<(usize, MeasuredDerivative)> = Vec::with_capacity(list.len());
+    for (i, e) in list.iter().enumerate() {
+        let key = format!("{dk}[{}]", i + 1);
+        let Value::Table(e) = e else {
+            return err(
+                key,
+                format!(
+                    "expected a table {{ order = k, noise = s }}, got {}",
+                    py_repr(e)
+                ),
+            );
+        };
+        for k in e.keys() {
+            if !DERIVATIVE_KEYS.contains(&k.as_str()) {
+                return err(
+                    format!("{key}.{k}"),
+                    format!("unknown key ({})", DERIVATIVE_KEYS.join(", ")),
+                );
+            }
+        }
+        for k in DERIVATIVE_KEYS {
+            if !e.contains_key(k) {
+                return err(format!("{key}.{k}"), "missing");
+            }
+        }
+        let order = match &e["order"] {
+            Value::Integer(k) if (1..n as i64).contains(k) => *k as usize,
+            v => {
+                return err(
+                    format!("{key}.order"),
+                    format!(
+                    "must be an integer 1..{} (a derivative of y below the order n = {n}), got {}",
+                    n - 1,
+                    py_repr(v)
+                ),
+                )
+            }
+        };
+        if let Some((first, _)) = measured.iter().find(|(_, d)| d.order == order) {
+            return err(
+                format!("{key}.order"),
+                format!("derivative {order} is declared twice (also {dk}[{first}])"),
+            );
+        }
+        let noise = finite(&format!("{key}.noise"), &e["noise"], Some((0.0, false)))?;
+        measured.push((i + 1, MeasuredDerivative { order, noise }));
+    }
+    if !measured.is_empty() && model.y_noise.is_none() {
+        return err(
+            "measurements.y_noise",
+            "missing (the measured derivatives' noise is weighed against the noise of y)",
+        );
+    }
+    let mut measured: Vec<MeasuredDerivative> = measured.into_iter().map(|(_, d)| d).collect();
+    measured.sort_by_key(|d| d.order);
+    model.measured = measured;
     Ok(())
 }
 
@@ -741,7 +848,7 @@ mod tests {
             ("a = [-9.8, -0.1]", "a = [1.0, 2.0, 3.0]", "rule[1].a: expected 2 numbers (order = 2), got 3"),
             ("b = 4.0\nmembership = { type = \"trap", "b = -1.0\nmembership = { type = \"trap", "rule[1].b: must be > 0.0, got -1.0"),
             ("period = 1e-3", "period = 0", "period: must be > 0.0, got 0"),
-            ("period = 1e-3", "period = 1e-5\nperiode = 1", "periode: unknown key (the keys are: name, order, premise, premise_range, rule, source, reference, u_max, period, estimator_bandwidth, adaptation, estimator_input_gain)"),
+            ("period = 1e-3", "period = 1e-5\nperiode = 1", "periode: unknown key (the keys are: name, order, premise, premise_range, rule, source, reference, u_max, period, estimator_bandwidth, adaptation, estimator_input_gain, measurements)"),
             ("[reference]\nomega0 = 20.0\npattern = \"binomial\"\n", "", "reference: missing (a design key: yours to add, see docs/ts-model.md)"),
             ("order = 2", "order = 2.0", "order: must be an integer 1..8, got 2.0"),
             ("parameters = [2.0, 0.8]", "parameters = [1.5, 2.0, 3.0]", "rule[2].membership.parameters: gaussian takes 2 numbers, got [1.5, 2.0, 3.0]"),

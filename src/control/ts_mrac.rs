@@ -12,8 +12,10 @@
 //!   L̇_j = −γ γ_r m_j s r/ν − σ(L_j − L_j(0)), s = B_mᵀPe, γ = γ̄ ω0^(n+1)/b̂, Γ_φ =
 //!   diag(ω0^−2i), γ_r = ω0^−2n, ν = 1 + zᵀΓ_φz + γ_r r², frozen while the input saturates;
 //! - an extended-state observer of order n + 2 ([z, f, ḟ]) per rule, blended by the weights,
-//!   fed by y alone (z2…zn and the lumped disturbance f are estimated), input gain b0
-//!   (`estimator_input_gain`, default max b_j).
+//!   fed by y (z2…zn and the lumped disturbance f are estimated), input gain b0
+//!   (`estimator_input_gain`, default max b_j); derivatives of y the file declares measured
+//!   (`[measurements]`) correct it too, the Kalman gains weighing their declared noise against
+//!   y's, and an exact one (noise 0) is its own estimate.
 //!
 //! For order 4, the paper pattern and the LFM rows, every number is computed by the same
 //! operations in the same order as [`super::Controller`] with the ESO: the generated controller
@@ -82,19 +84,28 @@ impl TsTuning {
     }
 }
 
-/// One rule's discrete observer: ξ⁻ = Φξ + Γu, ξ = ξ⁻ + M(y − ξ⁻_1).
+/// One rule's discrete observer: ξ⁻ = Φξ + Γu, ξ = ξ⁻ + M(y − ξ⁻_1) (+ Σ_i M_i(y^(k_i) −
+/// ξ⁻_(k_i+1)) for the measured derivatives).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct RuleObserver {
     phi: [[f64; MAX_ESO]; MAX_ESO],
     gamma: [f64; MAX_ESO],
     gain: [f64; MAX_ESO],
+    /// The gain columns of the measured derivatives, in the order of `TsDesign::measured`.
+    derivative_gain: [[f64; MAX_ESO]; MAX_ORDER],
 }
 
 const EMPTY_OBSERVER: RuleObserver = RuleObserver {
     phi: [[0.0; MAX_ESO]; MAX_ESO],
     gamma: [0.0; MAX_ESO],
     gain: [0.0; MAX_ESO],
+    derivative_gain: [[0.0; MAX_ESO]; MAX_ORDER],
 };
+
+/// The measurement variance in the observer's scaled coordinates that stands in for an exact
+/// derivative (declared noise 0) in the gain design, relative to y's 1: the derivative's estimate
+/// is then set to the measurement itself.
+const EXACT_VARIANCE: f64 = 1e-12;
 
 /// Everything constant of one generated controller, computed once from the model file.
 #[derive(Clone, Debug, PartialEq)]
@@ -123,6 +134,12 @@ pub struct TsDesign {
     gamma_phi: [f64; MAX_ORDER],
     gamma_r: f64,
     observers: Box<[RuleObserver; MAX_RULES]>,
+    /// Number of measured derivatives (0: the observer is fed by y alone).
+    pub measured: usize,
+    /// Their derivative orders k (y^(k) = z[k+1]), increasing.
+    pub measured_order: [usize; MAX_ORDER],
+    /// Whether each is exact (declared noise 0): its estimate is the measurement.
+    pub measured_exact: [bool; MAX_ORDER],
     /// The design period h (s).
     pub period: f64,
     /// ω0.
@@ -393,6 +410,7 @@ fn observer<const N: usize, const N1: usize, const N2: usize>(
     b0: f64,
     w: f64,
     h: f64,
+    measured: &[(usize, f64)],
 ) -> Result<RuleObserver, String>
 where
     Const<N1>: DimMin<Const<N1>, Output = Const<N1>>,
@@ -423,21 +441,97 @@ where
         ));
     }
     let (phi, gam, qd) = discretize::<N, N1, N2>(&at, &bt, q, h);
-    let mut c = SMatrix::<f64, 1, N>::zeros();
-    c[0] = 1.0;
-    let r = SMatrix::<f64, 1, 1>::new(1.0);
-    let gain: SMatrix<f64, N, 1> = kalman_gain(&phi, &qd, &c, &r, "observer")?
-        .column(0)
-        .into_owned();
     let mut out = EMPTY_OBSERVER;
+    if measured.is_empty() {
+        let mut c = SMatrix::<f64, 1, N>::zeros();
+        c[0] = 1.0;
+        let r = SMatrix::<f64, 1, 1>::new(1.0);
+        let gain: SMatrix<f64, N, 1> = kalman_gain(&phi, &qd, &c, &r, "observer")?
+            .column(0)
+            .into_owned();
+        for i in 0..N {
+            out.gain[i] = gain[i] / scale(i);
+        }
+    } else {
+        // y and the measured derivatives y^(k) = z[k+1], whose scaled state is z[k+1]·w^−k:
+        // variance (noise / w^k)² relative to y's 1 (the scale in which the process noise q
+        // gives the observer its bandwidth w).
+        let p = measured.len() + 1;
+        let mut c = nalgebra::DMatrix::<f64>::zeros(p, N);
+        let mut r = nalgebra::DMatrix::<f64>::zeros(p, p);
+        c[(0, 0)] = 1.0;
+        r[(0, 0)] = 1.0;
+        for (i, &(k, relative_noise)) in measured.iter().enumerate() {
+            c[(i + 1, k)] = 1.0;
+            let v = (relative_noise * scale(k)).powi(2);
+            if !v.is_finite() {
+                return Err(format!(
+                    "the measured derivative {k} has a non-finite variance"
+                ));
+            }
+            r[(i + 1, i + 1)] = v.max(EXACT_VARIANCE);
+        }
+        let phi_d = nalgebra::DMatrix::from_fn(N, N, |i, k| phi[(i, k)]);
+        let qd_d = nalgebra::DMatrix::from_fn(N, N, |i, k| qd[(i, k)]);
+        let gain = kalman_gain_dyn(&phi_d, &qd_d, &c, &r)?;
+        for i in 0..N {
+            out.gain[i] = gain[(i, 0)] / scale(i);
+            for m in 0..measured.len() {
+                // the innovation of z[k+1] is in physical units: undo its scale too
+                let k = measured[m].0;
+                out.derivative_gain[m][i] = gain[(i, m + 1)] / scale(i) * scale(k);
+            }
+        }
+    }
     for i in 0..N {
         for k in 0..N {
             out.phi[i][k] = phi[(i, k)] / scale(i) * scale(k);
         }
         out.gamma[i] = gam[i] / scale(i);
-        out.gain[i] = gain[i] / scale(i);
     }
     Ok(out)
+}
+
+/// [`kalman_gain`] for any number of measurements (the design of an observer with measured
+/// derivatives; run once at initialisation): the same doubling algorithm on dynamic matrices.
+fn kalman_gain_dyn(
+    phi: &nalgebra::DMatrix<f64>,
+    qd: &nalgebra::DMatrix<f64>,
+    c: &nalgebra::DMatrix<f64>,
+    r: &nalgebra::DMatrix<f64>,
+) -> Result<nalgebra::DMatrix<f64>, String> {
+    let n = phi.nrows();
+    let identity = nalgebra::DMatrix::<f64>::identity(n, n);
+    let r_inv = r
+        .clone()
+        .try_inverse()
+        .ok_or("observer: singular measurement covariance")?;
+    let mut a = phi.transpose();
+    let mut g = c.transpose() * r_inv * c;
+    let mut h = qd.clone();
+    for _ in 0..100 {
+        let w = (&identity + &g * &h)
+            .try_inverse()
+            .ok_or("observer Riccati equation: singular doubling step")?;
+        let a_next = &a * &w * &a;
+        let g_next = &g + &a * &w * &g * a.transpose();
+        let h_next = &h + a.transpose() * &h * &w * &a;
+        let change = (&h_next - &h).norm();
+        a = a_next;
+        g = (&g_next + g_next.transpose()) * 0.5;
+        h = (&h_next + h_next.transpose()) * 0.5;
+        if !h.iter().all(|x| x.is_finite()) {
+            break;
+        }
+        if change <= 1e-13 * h.norm() {
+            let s = c * &h * c.transpose() + r;
+            let s_inv = s
+                .try_inverse()
+                .ok_or("observer: singular innovation covariance")?;
+            return Ok(&h * c.transpose() * s_inv);
+        }
+    }
+    Err("observer Riccati equation did not converge (with the measured derivatives)".into())
 }
 
 /// The fastest mode |λ| of the companion matrix with last row a (largest root modulus of
@@ -570,6 +664,29 @@ impl TsDesign {
         let mut l0 = [0.0; MAX_RULES];
         let mut memberships = [Membership::Gaussian([0.0, 1.0]); MAX_RULES];
         let mut observers = Box::new([EMPTY_OBSERVER; MAX_RULES]);
+        // The measured derivatives: (k, noise relative to y's), their orders and exactness.
+        let mut measured = [(0usize, 0.0f64); MAX_ORDER];
+        let mut measured_order = [0usize; MAX_ORDER];
+        let mut measured_exact = [false; MAX_ORDER];
+        let count = m.measured.len();
+        if count > 0 {
+            let y_noise = m.y_noise.unwrap_or(f64::NAN);
+            if count >= n
+                || !(y_noise.is_finite() && y_noise > 0.0)
+                || m.measured.iter().any(|d| !(1..n).contains(&d.order))
+            {
+                return Err(design_error(
+                    "measurements",
+                    format!("{count} measured derivatives of a plant of order {n}, y_noise {y_noise}: not a checked declaration"),
+                ));
+            }
+            for (i, d) in m.measured.iter().enumerate() {
+                measured[i] = (d.order, d.noise / y_noise);
+                measured_order[i] = d.order;
+                measured_exact[i] = d.noise == 0.0;
+            }
+        }
+        let measured_list = &measured[..count];
         for (j, r) in m.rules.iter().enumerate() {
             for i in 0..n {
                 k0[j][i] = (r.a[i] + c[i]) / r.b;
@@ -577,18 +694,22 @@ impl TsDesign {
             l0[j] = 1.0 / r.b;
             memberships[j] = r.membership;
             observers[j] = match n {
-                1 => observer::<3, 4, 6>(&r.a, b0, wo, h),
-                2 => observer::<4, 5, 8>(&r.a, b0, wo, h),
-                3 => observer::<5, 6, 10>(&r.a, b0, wo, h),
-                4 => observer::<6, 7, 12>(&r.a, b0, wo, h),
-                5 => observer::<7, 8, 14>(&r.a, b0, wo, h),
-                6 => observer::<8, 9, 16>(&r.a, b0, wo, h),
-                7 => observer::<9, 10, 18>(&r.a, b0, wo, h),
-                _ => observer::<10, 11, 20>(&r.a, b0, wo, h),
+                1 => observer::<3, 4, 6>(&r.a, b0, wo, h, measured_list),
+                2 => observer::<4, 5, 8>(&r.a, b0, wo, h, measured_list),
+                3 => observer::<5, 6, 10>(&r.a, b0, wo, h, measured_list),
+                4 => observer::<6, 7, 12>(&r.a, b0, wo, h, measured_list),
+                5 => observer::<7, 8, 14>(&r.a, b0, wo, h, measured_list),
+                6 => observer::<8, 9, 16>(&r.a, b0, wo, h, measured_list),
+                7 => observer::<9, 10, 18>(&r.a, b0, wo, h, measured_list),
+                _ => observer::<10, 11, 20>(&r.a, b0, wo, h, measured_list),
             }
             .map_err(|e| {
                 design_error(
-                    "estimator_bandwidth",
+                    if count > 0 {
+                        "measurements"
+                    } else {
+                        "estimator_bandwidth"
+                    },
                     format!("rule[{}]: {e} (bandwidth {wo} rad/s, period {h} s)", j + 1),
                 )
             })?;
@@ -598,6 +719,7 @@ impl TsDesign {
                 .flatten()
                 .chain(&observers[j].gamma)
                 .chain(&observers[j].gain)
+                .chain(observers[j].derivative_gain.iter().flatten())
                 .all(|x| x.is_finite());
             if !finite {
                 return Err(design_error(
@@ -628,6 +750,9 @@ impl TsDesign {
             gamma_phi,
             gamma_r,
             observers,
+            measured: count,
+            measured_order,
+            measured_exact,
             period: h,
             omega0: w,
         };
@@ -788,10 +913,24 @@ impl TsMrac {
     /// The outputs before the first sample: the reference model and estimate the first sample
     /// would start from, zero input.
     pub fn initial_output(&self, y: f64, yd: &[f64; MAX_ORDER + 1]) -> (TsState, TsOutput) {
+        self.initial_output_measured(y, &[0.0; MAX_ORDER], yd)
+    }
+
+    /// [`Self::initial_output`] with the measured derivatives `dy` (`dy[k]` = y^(k) for the
+    /// declared k; the others are not read): zHat starts at them.
+    pub fn initial_output_measured(
+        &self,
+        y: f64,
+        dy: &[f64; MAX_ORDER],
+        yd: &[f64; MAX_ORDER + 1],
+    ) -> (TsState, TsOutput) {
         let d = &*self.design;
         let mut s = self.state;
         let mut z = [0.0; MAX_ORDER];
         z[0] = y;
+        for &k in d.measured_order.iter().take(d.measured) {
+            z[k] = dy[k];
+        }
         let mut e = [0.0; MAX_ORDER];
         for i in 0..d.n {
             s.xm[i] = yd[i];
@@ -811,6 +950,20 @@ impl TsMrac {
     /// its n derivatives. The first sample primes the observer at [y, 0, …] and the reference
     /// model on the trajectory.
     pub fn step(&mut self, y: f64, yd: &[f64; MAX_ORDER + 1], h: f64) -> TsOutput {
+        self.step_measured(y, &[0.0; MAX_ORDER], yd, h)
+    }
+
+    /// [`Self::step`] with the measured derivatives `dy` (`dy[k]` = y^(k), read for the declared
+    /// k only): the observer corrects with them as well, weighted by their declared noise; an
+    /// exact one (noise 0) is the estimate of its z. The first sample primes the observer at them.
+    /// With none declared this is [`Self::step`], operation for operation.
+    pub fn step_measured(
+        &mut self,
+        y: f64,
+        dy: &[f64; MAX_ORDER],
+        yd: &[f64; MAX_ORDER + 1],
+        h: f64,
+    ) -> TsOutput {
         let d = &*self.design;
         let n = d.n;
         let st = self.state;
@@ -827,10 +980,18 @@ impl TsMrac {
             next.xm[..n].copy_from_slice(&yd[..n]);
             next.xi = [0.0; MAX_ESO];
             next.xi[0] = y;
+            for &k in d.measured_order.iter().take(d.measured) {
+                next.xi[k] = dy[k];
+                z[k] = dy[k];
+            }
             next.started = true;
         } else {
             next.xm = advance_foh(&d.c, n, &st.xm, st.r_prev, r, h);
-            next.xi = eso_update(d, &st.xi, st.u_prev, y, &m);
+            next.xi = if d.measured == 0 {
+                eso_update(d, &st.xi, st.u_prev, y, &m)
+            } else {
+                eso_update_measured(d, &st.xi, st.u_prev, y, dy, &m)
+            };
             z[1..n].copy_from_slice(&next.xi[1..n]);
         }
         let f_hat = next.xi[n];
@@ -908,6 +1069,60 @@ fn eso_update(
     let mut out = pred;
     for i in 0..nx {
         out[i] += gain[i] * innovation;
+    }
+    out
+}
+
+/// [`eso_update`] with the measured derivatives: the blended gains of y and of each derivative
+/// times its innovation; an exact derivative is then its own estimate.
+#[inline]
+fn eso_update_measured(
+    d: &TsDesign,
+    xi: &[f64; MAX_ESO],
+    u: f64,
+    y: f64,
+    dy: &[f64; MAX_ORDER],
+    m: &[f64; MAX_RULES],
+) -> [f64; MAX_ESO] {
+    let nx = d.n + 2;
+    let nm = d.measured;
+    let mut pred = [0.0; MAX_ESO];
+    let mut gain = [0.0; MAX_ESO];
+    let mut dgain = [[0.0; MAX_ESO]; MAX_ORDER];
+    for (rule, &w) in d.observers.iter().zip(m).take(d.rules) {
+        if w == 0.0 {
+            continue;
+        }
+        for i in 0..nx {
+            let row = &rule.phi[i];
+            let mut s = rule.gamma[i] * u;
+            for k in 0..nx {
+                s += row[k] * xi[k];
+            }
+            pred[i] += w * s;
+            gain[i] += w * rule.gain[i];
+            for c in 0..nm {
+                dgain[c][i] += w * rule.derivative_gain[c][i];
+            }
+        }
+    }
+    let innovation = y - pred[0];
+    let mut out = pred;
+    for i in 0..nx {
+        out[i] += gain[i] * innovation;
+    }
+    for c in 0..nm {
+        let k = d.measured_order[c];
+        let innovation = dy[k] - pred[k];
+        for i in 0..nx {
+            out[i] += dgain[c][i] * innovation;
+        }
+    }
+    for c in 0..nm {
+        if d.measured_exact[c] {
+            let k = d.measured_order[c];
+            out[k] = dy[k];
+        }
     }
     out
 }
@@ -1019,6 +1234,85 @@ mod tests {
             x = advance(&plant, t, &x, a.u, h, h);
         }
         assert!((x[0] - qd.sample(3.0)[0]).abs() < 0.05, "tracks: {}", x[0]);
+    }
+}
+
+#[cfg(test)]
+mod measured_tests {
+    use super::*;
+    use crate::control::ts_model::parse;
+
+    const MOTOR: &str = include_str!("../../examples/ts/motor_pendulum.toml");
+
+    fn controller(extra: &str) -> TsMrac {
+        let model = parse(&format!("{MOTOR}\n{extra}"), true).unwrap();
+        let design = std::sync::Arc::new(TsDesign::new(&model, model.period).unwrap());
+        TsMrac::new(design, TsTuning::from_model(&model)).unwrap()
+    }
+
+    /// The closed loop of a linear third-order plant (the first rule's row, forward Euler at
+    /// h/10) from q = 0.1: (y, y', y'') at each sample and the controller's outputs.
+    fn run(c: &mut TsMrac, samples: usize, exact_velocity: bool) -> Vec<([f64; 3], TsOutput)> {
+        let (a, b) = (
+            [-49050.0, -5590.716666666666, -1000.3333333333334],
+            20833.333333333332,
+        );
+        let h = c.design().period;
+        let mut x = [0.1, 0.0, 0.0];
+        let mut out = Vec::new();
+        for _ in 0..samples {
+            let mut dy = [0.0; MAX_ORDER];
+            dy[1] = if exact_velocity { x[1] } else { 0.0 };
+            let o = c.step_measured(x[0], &dy, &[0.0; MAX_ORDER + 1], h);
+            out.push((x, o));
+            let u = o.u;
+            for _ in 0..10 {
+                let d = [x[1], x[2], a[0] * x[0] + a[1] * x[1] + a[2] * x[2] + b * u];
+                for i in 0..3 {
+                    x[i] += h / 10.0 * d[i];
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn an_exact_derivative_is_its_own_estimate() {
+        let mut c = controller(
+            "[measurements]\ny_noise = 1e-5\nderivatives = [{ order = 1, noise = 0 }]\n",
+        );
+        assert_eq!(c.design().measured, 1);
+        for (k, (x, o)) in run(&mut c, 500, true).into_iter().enumerate() {
+            assert_eq!(o.z[1].to_bits(), x[1].to_bits(), "sample {k}");
+            assert!(o.is_finite());
+        }
+    }
+
+    #[test]
+    fn a_noise_of_y_alone_changes_nothing() {
+        let plain = controller("");
+        let with = controller("[measurements]\ny_noise = 1e-5\n");
+        assert_eq!(with.design().measured, 0);
+        assert_eq!(plain.design(), with.design());
+    }
+
+    #[test]
+    fn the_velocity_measured_makes_the_velocity_estimate_better() {
+        // the same loop, velocity measured with a small noise (declared) or not at all: the
+        // estimate of the velocity is closer to the plant's over the transient
+        let mut plain = controller("");
+        let mut tacho = controller(
+            "[measurements]\ny_noise = 1e-5\nderivatives = [{ order = 1, noise = 1e-4 }]\n",
+        );
+        let err = |runs: Vec<([f64; 3], TsOutput)>| {
+            runs.iter()
+                .skip(1)
+                .map(|(x, o)| (o.z[1] - x[1]).abs())
+                .fold(0.0, f64::max)
+        };
+        let e_plain = err(run(&mut plain, 2000, false));
+        let e_tacho = err(run(&mut tacho, 2000, true));
+        assert!(e_tacho < 0.05 * e_plain, "{e_tacho} vs {e_plain}");
     }
 }
 

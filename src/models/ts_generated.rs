@@ -58,6 +58,9 @@ pub struct GeneratedVars {
     xm: u32,
     k: u32,
     l: u32,
+    /// The first measured derivative's input (after everything else: a file without
+    /// `[measurements]` has the interface it had before they existed).
+    dy: u32,
 }
 
 impl GeneratedVars {
@@ -85,6 +88,7 @@ impl GeneratedVars {
             xm,
             k,
             l: k + r * n,
+            dy: k + r * n + r,
         }
     }
 }
@@ -152,8 +156,33 @@ fn declarations(m: &TsModel) -> Vec<Decl> {
                 "subtract the lumped-disturbance estimate fHat / b0 (estimator_input_gain) from u",
             ),
     ]);
+    for (i, d) in m.measured.iter().enumerate() {
+        let doc = if d.noise == 0.0 {
+            format!(
+                "measured {} of y (exact: zHat[{}] is this value)",
+                YD_DOCS[d.order - 1].replacen(" of yd", "", 1),
+                d.order + 1
+            )
+        } else {
+            format!(
+                "measured {} of y, noise {} (standard deviation per sample)",
+                YD_DOCS[d.order - 1].replacen(" of yd", "", 1),
+                d.noise
+            )
+        };
+        decls.push(Decl::input(Y_NAMES[d.order - 1], g.dy + i as u32, 0.0).doc(leak(doc)));
+    }
     decls
 }
+
+fn leak(s: String) -> &'static str {
+    Box::leak(s.into_boxed_str())
+}
+
+/// The measured derivatives' names (`[measurements] derivatives`).
+const Y_NAMES: [&str; MAX_ORDER] = [
+    "y_d1", "y_d2", "y_d3", "y_d4", "y_d5", "y_d6", "y_d7", "y_d8",
+];
 
 /// The reference derivatives' names, as TsFuzzyMrac's `qd_d1`...
 const YD_NAMES: [&str; MAX_ORDER] = [
@@ -251,7 +280,7 @@ impl Generated {
         };
         let m = &self.model;
         let mut s = format!(
-            "<h2>The model it was generated from</h2>\n<p>Order n = {}, z = [y, y', ..., y^(n-1)], premise <code>{}</code> on [{}, {}], {} rules zn' = a_j z + b_j u; reference model poles omega0 = {} rad/s times the {} pattern; control period {} s; observer bandwidth {} rad/s; uMax = {}, gammaBar = {}, sigma = {} 1/s (docs/ts-model.md).</p>\n<table><tr><th>rule</th><th>a</th><th>b</th><th>membership</th></tr>\n",
+            "<h2>The model it was generated from</h2>\n<p>Order n = {}, z = [y, y', ..., y^(n-1)], premise <code>{}</code> on [{}, {}], {} rules zn' = a_j z + b_j u; reference model poles omega0 = {} rad/s times the {} pattern; control period {} s; observer bandwidth {} rad/s; uMax = {}, gammaBar = {}, sigma = {} 1/s (docs/ts-model.md).</p>\n",
             m.order,
             esc(&m.premise),
             m.premise_range.0,
@@ -265,6 +294,19 @@ impl Generated {
             m.gamma_bar,
             m.sigma
         );
+        if !m.measured.is_empty() {
+            let list: Vec<String> = m
+                .measured
+                .iter()
+                .map(|d| format!("y^({}) (input y_d{}, noise {})", d.order, d.order, d.noise))
+                .collect();
+            s += &format!(
+                "<p>Measured derivatives, used by the observer with their declared noise (standard deviation per sample; the noise of y is {}): {}.</p>\n",
+                m.y_noise.unwrap_or(f64::NAN),
+                list.join(", ")
+            );
+        }
+        s += "<table><tr><th>rule</th><th>a</th><th>b</th><th>membership</th></tr>\n";
         for (j, r) in m.rules.iter().enumerate() {
             s += &format!(
                 "<tr><td>{}</td><td>{:?}</td><td>{:?}</td><td>{} {:?}</td></tr>\n",
@@ -370,6 +412,15 @@ impl GeneratedModel {
         (v.real(RealVar(self.vars.y)), yd)
     }
 
+    /// The measured derivatives, `dy[k]` = y^(k) for the declared k (0 elsewhere).
+    fn measured(&self, v: &Values) -> [f64; MAX_ORDER] {
+        let mut dy = [0.0; MAX_ORDER];
+        for (i, d) in self.g.model.measured.iter().enumerate() {
+            dy[d.order] = v.real(RealVar(self.vars.dy + i as u32));
+        }
+        dy
+    }
+
     fn build(&self, v: &Values, start_time: f64) -> Result<Running, String> {
         let period = v.real(RealVar(self.vars.period));
         let design = if period == self.g.design.period {
@@ -412,7 +463,8 @@ impl Model for GeneratedModel {
     fn initialize(&mut self, v: &mut Values, start_time: f64) -> Result<(), String> {
         let r = self.build(v, start_time)?;
         let (y, yd) = self.inputs(v);
-        let (state, out) = r.controller.initial_output(y, &yd);
+        let dy = self.measured(v);
+        let (state, out) = r.controller.initial_output_measured(y, &dy, &yd);
         self.write_outputs(v, &state, &out);
         self.running = Some(r);
         Ok(())
@@ -420,6 +472,7 @@ impl Model for GeneratedModel {
 
     fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), StepError> {
         let (y, yd) = self.inputs(v);
+        let dy = self.measured(v);
         let Some(r) = self.running.as_mut() else {
             return Err(StepError::Error("controller not initialized".into()));
         };
@@ -427,7 +480,7 @@ impl Model for GeneratedModel {
             return Ok(()); // between samples: the input is held
         }
         let saved = r.controller.state;
-        let out = r.controller.step(y, &yd, r.period);
+        let out = r.controller.step_measured(y, &dy, &yd, r.period);
         if !out.is_finite() || !r.controller.state.is_finite() {
             r.controller.state = saved;
             return Err(StepError::Discard {
