@@ -77,7 +77,10 @@ impl AdaptiveLaw {
             l: [0.0; MAX_RULES],
         };
         for j in 0..self.rules {
-            let g = self.gamma * m[j] * s / n;
+            // A zero product over n > 0 (finite or not) is that zero, sign and all: an inactive
+            // rule (m_j = 0) needs no division.
+            let p = self.gamma * m[j] * s;
+            let g = if p == 0.0 && n > 0.0 { p } else { p / n };
             for i in 0..4 {
                 out.k[j][i] = g * self.gamma_phi[i] * z[i] - self.sigma * (k[j][i] - k0[j][i]);
             }

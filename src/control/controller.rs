@@ -71,6 +71,9 @@ pub struct Controller {
     rule_gravity: [f64; MAX_RULES],
     /// M̂ĝL̂ (N·m), the nominal gravity torque per unit sin q1.
     mgl: f64,
+    /// Per rule, an earlier rule with the same gravity rate (bit for bit), whose matching gains
+    /// it shares.
+    same_rule: [Option<usize>; MAX_RULES],
     /// The matching gains of the latest sample with identification, which the next sample
     /// needs again as its previous ones (recomputed whenever the state is not that sample's).
     matching: Option<Matching>,
@@ -153,8 +156,13 @@ impl Controller {
         }
         let state = ControllerState::initial(k0, l0);
         let mgl = n.mass * n.gravity * n.length;
+        let mut same_rule = [None; MAX_RULES];
+        for (j, same) in same_rule.iter_mut().enumerate() {
+            *same = (0..j).find(|&p| rule_gravity[p].to_bits() == rule_gravity[j].to_bits());
+        }
         Ok(Self {
             mgl,
+            same_rule,
             matching: None,
             link_obs,
             motor_obs,
@@ -587,8 +595,15 @@ impl Controller {
         let mut km = [[0.0; 4]; MAX_RULES];
         let mut lm = [0.0; MAX_RULES];
         for j in 0..self.rules.n_rules() {
-            let a = rule_row(self.rule_gravity[j] * g_scale, ki, kj);
-            km[j] = [(a[0] + self.c[0]) / b, k1, (a[2] + self.c[2]) / b, k3];
+            // A rule with the gravity rate of an earlier one (the LFM's two outer rules) has its
+            // row, the same arithmetic on the same numbers.
+            km[j] = match self.same_rule[j] {
+                Some(p) => km[p],
+                None => {
+                    let a = rule_row(self.rule_gravity[j] * g_scale, ki, kj);
+                    [(a[0] + self.c[0]) / b, k1, (a[2] + self.c[2]) / b, k3]
+                }
+            };
             lm[j] = l;
         }
         Matching {
