@@ -15,7 +15,8 @@
 //!
 //! `-- <steps> TsFuzzyMrac tracking [estimator] [efm|lfm] [set]` replays the inputs of a recorded
 //! closed-loop run instead (the nominal arm tracking 0.5 sin t under 16-bit encoders,
-//! tests/common/tracking_inputs.rs, 40 s recorded whatever `steps`, at most 40,000): fmi2SetReal
+//! tests/common/tracking_inputs.rs, 40 s recorded whatever `steps`; more steps replay it again on
+//! a fresh instance, outside the timing, e.g. for `perf record`): fmi2SetReal
 //! of the 9 inputs and fmi2DoStep per step, or (`set`) the fmi2SetReal alone, so the doStep of a
 //! running controller is the difference of the two counts; further arguments (after `set`, or
 //! `-` in its place) name Boolean parameters to switch off, as in `held`. The recording is the same work in
@@ -162,62 +163,74 @@ fn tracking(steps: usize, estimator: Option<i32>, lfm: bool, set_only: bool) {
         FuzzyModel::Efm
     };
     let rec = tracking_inputs::record(model, tracking_inputs::STEPS);
-    assert!(
-        steps <= rec.inputs.len(),
-        "at most {} steps",
-        rec.inputs.len()
-    );
-    let c = linked::instantiate(id, "step_cost");
     let inputs: Vec<u32> = [
         "x[1]", "x[2]", "x[3]", "x[4]", "qd", "qd_d1", "qd_d2", "qd_d3", "qd_d4",
     ]
     .iter()
     .map(|n| linked::vr(id, n))
     .collect();
-    let set_int = |name: &str, v: i32| {
-        let vr = linked::vr(id, name);
-        // SAFETY: c is a live component; one-element arrays.
-        assert_eq!(unsafe { fmi2SetInteger(c, &vr, 1, &v) }, Status::Ok);
-    };
-    if let Some(e) = estimator {
-        set_int("estimator", e);
-    }
-    set_int("fuzzyModel", if lfm { 2 } else { 1 });
-    // Further arguments (after `set` or in its place) name Boolean parameters to switch off.
-    for a in std::env::args().skip(6).filter(|a| a != "set" && a != "-") {
-        let vr = linked::vr(id, &a);
-        // SAFETY: c is a live component; one-element arrays.
-        assert_eq!(unsafe { fmi2SetBoolean(c, &vr, 1, &0) }, Status::Ok);
-    }
-    let u = linked::vr(id, "u");
-    let mut y = 0.0;
-    // SAFETY: c is a live component; the arrays hold as many elements as passed.
-    unsafe {
-        let r0 = rec.inputs[0];
-        assert_eq!(fmi2SetReal(c, inputs.as_ptr(), 9, r0.as_ptr()), Status::Ok);
-        assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
-        let (t0, c0) = (std::time::Instant::now(), thread_cpu_s());
-        for (k, r) in rec.inputs[..steps].iter().enumerate() {
-            assert_eq!(fmi2SetReal(c, inputs.as_ptr(), 9, r.as_ptr()), Status::Ok);
-            if !set_only {
-                assert_eq!(fmi2DoStep(c, k as f64 * 1e-3, 1e-3, FMI2_FALSE), Status::Ok);
-            }
+    // A fresh instance at the recording's first sample.
+    let start = || {
+        let c = linked::instantiate(id, "step_cost");
+        let set_int = |name: &str, v: i32| {
+            let vr = linked::vr(id, name);
+            // SAFETY: c is a live component; one-element arrays.
+            assert_eq!(unsafe { fmi2SetInteger(c, &vr, 1, &v) }, Status::Ok);
+        };
+        if let Some(e) = estimator {
+            set_int("estimator", e);
         }
-        let (wall, cpu) = (t0.elapsed().as_secs_f64(), thread_cpu_s() - c0);
-        assert_eq!(fmi2GetReal(c, &u, 1, &mut y), Status::Ok);
-        fmi2FreeInstance(c);
-        let same = set_only
-            || estimator.is_some_and(|e| e != 3)
-            || std::env::args().len() > 7
-            || y.to_bits() == rec.u[steps - 1].to_bits();
-        println!(
-            "{id} tracking{}: {steps} steps, {:.1} ns per step thread CPU time ({:.1} ns wall), u = {y}{}",
-            if set_only { " (set only)" } else { "" },
-            cpu / steps as f64 * 1e9,
-            wall / steps as f64 * 1e9,
-            if same { "" } else { " (differs from the recording's torque)" }
-        );
+        set_int("fuzzyModel", if lfm { 2 } else { 1 });
+        // Further arguments (after `set` or in its place) name Boolean parameters to switch off.
+        for a in std::env::args().skip(6).filter(|a| a != "set" && a != "-") {
+            let vr = linked::vr(id, &a);
+            // SAFETY: c is a live component; one-element arrays.
+            assert_eq!(unsafe { fmi2SetBoolean(c, &vr, 1, &0) }, Status::Ok);
+        }
+        let r0 = rec.inputs[0];
+        // SAFETY: c is a live component; nine inputs.
+        unsafe {
+            assert_eq!(fmi2SetReal(c, inputs.as_ptr(), 9, r0.as_ptr()), Status::Ok);
+            assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
+        }
+        c
+    };
+    let u = linked::vr(id, "u");
+    let (mut y, mut last) = (0.0, 0);
+    let (mut wall, mut cpu) = (0.0, 0.0);
+    let mut left = steps;
+    // More steps than the recording holds replay it again on a fresh instance (outside the
+    // timing), e.g. for a sampling profiler.
+    while left > 0 {
+        let n = left.min(rec.inputs.len());
+        let c = start();
+        // SAFETY: c is a live component; the arrays hold as many elements as passed.
+        unsafe {
+            let (t0, c0) = (std::time::Instant::now(), thread_cpu_s());
+            for (k, r) in rec.inputs[..n].iter().enumerate() {
+                assert_eq!(fmi2SetReal(c, inputs.as_ptr(), 9, r.as_ptr()), Status::Ok);
+                if !set_only {
+                    assert_eq!(fmi2DoStep(c, k as f64 * 1e-3, 1e-3, FMI2_FALSE), Status::Ok);
+                }
+            }
+            wall += t0.elapsed().as_secs_f64();
+            cpu += thread_cpu_s() - c0;
+            assert_eq!(fmi2GetReal(c, &u, 1, &mut y), Status::Ok);
+            fmi2FreeInstance(c);
+        }
+        (last, left) = (n, left - n);
     }
+    let same = set_only
+        || estimator.is_some_and(|e| e != 3)
+        || std::env::args().len() > 7
+        || y.to_bits() == rec.u[last - 1].to_bits();
+    println!(
+        "{id} tracking{}: {steps} steps, {:.1} ns per step thread CPU time ({:.1} ns wall), u = {y}{}",
+        if set_only { " (set only)" } else { "" },
+        cpu / steps as f64 * 1e9,
+        wall / steps as f64 * 1e9,
+        if same { "" } else { " (differs from the recording's torque)" }
+    );
 }
 
 #[repr(C)]
