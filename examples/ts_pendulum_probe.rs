@@ -65,7 +65,8 @@ impl Plant {
     }
 }
 
-/// (RMS of q - qd over t >= 1 s, max |q - qd| there, peak |u|). `tacho`: the velocity with this
+/// (RMS of q - qd over t >= 1 s, max |q - qd| there, peak |u|, the identified input-gain factor
+/// β at the end: 1 without identification). `tacho`: the velocity with this
 /// noise (standard deviation, rad/s) is measured too (TACHO, with the model file's
 /// `[measurements]` declaring it).
 fn run(
@@ -75,7 +76,7 @@ fn run(
     t_end: f64,
     w: f64,
     tacho: Option<f64>,
-) -> [f64; 3] {
+) -> [f64; 4] {
     let mut ctrl = TsMrac::new(design.clone(), tuning).expect("tuning");
     let mut rng = NoiseGenerator::new(1);
     let n = design.n;
@@ -109,10 +110,15 @@ fn run(
             Plant::Motor(m) => x = m.advance(&x, u, h, 1e-3),
         }
         if !x[0].is_finite() {
-            return [f64::INFINITY; 3];
+            return [f64::INFINITY; 4];
         }
     }
-    [(sq / count.max(1) as f64).sqrt(), worst, peak]
+    [
+        (sq / count.max(1) as f64).sqrt(),
+        worst,
+        peak,
+        ctrl.state.gid[0],
+    ]
 }
 
 fn main() {
@@ -178,14 +184,14 @@ fn main() {
         "{stem}.toml, qd = 0.5 sin({w} t), {t_end} s, 16-bit encoder, period {} s; error over t >= 1 s",
         model.period
     );
-    println!("case | adaptive RMS | max | peak u | fixed RMS | max | peak u");
-    println!("---|---|---|---|---|---|---");
+    println!("case | adaptive RMS | max | peak u | beta | fixed RMS | max | peak u");
+    println!("---|---|---|---|---|---|---|---");
     for (name, plant) in &runs {
         let a = run(plant, &design, adaptive, t_end, w, tacho);
         let f = run(plant, &design, fixed, t_end, w, tacho);
         println!(
-            "{name} | {:.3e} | {:.3e} | {:.3} | {:.3e} | {:.3e} | {:.3}",
-            a[0], a[1], a[2], f[0], f[1], f[2]
+            "{name} | {:.3e} | {:.3e} | {:.3} | {:.3} | {:.3e} | {:.3e} | {:.3}",
+            a[0], a[1], a[2], a[3], f[0], f[1], f[2]
         );
     }
 }

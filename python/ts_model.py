@@ -44,6 +44,8 @@ DESIGN_KEYS = ("reference", "u_max", "period", "estimator_bandwidth", "adaptatio
 # Optional design keys (defaults in docs/ts-model.md).
 OPTIONAL_KEYS = ("estimator_input_gain", "measurements")
 MEASUREMENT_KEYS = ("y_noise", "derivatives")
+ADAPTATION_KEYS = ("gamma_bar", "sigma", "input_gain_range", "input_gain_band",
+                   "input_gain_memory")
 DERIVATIVE_KEYS = ("order", "noise")
 TOP_KEYS = PLANT_KEYS + DESIGN_KEYS + OPTIONAL_KEYS
 RULE_KEYS = ("a", "b", "point", "membership")
@@ -747,13 +749,41 @@ def _check_design(model: dict):
     _finite("estimator_bandwidth", model["estimator_bandwidth"], lo=0.0, lo_open=True)
     if "estimator_input_gain" in model:
         _finite("estimator_input_gain", model["estimator_input_gain"], lo=0.0, lo_open=True)
-    ad = _table(model, "adaptation", ("gamma_bar", "sigma"))
+    ad = _table(model, "adaptation", ADAPTATION_KEYS)
     for k in ("gamma_bar", "sigma"):
         if k not in ad:
             raise ModelFileError(f"adaptation.{k}", "missing")
         _finite(f"adaptation.{k}", ad[k], lo=0.0)
+    _check_input_gain_id(ad)
     if "measurements" in model:
         _check_measurements(model)
+
+
+def _pair(key, v, want, ok):
+    if (isinstance(v, list) and len(v) == 2 and all(_number(x) for x in v)
+            and all(math.isfinite(x) for x in v) and ok(v[0], v[1])):
+        return float(v[0]), float(v[1])
+    raise ModelFileError(key, f"expected [low, high] with {want}, got {v!r}")
+
+
+def _check_input_gain_id(ad: dict):
+    """input_gain_range turns the identification of the input gain on; input_gain_band and
+    input_gain_memory are required with it and refused without it."""
+    if "input_gain_range" not in ad:
+        for k in ("input_gain_band", "input_gain_memory"):
+            if k in ad:
+                raise ModelFileError("adaptation.input_gain_range",
+                                     f"missing ({k} belongs to the identification it turns on)")
+        return
+    _pair("adaptation.input_gain_range", ad["input_gain_range"],
+          "0 < low <= 1 <= high (factors on the rules' b)", lambda lo, hi: 0 < lo <= 1 <= hi)
+    if "input_gain_band" not in ad:
+        raise ModelFileError("adaptation.input_gain_band", "missing (with input_gain_range)")
+    _pair("adaptation.input_gain_band", ad["input_gain_band"], "0 < low < high (rad/s)",
+          lambda lo, hi: 0 < lo < hi)
+    if "input_gain_memory" not in ad:
+        raise ModelFileError("adaptation.input_gain_memory", "missing (with input_gain_range)")
+    _finite("adaptation.input_gain_memory", ad["input_gain_memory"], lo=0.0, lo_open=True)
 
 
 def _check_measurements(model: dict):

@@ -367,6 +367,57 @@ const CASES: &[(&str, &str, Option<&str>)] = &[
         "u_max = 2.0\nmeasurements = 3",
         Some("measurements"),
     ),
+    // the identification of the input gain ([adaptation] input_gain_*)
+    (
+        "sigma = 0.1",
+        "sigma = 0.1\ninput_gain_range = [0.3, 1.5]\ninput_gain_band = [5.0, 20.0]\ninput_gain_memory = 0.5",
+        None,
+    ),
+    (
+        "sigma = 0.1",
+        "sigma = 0.1\ninput_gain_range = [0.3, 0.9]\ninput_gain_band = [5.0, 20.0]\ninput_gain_memory = 0.5",
+        Some("adaptation.input_gain_range"),
+    ),
+    (
+        "sigma = 0.1",
+        "sigma = 0.1\ninput_gain_range = [0.0, 1.5]\ninput_gain_band = [5.0, 20.0]\ninput_gain_memory = 0.5",
+        Some("adaptation.input_gain_range"),
+    ),
+    (
+        "sigma = 0.1",
+        "sigma = 0.1\ninput_gain_range = 2\ninput_gain_band = [5.0, 20.0]\ninput_gain_memory = 0.5",
+        Some("adaptation.input_gain_range"),
+    ),
+    (
+        "sigma = 0.1",
+        "sigma = 0.1\ninput_gain_range = [0.3, 1.5]\ninput_gain_band = [20.0, 5.0]\ninput_gain_memory = 0.5",
+        Some("adaptation.input_gain_band"),
+    ),
+    (
+        "sigma = 0.1",
+        "sigma = 0.1\ninput_gain_range = [0.3, 1.5]\ninput_gain_band = [5.0, inf]\ninput_gain_memory = 0.5",
+        Some("adaptation.input_gain_band"),
+    ),
+    (
+        "sigma = 0.1",
+        "sigma = 0.1\ninput_gain_range = [0.3, 1.5]\ninput_gain_memory = 0.5",
+        Some("adaptation.input_gain_band"),
+    ),
+    (
+        "sigma = 0.1",
+        "sigma = 0.1\ninput_gain_range = [0.3, 1.5]\ninput_gain_band = [5.0, 20.0]",
+        Some("adaptation.input_gain_memory"),
+    ),
+    (
+        "sigma = 0.1",
+        "sigma = 0.1\ninput_gain_range = [0.3, 1.5]\ninput_gain_band = [5.0, 20.0]\ninput_gain_memory = 0",
+        Some("adaptation.input_gain_memory"),
+    ),
+    (
+        "sigma = 0.1",
+        "sigma = 0.1\ninput_gain_band = [5.0, 20.0]",
+        Some("adaptation.input_gain_range"),
+    ),
     ("[source]", "[source]", None),
     ("order = 2", "order = [", Some("(file)")),
 ];

@@ -31,6 +31,14 @@ const DESIGN_KEYS: [&str; 5] = [
 ];
 /// Optional design keys.
 const OPTIONAL_KEYS: [&str; 2] = ["estimator_input_gain", "measurements"];
+/// Keys of the `[adaptation]` table.
+const ADAPTATION_KEYS: [&str; 5] = [
+    "gamma_bar",
+    "sigma",
+    "input_gain_range",
+    "input_gain_band",
+    "input_gain_memory",
+];
 /// Keys of the `[measurements]` table.
 const MEASUREMENT_KEYS: [&str; 2] = ["y_noise", "derivatives"];
 /// Keys of one measured derivative.
@@ -203,6 +211,18 @@ pub struct MeasuredDerivative {
     pub noise: f64,
 }
 
+/// The identification of the input gain (`[adaptation] input_gain_range`, `input_gain_band`,
+/// `input_gain_memory`): a common factor β on the rules' b, b_true = β b_j, estimated in a band.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InputGainId {
+    /// The factors β may take, 0 < low ≤ 1 ≤ high.
+    pub range: (f64, f64),
+    /// The band [low, high] (rad/s) the estimate is taken in.
+    pub band: (f64, f64),
+    /// The memory (s): the time constant of the exponential forgetting.
+    pub memory: f64,
+}
+
 /// A checked model file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TsModel {
@@ -238,6 +258,8 @@ pub struct TsModel {
     pub y_noise: Option<f64>,
     /// The measured derivatives, in increasing order (none: z2…zn are estimated from y alone).
     pub measured: Vec<MeasuredDerivative>,
+    /// The identification of the input gain (None: b_j as the file gives them).
+    pub input_gain_id: Option<InputGainId>,
 }
 
 type Table = toml::Table;
@@ -474,6 +496,7 @@ pub fn check(m: &Table, design: bool) -> Result<TsModel, ModelFileError> {
         source_output: None,
         y_noise: None,
         measured: Vec::new(),
+        input_gain_id: None,
     };
     if design {
         check_design(m, &mut model)?;
@@ -723,7 +746,7 @@ fn check_design(m: &Table, model: &mut TsModel) -> Result<(), ModelFileError> {
     if let Some(v) = m.get("estimator_input_gain") {
         model.estimator_input_gain = Some(finite("estimator_input_gain", v, Some((0.0, true)))?);
     }
-    let ad = sub_table(m, "adaptation", &["gamma_bar", "sigma"])?;
+    let ad = sub_table(m, "adaptation", &ADAPTATION_KEYS)?;
     let get = |k: &str| -> Result<f64, ModelFileError> {
         let key = format!("adaptation.{k}");
         match ad.get(k) {
@@ -733,10 +756,79 @@ fn check_design(m: &Table, model: &mut TsModel) -> Result<(), ModelFileError> {
     };
     model.gamma_bar = get("gamma_bar")?;
     model.sigma = get("sigma")?;
+    model.input_gain_id = check_input_gain_id(ad)?;
     if m.contains_key("measurements") {
         check_measurements(m, model)?;
     }
     Ok(())
+}
+
+/// A pair [low, high] of finite numbers, `ok(low, high)`, or the error at `key` with `want`.
+fn pair(
+    key: &str,
+    v: &Value,
+    want: &str,
+    ok: impl Fn(f64, f64) -> bool,
+) -> Result<(f64, f64), ModelFileError> {
+    if let Value::Array(a) = v {
+        if a.len() == 2 {
+            if let (Some(l), Some(h)) = (number(&a[0]), number(&a[1])) {
+                if l.is_finite() && h.is_finite() && ok(l, h) {
+                    return Ok((l, h));
+                }
+            }
+        }
+    }
+    err(
+        key,
+        format!("expected [low, high] with {want}, got {}", py_repr(v)),
+    )
+}
+
+/// `input_gain_range` turns the identification on; `input_gain_band` and `input_gain_memory`
+/// are required with it and refused without it.
+fn check_input_gain_id(ad: &Table) -> Result<Option<InputGainId>, ModelFileError> {
+    let Some(r) = ad.get("input_gain_range") else {
+        for k in ["input_gain_band", "input_gain_memory"] {
+            if ad.contains_key(k) {
+                return err(
+                    "adaptation.input_gain_range",
+                    format!("missing ({k} belongs to the identification it turns on)"),
+                );
+            }
+        }
+        return Ok(None);
+    };
+    let range = pair(
+        "adaptation.input_gain_range",
+        r,
+        "0 < low <= 1 <= high (factors on the rules' b)",
+        |l, h| 0.0 < l && l <= 1.0 && 1.0 <= h,
+    )?;
+    let Some(b) = ad.get("input_gain_band") else {
+        return err(
+            "adaptation.input_gain_band",
+            "missing (with input_gain_range)",
+        );
+    };
+    let band = pair(
+        "adaptation.input_gain_band",
+        b,
+        "0 < low < high (rad/s)",
+        |l, h| 0.0 < l && l < h,
+    )?;
+    let Some(t) = ad.get("input_gain_memory") else {
+        return err(
+            "adaptation.input_gain_memory",
+            "missing (with input_gain_range)",
+        );
+    };
+    let memory = finite("adaptation.input_gain_memory", t, Some((0.0, true)))?;
+    Ok(Some(InputGainId {
+        range,
+        band,
+        memory,
+    }))
 }
 
 /// `[measurements]`: `y_noise` > 0 and `derivatives`, a list of `{ order = k, noise = s }` with

@@ -27,7 +27,9 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::riccati::{discretize, kalman_gain};
-use super::ts_model::{Membership, ModelFileError, Pattern, TsModel, MAX_ORDER, MAX_RULES};
+use super::ts_model::{
+    InputGainId, Membership, ModelFileError, Pattern, TsModel, MAX_ORDER, MAX_RULES,
+};
 use nalgebra::{Const, DimMin, SMatrix, SVector};
 
 /// Largest observer order (n + 2).
@@ -140,6 +142,8 @@ pub struct TsDesign {
     pub measured_order: [usize; MAX_ORDER],
     /// Whether each is exact (declared noise 0): its estimate is the measurement.
     pub measured_exact: [bool; MAX_ORDER],
+    /// The identification of the input gain (None: the rules' b as the file gives them).
+    pub gain_id: Option<GainIdDesign>,
     /// The design period h (s).
     pub period: f64,
     /// ω0.
@@ -161,13 +165,40 @@ pub struct TsState {
     pub u_prev: f64,
     /// r at the last sample.
     pub r_prev: f64,
+    /// The identification of the input gain: [β, the band-passed w and u (high-pass, then
+    /// low-pass: 4 words), the previous w and u, Σ w u, Σ u u] (β = 1 and the rest 0 without it).
+    pub gid: [f64; GID_WORDS],
     /// Whether the first sample has been taken.
     pub started: bool,
 }
 
+/// The identification's state before the first sample: β = 1.
+const GID_START: [f64; GID_WORDS] = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+
+/// Words of the input-gain identification's state.
+pub const GID_WORDS: usize = 9;
+
+/// The identification's prior, in (u_max)² per unit of the forgetting sums: β stays at 1 until
+/// the band-passed input carries more than about 1 % of u_max / √(memory/period) RMS.
+const GID_PRIOR: f64 = 1e-4;
+
+/// The design of the input-gain identification (docs/ts-model.md, Identification of the input
+/// gain): first-order high-pass and low-pass sections (backward Euler) and the forgetting.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GainIdDesign {
+    /// β's range.
+    pub range: (f64, f64),
+    /// High-pass coefficient 1/(1 + ω_l h).
+    pub a_high: f64,
+    /// Low-pass coefficient ω_h h/(1 + ω_h h).
+    pub a_low: f64,
+    /// Forgetting factor exp(−h/memory).
+    pub lambda: f64,
+}
+
 impl TsState {
     /// Words of the flat layout.
-    pub const LEN: usize = MAX_ORDER * MAX_RULES + MAX_RULES + MAX_ORDER + MAX_ESO + 3;
+    pub const LEN: usize = MAX_ORDER * MAX_RULES + MAX_RULES + MAX_ORDER + MAX_ESO + GID_WORDS + 3;
 
     /// Before the first sample: the initial gains.
     pub fn initial(d: &TsDesign) -> Self {
@@ -176,6 +207,7 @@ impl TsState {
             l: d.l0,
             xm: [0.0; MAX_ORDER],
             xi: [0.0; MAX_ESO],
+            gid: GID_START,
             u_prev: 0.0,
             r_prev: 0.0,
             started: false,
@@ -191,6 +223,7 @@ impl TsState {
             .chain(&self.l)
             .chain(&self.xm)
             .chain(&self.xi)
+            .chain(&self.gid)
             .copied()
             .chain([
                 self.u_prev,
@@ -227,6 +260,7 @@ impl TsState {
             l: [0.0; MAX_RULES],
             xm: [0.0; MAX_ORDER],
             xi: [0.0; MAX_ESO],
+            gid: GID_START,
             u_prev: 0.0,
             r_prev: 0.0,
             started: false,
@@ -235,6 +269,7 @@ impl TsState {
         s.l.iter_mut().for_each(|v| *v = next());
         s.xm.iter_mut().for_each(|v| *v = next());
         s.xi.iter_mut().for_each(|v| *v = next());
+        s.gid.iter_mut().for_each(|v| *v = next());
         s.u_prev = next();
         s.r_prev = next();
         s.started = next() == 1.0;
@@ -249,6 +284,7 @@ impl TsState {
             .chain(&self.l)
             .chain(&self.xm)
             .chain(&self.xi)
+            .chain(&self.gid)
             .all(|v| v.is_finite())
             && self.u_prev.is_finite()
             && self.r_prev.is_finite()
@@ -583,6 +619,35 @@ fn design_error(key: &str, message: String) -> ModelFileError {
     ModelFileError::new(key, message)
 }
 
+/// The identification's filters at period h: the band must lie below the observer bandwidth
+/// (f̂ follows the plant there) and be sampled (ω_h h ≤ MAX_BANDWIDTH_PERIOD), the memory must
+/// hold at least 10 periods.
+fn gain_id_design(id: &InputGainId, wo: f64, h: f64) -> Result<GainIdDesign, ModelFileError> {
+    let (wl, wh) = id.band;
+    if wh >= wo || wh * h > MAX_BANDWIDTH_PERIOD {
+        return Err(design_error(
+            "adaptation.input_gain_band",
+            format!("the band's upper end {wh} rad/s must lie below estimator_bandwidth = {wo} rad/s and times period = {h} s at most {MAX_BANDWIDTH_PERIOD}"),
+        ));
+    }
+    if id.memory < 10.0 * h {
+        return Err(design_error(
+            "adaptation.input_gain_memory",
+            format!(
+                "{} s is shorter than 10 periods ({} s)",
+                id.memory,
+                10.0 * h
+            ),
+        ));
+    }
+    Ok(GainIdDesign {
+        range: id.range,
+        a_high: 1.0 / (1.0 + wl * h),
+        a_low: wh * h / (1.0 + wh * h),
+        lambda: (-h / id.memory).exp(),
+    })
+}
+
 impl TsDesign {
     /// The design of a checked model, or the error naming the key that makes it impossible:
     /// a period the observer or the reference model cannot sample, an observer that does not
@@ -728,6 +793,10 @@ impl TsDesign {
                 ));
             }
         }
+        let gain_id = match m.input_gain_id {
+            None => None,
+            Some(id) => Some(gain_id_design(&id, wo, h)?),
+        };
         let w2 = w.powi(-2);
         let mut gamma_phi = [0.0; MAX_ORDER];
         gamma_phi[0] = 1.0;
@@ -753,6 +822,7 @@ impl TsDesign {
             measured: count,
             measured_order,
             measured_exact,
+            gain_id,
             period: h,
             omega0: w,
         };
@@ -987,12 +1057,22 @@ impl TsMrac {
             next.started = true;
         } else {
             next.xm = advance_foh(&d.c, n, &st.xm, st.r_prev, r, h);
-            next.xi = if d.measured == 0 {
-                eso_update(d, &st.xi, st.u_prev, y, &m)
+            // with the input gain identified, the observer's b0 is β b0
+            let u_obs = if d.gain_id.is_some() {
+                st.u_prev * st.gid[0]
             } else {
-                eso_update_measured(d, &st.xi, st.u_prev, y, dy, &m)
+                st.u_prev
+            };
+            next.xi = if d.measured == 0 {
+                eso_update(d, &st.xi, u_obs, y, &m)
+            } else {
+                eso_update_measured(d, &st.xi, u_obs, y, dy, &m)
             };
             z[1..n].copy_from_slice(&next.xi[1..n]);
+            if let (Some(g), true) = (&d.gain_id, self.tuning.adaptive) {
+                next.gid =
+                    identify_gain(g, &st.gid, next.xi[n], st.u_prev, d.b0, self.tuning.u_max);
+            }
         }
         let f_hat = next.xi[n];
         let mut e = [0.0; MAX_ORDER];
@@ -1006,6 +1086,10 @@ impl TsMrac {
         }
         if self.tuning.disturbance_compensation {
             u_free -= f_hat / d.b0;
+        }
+        if d.gain_id.is_some() {
+            // the matching gains of b_true = β b_j are the file's over β
+            u_free /= next.gid[0];
         }
         let u_max = self.tuning.u_max;
         let u = u_free.clamp(-u_max, u_max);
@@ -1037,6 +1121,33 @@ impl TsMrac {
             f_hat,
         }
     }
+}
+
+/// One sample of the input-gain identification: w = f̂ + β b0 u_prev is the observer's estimate
+/// of b u_prev plus what the rules' a·z misses; in the band both sides are band-passed, and with
+/// exponential forgetting and a prior at the file's b0, b̂ = (Σ w u + p b0)/(Σ u u + p),
+/// β = b̂/b0 clipped to the declared range.
+#[inline]
+fn identify_gain(
+    g: &GainIdDesign,
+    s: &[f64; GID_WORDS],
+    f_hat: f64,
+    u: f64,
+    b0: f64,
+    u_max: f64,
+) -> [f64; GID_WORDS] {
+    let [beta, hw, hu, lw, lu, pw, pu, swu, suu] = *s;
+    let w = f_hat + beta * b0 * u;
+    let hw = g.a_high * (hw + w - pw);
+    let hu = g.a_high * (hu + u - pu);
+    let lw = lw + g.a_low * (hw - lw);
+    let lu = lu + g.a_low * (hu - lu);
+    let swu = g.lambda * swu + lw * lu;
+    let suu = g.lambda * suu + lu * lu;
+    let prior = GID_PRIOR * u_max * u_max;
+    let b_hat = (swu + prior * b0) / (suu + prior);
+    let beta = (b_hat / b0).clamp(g.range.0, g.range.1);
+    [beta, hw, hu, lw, lu, w, u, swu, suu]
 }
 
 /// One blended observer sample (as estimator::Eso::update, generic in the order).
@@ -1244,8 +1355,15 @@ mod measured_tests {
 
     const MOTOR: &str = include_str!("../../examples/ts/motor_pendulum.toml");
 
+    /// The motor pendulum's controller without its identification of the input gain, plus `extra`.
     fn controller(extra: &str) -> TsMrac {
-        let model = parse(&format!("{MOTOR}\n{extra}"), true).unwrap();
+        let motor: String = MOTOR
+            .lines()
+            .filter(|l| !l.starts_with("input_gain_"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        let model = parse(&format!("{motor}\n{extra}"), true).unwrap();
+        assert!(model.input_gain_id.is_none());
         let design = std::sync::Arc::new(TsDesign::new(&model, model.period).unwrap());
         TsMrac::new(design, TsTuning::from_model(&model)).unwrap()
     }

@@ -64,6 +64,11 @@ pub struct GeneratedVars {
 }
 
 impl GeneratedVars {
+    /// The value reference of `inputGainFactor`: after the measured derivatives.
+    fn beta(&self, m: &TsModel) -> u32 {
+        self.dy + m.measured.len() as u32
+    }
+
     fn new(n: usize, rules: usize) -> Self {
         let (n, r) = (n as u32, rules as u32);
         let yd = 5;
@@ -171,6 +176,11 @@ fn declarations(m: &TsModel) -> Vec<Decl> {
             )
         };
         decls.push(Decl::input(Y_NAMES[d.order - 1], g.dy + i as u32, 0.0).doc(leak(doc)));
+    }
+    if m.input_gain_id.is_some() {
+        decls.push(Decl::output("inputGainFactor", g.beta(m)).doc(
+            "identified factor beta on the rules' input gains (b = beta b_j; 1 = the file's)",
+        ));
     }
     decls
 }
@@ -455,6 +465,9 @@ impl GeneratedModel {
                 v.set_real(RealVar(g.k + (j * n + i) as u32), s.k[j][i]);
             }
             v.set_real(RealVar(g.l + j as u32), s.l[j]);
+        }
+        if self.g.model.input_gain_id.is_some() {
+            v.set_real(RealVar(g.beta(&self.g.model)), s.gid[0]);
         }
     }
 }

@@ -5,8 +5,9 @@ encoders (the measured angle y[1] is the controller's input y):
 
 - the nominal plant tracks qd = 0.5 sin(t) to an RMS error <= 1e-3 rad (over 1..6 s);
 - on the plants 30 % off the model (examples/ts/parameters_30_percent_off.toml) the adaptive
-  controller beats its own fixed gains (adaptive = false) and still tracks to <= 1e-3 rad, except
-  on the motor pendulum with all its parameters off at once (NOT_MET, an expected failure).
+  controller beats its own fixed gains (adaptive = false) and still tracks to <= 1e-3 rad; on the
+  motor pendulum with all its parameters off at once (its input gain 59 % below the model's) that
+  takes the identification of the input gain motor_pendulum.toml declares (docs/ts-model.md).
 
 The error is x[1] - qd, the true angle (not the quantised one), at every controller sample.
 FMI 2.0 Co-Simulation (and FMI 3.0, which repeats the FMI 2.0 run bit for bit); the communication
@@ -77,19 +78,9 @@ def test_nominal_plant_tracks_under_the_16_bit_encoder(require_fmu, tmp_path, pl
     assert rms <= RMS_MAX
 
 
-# The one case the design does not meet: every motor-pendulum parameter 30 % off at once puts the
-# input gain b = Kt/(J La) 59 % below the model's; the adaptation then drives the voltage into its
-# 12 V limit and ends far above 1e-3 rad, barely below the fixed gains (over 1..6 s: RMS 6.1e-3 rad
-# adaptive, 7.3e-3 rad fixed, peak 12 V against 3.6 V; examples/ts_pendulum_probe.rs).
-NOT_MET = {("MotorPendulum", "all_off")}
-
-
 def off_cases():
     cases = tomllib.loads((EXAMPLES / "parameters_30_percent_off.toml").read_text())["case"]
-    return [pytest.param(c, id=f"{c['plant']}-{c['name']}",
-                         marks=[pytest.mark.xfail(strict=True, reason="b 59 % off: saturates")]
-                         if (c["plant"], c["name"]) in NOT_MET else [])
-            for c in cases]
+    return [pytest.param(c, id=f"{c['plant']}-{c['name']}") for c in cases]
 
 
 @pytest.mark.parametrize("case", off_cases())
