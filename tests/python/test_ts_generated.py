@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import shutil
 import subprocess
+import tomllib
 import zipfile
 from pathlib import Path
 
@@ -191,6 +192,29 @@ def test_generated_lfm_controller_reproduces_ts_fuzzy_mrac_bit_for_bit(require_f
     assert worst < 0.05
     for s in (ref, gen, plant):
         s.close()
+
+
+SHIPPED_MODEL_FILES = {"FlexibleJointLfm": "flexible_joint_lfm.toml", "PendulumTs": "pendulum.toml",
+                       "MotorPendulumTs": "motor_pendulum.toml",
+                       "MotorPendulumTachoTs": "motor_pendulum_tachometer.toml"}
+
+
+@pytest.mark.parametrize("fmi3", [False, True], ids=["fmi2", "fmi3"])
+@pytest.mark.parametrize("name", list(SHIPPED_MODEL_FILES))
+def test_every_shipped_model_file_generates_a_clean_fmu(name, fmi3):
+    """Issue 21: fmpy validate and fmutool -check are clean for every generated FMU, FMI 2.0 and
+    3.0, the shipped model files' (with their [measurements] and input-gain identification) too."""
+    model_file = REPO / "examples" / "ts" / SHIPPED_MODEL_FILES[name]
+    assert tomllib.loads(model_file.read_text())["name"] == name
+    path = generated(name, model_file, fmi3)
+    assert validate_fmu(str(path)) == [], name
+    fmutool = REPO / ".venv" / "bin" / "fmutool"
+    if not fmutool.exists():
+        pytest.skip("fmutool (fmu-manipulation-toolbox) is not installed in .venv")
+    r = subprocess.run([str(fmutool), "-input", str(path), "-check"], capture_output=True,
+                       text=True, timeout=60)
+    out = r.stdout + r.stderr
+    assert r.returncode == 0 and "ERROR" not in out and "compliant" in out, out
 
 
 def test_fmi3_archive_is_clean_and_carries_the_model(tmp_path):
