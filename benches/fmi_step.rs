@@ -29,6 +29,8 @@ use tsfuzzy_fmu::fmi2::exports::*;
 use tsfuzzy_fmu::fmi2::types::{Fmi2Component, Status, FMI2_FALSE};
 use tsfuzzy_fmu::models::registry;
 
+#[path = "../tests/common/held_inputs.rs"]
+mod held_inputs;
 #[path = "../tests/common/linked.rs"]
 mod linked;
 #[path = "../tests/common/tracking_inputs.rs"]
@@ -38,7 +40,7 @@ use tsfuzzy_fmu::plant::FlexibleJointParams;
 const H: f64 = 1e-3;
 /// Length of the periodic input tables (the signals are exactly N-periodic, so cycling them
 /// never makes the backward differences jump).
-const N_TABLE: usize = 4096;
+const N_TABLE: usize = held_inputs::N;
 const CLOSED_LOOP_STEPS: usize = 30_000;
 
 // ------------------------------------------------------------------ a thin master-side handle
@@ -119,31 +121,10 @@ const X_NAMES: [&str; 4] = ["x[1]", "x[2]", "x[3]", "x[4]"];
 
 // ------------------------------------------------------------------ input tables
 
-/// Controller inputs [x1..x4, qd, qd', qd'', qd''', qd''''] along an N-periodic tracking run:
-/// qd = 0.5 sin ωt, the link lags it with a small 3ω ripple, x2 is the exact derivative of x1.
+/// Controller inputs [x1..x4, qd, qd', qd'', qd''', qd''''] along an N-periodic tracking run
+/// (tests/common/held_inputs.rs).
 fn controller_table() -> Vec<[f64; 9]> {
-    let w = 2.0 * std::f64::consts::PI / (N_TABLE as f64 * H);
-    let tr = Trajectory::Sine { amp: 0.5, freq: w };
-    (0..N_TABLE)
-        .map(|i| {
-            let t = i as f64 * H;
-            let qd = tr.sample(t);
-            let (a, ph) = (0.01, 3.0 * w * t + 0.3);
-            let x1 = qd[0] + a * ph.sin();
-            let x2 = qd[1] + a * 3.0 * w * ph.cos();
-            [
-                x1,
-                x2,
-                1.02 * x1,
-                1.02 * x2,
-                qd[0],
-                qd[1],
-                qd[2],
-                qd[3],
-                qd[4],
-            ]
-        })
-        .collect()
+    (0..N_TABLE).map(|i| held_inputs::row(i, H)).collect()
 }
 
 /// Motor-angle set points for the plant benchmarks: the arm at rest at π/6 plus a slow

@@ -7,6 +7,8 @@
 //!
 //! `cargo run --release --example bit_dump -- FILE` (then `cmp` the files of the two builds).
 
+#[path = "../tests/common/held_inputs.rs"]
+mod held_inputs;
 #[path = "../tests/common/linked.rs"]
 mod linked;
 
@@ -207,25 +209,7 @@ fn coupled(out: &mut impl Write, name: &str, ctrl: &[Set], plant: &[Set]) {
 /// The benchmark's held inputs (benches/fmi_step.rs, row N/3 of its table), 20 s: the
 /// identifier's filters decay to subnormal numbers here.
 fn held(out: &mut impl Write, name: &str, ctrl: &[Set]) {
-    let row = |i: usize| {
-        let w = 2.0 * std::f64::consts::PI / (4096.0 * 1e-3);
-        let t = i as f64 * 1e-3;
-        let qd = tsfuzzy_fmu::control::Trajectory::Sine { amp: 0.5, freq: w }.sample(t);
-        let ph = 3.0 * w * t + 0.3;
-        let x1 = qd[0] + 0.01 * ph.sin();
-        let x2 = qd[1] + 0.01 * 3.0 * w * ph.cos();
-        [
-            x1,
-            x2,
-            1.02 * x1,
-            1.02 * x2,
-            qd[0],
-            qd[1],
-            qd[2],
-            qd[3],
-            qd[4],
-        ]
-    };
+    let row = |i: usize| held_inputs::row(i, 1e-3);
     let c = Fmu::new("TsFuzzyMrac", ctrl);
     c.set(&CTRL_INPUTS, &row(0));
     c.exit_init();

@@ -22,6 +22,8 @@
 //! `-` in its place) name Boolean parameters to switch off, as in `held`. The recording is the same work in
 //! every run, so it drops out of the N/2N difference.
 
+#[path = "../tests/common/held_inputs.rs"]
+mod held_inputs;
 #[path = "../tests/common/linked.rs"]
 mod linked;
 #[path = "../tests/common/tracking_inputs.rs"]
@@ -88,25 +90,7 @@ fn main() {
 /// The bench's `controller_EFM/doStep`: inputs held at row N/3 of its 4096-sample table.
 fn held(steps: usize, estimator: Option<i32>, lfm: bool) {
     let id = "TsFuzzyMrac";
-    let row = |i: usize| {
-        let w = 2.0 * std::f64::consts::PI / (4096.0 * 1e-3);
-        let t = i as f64 * 1e-3;
-        let qd = tsfuzzy_fmu::control::Trajectory::Sine { amp: 0.5, freq: w }.sample(t);
-        let ph = 3.0 * w * t + 0.3;
-        let x1 = qd[0] + 0.01 * ph.sin();
-        let x2 = qd[1] + 0.01 * 3.0 * w * ph.cos();
-        [
-            x1,
-            x2,
-            1.02 * x1,
-            1.02 * x2,
-            qd[0],
-            qd[1],
-            qd[2],
-            qd[3],
-            qd[4],
-        ]
-    };
+    let row = |i: usize| held_inputs::row(i, 1e-3);
     let c = linked::instantiate(id, "step_cost");
     let inputs: Vec<u32> = [
         "x[1]", "x[2]", "x[3]", "x[4]", "qd", "qd_d1", "qd_d2", "qd_d3", "qd_d4",

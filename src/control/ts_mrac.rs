@@ -1063,11 +1063,7 @@ impl TsMrac {
             } else {
                 st.u_prev
             };
-            next.xi = if d.measured == 0 {
-                eso_update(d, &st.xi, u_obs, y, &m)
-            } else {
-                eso_update_measured(d, &st.xi, u_obs, y, dy, &m)
-            };
+            next.xi = eso_update(d, &st.xi, u_obs, y, dy, &m);
             z[1..n].copy_from_slice(&next.xi[1..n]);
             if let (Some(g), true) = (&d.gain_id, self.tuning.adaptive) {
                 next.gid =
@@ -1150,44 +1146,12 @@ fn identify_gain(
     [beta, hw, hu, lw, lu, w, u, swu, suu]
 }
 
-/// One blended observer sample (as estimator::Eso::update, generic in the order).
+/// One blended observer sample (as estimator::Eso::update, generic in the order), with the
+/// measured derivatives: the blended gains of y and of each derivative times its innovation; an
+/// exact derivative is then its own estimate. Without measured derivatives (`d.measured == 0`)
+/// their loops are empty and the arithmetic is the y-only observer's, operation for operation.
 #[inline]
 fn eso_update(
-    d: &TsDesign,
-    xi: &[f64; MAX_ESO],
-    u: f64,
-    y: f64,
-    m: &[f64; MAX_RULES],
-) -> [f64; MAX_ESO] {
-    let nx = d.n + 2;
-    let mut pred = [0.0; MAX_ESO];
-    let mut gain = [0.0; MAX_ESO];
-    for (rule, &w) in d.observers.iter().zip(m).take(d.rules) {
-        if w == 0.0 {
-            continue;
-        }
-        for i in 0..nx {
-            let row = &rule.phi[i];
-            let mut s = rule.gamma[i] * u;
-            for k in 0..nx {
-                s += row[k] * xi[k];
-            }
-            pred[i] += w * s;
-            gain[i] += w * rule.gain[i];
-        }
-    }
-    let innovation = y - pred[0];
-    let mut out = pred;
-    for i in 0..nx {
-        out[i] += gain[i] * innovation;
-    }
-    out
-}
-
-/// [`eso_update`] with the measured derivatives: the blended gains of y and of each derivative
-/// times its innovation; an exact derivative is then its own estimate.
-#[inline]
-fn eso_update_measured(
     d: &TsDesign,
     xi: &[f64; MAX_ESO],
     u: f64,
