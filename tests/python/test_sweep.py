@@ -559,16 +559,8 @@ def test_result_folder_reproduces_itself(closed_loop, tmp_path):
     assert inv["cluster_versions"]["workers"], "the workers' versions are recorded"
 
 
-#: SWEEP_40 with runs four times as long, for the Ctrl-C tests: on a loaded machine (a load
-#: average of 7 on 2 cores, measured) the test's poll was starved long enough for the 40 shorter
-#: runs to finish before the SIGINT arrived, and the sweep exited 0.
-SWEEP_40_LONG = SWEEP_40.replace("step = 1e-4          # 20,000 calls per run",
-                                 "step = 2.5e-5        # 80,000 calls per run")
-assert SWEEP_40_LONG != SWEEP_40
-
-
 def test_sigint_then_resume_runs_every_run_once(closed_loop, tmp_path):
-    spec_path = write_spec(tmp_path / "s40.toml", SWEEP_40_LONG)
+    spec_path = write_spec(tmp_path / "s40.toml", SWEEP_40)
     spec = sweep.load(spec_path, fmu_dir=closed_loop.parent)
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "sweep", str(spec_path), "--out", str(out), "--workers", "2",

@@ -21,8 +21,8 @@ import pyarrow.parquet as pq
 import pytest
 
 from conftest import REPO_ROOT
-from test_sweep import (BLOCK_FMU_BINARY, STOCK_ENV, SWEEP_40, SWEEP_40_LONG, _check_against_serial,
-                        _journal_rows, _stop, _wait, sweep, write_spec)
+from test_sweep import (BLOCK_FMU_BINARY, STOCK_ENV, SWEEP_40, _check_against_serial, _journal_rows,
+                        _stop, _wait, sweep, write_spec)
 
 SLURM_TOOLS = ("munged", "slurmctld", "slurmd", "sbatch", "squeue", "scancel")
 
@@ -108,7 +108,7 @@ def test_slurm_jobs_released_when_the_cluster_fails(slurm, closed_loop, tmp_path
 
 
 def test_slurm_jobs_released_on_ctrl_c(slurm, closed_loop, tmp_path):
-    spec_path = write_spec(tmp_path / "s40.toml", SWEEP_40_LONG)
+    spec_path = write_spec(tmp_path / "s40.toml", SWEEP_40)
     out = tmp_path / "out"
     cli = subprocess.Popen(_cmd(spec_path, out, closed_loop.parent, "--batch", "1"), env=slurm,
                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
