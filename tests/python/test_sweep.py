@@ -559,6 +559,14 @@ def test_result_folder_reproduces_itself(closed_loop, tmp_path):
     assert inv["cluster_versions"]["workers"], "the workers' versions are recorded"
 
 
+def default_sigint():
+    """preexec_fn of the sweeps the Ctrl-C tests interrupt: SIGINT back to its default action. A
+    test run started as a background job of a non-interactive shell (`bash .ci/run &`) inherits
+    SIGINT ignored, Python then installs no KeyboardInterrupt handler, and the sweep would run to
+    the end and exit 0 (seen on a clean clone started that way)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_sigint_then_resume_runs_every_run_once(closed_loop, tmp_path):
     spec_path = write_spec(tmp_path / "s40.toml", SWEEP_40)
     spec = sweep.load(spec_path, fmu_dir=closed_loop.parent)
@@ -566,7 +574,7 @@ def test_sigint_then_resume_runs_every_run_once(closed_loop, tmp_path):
     cmd = [sys.executable, "-m", "sweep", str(spec_path), "--out", str(out), "--workers", "2",
            "--batch", "1", "--fmu-dir", str(closed_loop.parent), "--no-progress", "--no-plots"]
     cli = subprocess.Popen(cmd, env=ENV, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                           text=True)
+                           text=True, preexec_fn=default_sigint)
     try:
         _wait(lambda: _journal_rows(out) >= 3, 120, "the first finished runs")
         cli.send_signal(signal.SIGINT)

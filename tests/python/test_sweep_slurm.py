@@ -22,7 +22,7 @@ import pytest
 
 from conftest import REPO_ROOT
 from test_sweep import (BLOCK_FMU_BINARY, STOCK_ENV, SWEEP_40, _check_against_serial, _journal_rows,
-                        _stop, _wait, sweep, write_spec)
+                        _stop, _wait, default_sigint, sweep, write_spec)
 
 SLURM_TOOLS = ("munged", "slurmctld", "slurmd", "sbatch", "squeue", "scancel")
 
@@ -112,7 +112,7 @@ def test_slurm_jobs_released_on_ctrl_c(slurm, closed_loop, tmp_path):
     out = tmp_path / "out"
     cli = subprocess.Popen(_cmd(spec_path, out, closed_loop.parent, "--batch", "1"), env=slurm,
                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                           start_new_session=True)
+                           start_new_session=True, preexec_fn=default_sigint)
     try:
         _wait(lambda: _journal_rows(out) >= 2, 120, "the first finished runs")
         assert _squeue(slurm), "the jobs run while the sweep does"
