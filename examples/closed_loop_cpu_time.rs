@@ -15,27 +15,13 @@ use tsfuzzy_fmu::fmi2::types::{Status, FMI2_FALSE};
 const ID: &str = "FlexibleJointMrac";
 const STEPS: usize = 30_000;
 
-/// struct timespec of 64-bit Linux.
-#[repr(C)]
-struct Timespec {
-    tv_sec: i64,
-    tv_nsec: i64,
-}
-
-extern "C" {
-    fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
-}
-
-/// CLOCK_THREAD_CPUTIME_ID on Linux.
-const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
-
 fn thread_cpu_s() -> f64 {
-    let mut ts = Timespec {
+    let mut ts = libc::timespec {
         tv_sec: 0,
         tv_nsec: 0,
     };
-    // SAFETY: glibc's clock_gettime writes one timespec into a valid pointer.
-    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    // SAFETY: clock_gettime writes one timespec into a valid pointer.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
     assert_eq!(rc, 0, "clock_gettime failed");
     ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
 }

@@ -98,21 +98,8 @@ fn held(steps: usize, estimator: Option<i32>, lfm: bool) {
     .iter()
     .map(|n| linked::vr(id, n))
     .collect();
-    let set_int = |name: &str, v: i32| {
-        let vr = linked::vr(id, name);
-        // SAFETY: c is a live component; one-element arrays.
-        assert_eq!(unsafe { fmi2SetInteger(c, &vr, 1, &v) }, Status::Ok);
-    };
-    if let Some(e) = estimator {
-        set_int("estimator", e);
-    }
-    set_int("fuzzyModel", if lfm { 2 } else { 1 });
     // Further arguments name Boolean parameters to switch off (e.g. identifyInertias).
-    for a in std::env::args().skip(6) {
-        let vr = linked::vr(id, &a);
-        // SAFETY: c is a live component; one-element arrays.
-        assert_eq!(unsafe { fmi2SetBoolean(c, &vr, 1, &0) }, Status::Ok);
-    }
+    configure(c, id, estimator, lfm, std::env::args().skip(6));
     // SAFETY: c is a live component; the arrays hold as many elements as passed.
     unsafe {
         let r0 = row(0);
@@ -156,21 +143,9 @@ fn tracking(steps: usize, estimator: Option<i32>, lfm: bool, set_only: bool) {
     // A fresh instance at the recording's first sample.
     let start = || {
         let c = linked::instantiate(id, "step_cost");
-        let set_int = |name: &str, v: i32| {
-            let vr = linked::vr(id, name);
-            // SAFETY: c is a live component; one-element arrays.
-            assert_eq!(unsafe { fmi2SetInteger(c, &vr, 1, &v) }, Status::Ok);
-        };
-        if let Some(e) = estimator {
-            set_int("estimator", e);
-        }
-        set_int("fuzzyModel", if lfm { 2 } else { 1 });
         // Further arguments (after `set` or in its place) name Boolean parameters to switch off.
-        for a in std::env::args().skip(6).filter(|a| a != "set" && a != "-") {
-            let vr = linked::vr(id, &a);
-            // SAFETY: c is a live component; one-element arrays.
-            assert_eq!(unsafe { fmi2SetBoolean(c, &vr, 1, &0) }, Status::Ok);
-        }
+        let switches = std::env::args().skip(6).filter(|a| a != "set" && a != "-");
+        configure(c, id, estimator, lfm, switches);
         let r0 = rec.inputs[0];
         // SAFETY: c is a live component; nine inputs.
         unsafe {
@@ -217,25 +192,40 @@ fn tracking(steps: usize, estimator: Option<i32>, lfm: bool, set_only: bool) {
     );
 }
 
-#[repr(C)]
-struct Timespec {
-    tv_sec: i64,
-    tv_nsec: i64,
+/// The controller's set-up before initialization ends: the estimator (when given), EFM or LFM,
+/// and the named Boolean parameters switched off.
+fn configure(
+    c: *mut std::ffi::c_void,
+    id: &str,
+    estimator: Option<i32>,
+    lfm: bool,
+    switched_off: impl Iterator<Item = String>,
+) {
+    let set_int = |name: &str, v: i32| {
+        let vr = linked::vr(id, name);
+        // SAFETY: c is a live component; one-element arrays.
+        assert_eq!(unsafe { fmi2SetInteger(c, &vr, 1, &v) }, Status::Ok);
+    };
+    if let Some(e) = estimator {
+        set_int("estimator", e);
+    }
+    set_int("fuzzyModel", if lfm { 2 } else { 1 });
+    for a in switched_off {
+        let vr = linked::vr(id, &a);
+        // SAFETY: c is a live component; one-element arrays.
+        assert_eq!(unsafe { fmi2SetBoolean(c, &vr, 1, &0) }, Status::Ok);
+    }
 }
 
-extern "C" {
-    fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
-}
-
-/// This thread's CPU time (CLOCK_THREAD_CPUTIME_ID = 3 on Linux), s: leaves out the time the
+/// This thread's CPU time (CLOCK_THREAD_CPUTIME_ID), s: leaves out the time the
 /// loop waits for a core on a loaded machine.
 fn thread_cpu_s() -> f64 {
-    let mut ts = Timespec {
+    let mut ts = libc::timespec {
         tv_sec: 0,
         tv_nsec: 0,
     };
-    // SAFETY: glibc's clock_gettime writes one timespec into a valid pointer.
-    let rc = unsafe { clock_gettime(3, &mut ts) };
+    // SAFETY: clock_gettime writes one timespec into a valid pointer.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
     assert_eq!(rc, 0, "clock_gettime failed");
     ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
 }
