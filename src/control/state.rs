@@ -141,7 +141,9 @@ impl ControllerState {
         Ok(Self::read_unchecked(buf))
     }
 
-    fn read_unchecked(buf: &[f64]) -> Self {
+    /// [`read_from`](Self::read_from) without its checks: for the tests of the divergence check,
+    /// which need states with a non-finite word.
+    pub(crate) fn read_unchecked(buf: &[f64]) -> Self {
         let buf = &buf[..Self::LEN];
         let mut it = buf.iter().copied();
         let mut next = || it.next().unwrap_or(f64::NAN);

@@ -109,25 +109,45 @@ fn all_finite(words: &[f64]) -> bool {
     words.iter().fold(true, |ok, &x| ok & (x - x == 0.0))
 }
 
-/// False if any gain, reference or estimator state is not finite: the loop has diverged.
+/// False if any word of the state is not finite: the loop has diverged. Every word, the
+/// identifiers' filters and sums included: their estimates are projected with `clamp`, which
+/// passes a NaN on, but the inertia identifier's denominator is bounded below with `max`, which
+/// would swallow one, and an infinite sum drives κ̂ silently to its bound.
 pub fn state_is_finite(s: &ControllerState) -> bool {
+    let (id, ii) = (&s.id, &s.inertia);
     all_finite(s.k.as_flattened())
         & all_finite(&s.l)
         & all_finite(&s.xm)
         & all_finite(&s.xi)
         & all_finite(&s.link)
         & all_finite(&s.motor)
-        & all_finite(&s.id.p)
+        & all_finite(id.filters.as_flattened())
+        & all_finite(&id.p)
+        & all_finite(&ii.q1)
+        & all_finite(&ii.delta)
+        & all_finite(&ii.q2)
+        & all_finite(&ii.q2dd)
+        & all_finite(&ii.u)
         & all_finite(&[
             s.x2_prev,
             s.z3_prev,
             s.u_prev,
             s.r_prev,
-            s.id.k_hat,
-            s.id.tau_c,
-            s.inertia.kappa,
-            s.inertia.j_hat,
+            id.k_hat,
+            id.tau_c,
+            s.beta_prev,
+            s.delta_prev,
+            s.q2_prev,
+            ii.s_ua,
+            ii.s_da,
+            ii.s_aa,
+            ii.j_hat,
+            ii.s_yz,
+            ii.s_pz,
+            ii.kappa,
             s.motor_compensation,
+            s.blend_offset,
+            s.run_time,
         ])
 }
 
@@ -265,6 +285,25 @@ pub fn sample_counter(word: f64, what: &str) -> Result<u64, String> {
 #[cfg(test)]
 mod tests {
     use super::all_finite;
+    use super::state_is_finite;
+    use crate::control::ControllerState;
+
+    /// The divergence check sees a NaN or an infinity in every word of the state's flat layout
+    /// (all but the `started` flag, which is not a number of the loop).
+    #[test]
+    fn state_check_covers_every_word() {
+        // All zeros is a valid layout (a state before its first sample, `started` = 0).
+        let buf = [0.0; ControllerState::LEN];
+        assert!(state_is_finite(&ControllerState::read_unchecked(&buf)));
+        for i in 0..ControllerState::LEN - 1 {
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                let mut b = buf;
+                b[i] = bad;
+                let s = ControllerState::read_unchecked(&b);
+                assert!(!state_is_finite(&s), "word {i} = {bad} not seen");
+            }
+        }
+    }
 
     /// The branch-free test agrees with `is_finite` on every kind of f64.
     #[test]

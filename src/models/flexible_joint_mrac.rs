@@ -4,7 +4,7 @@
 //! multiple of the period only splits the plant integration at the communication point). The
 //! controller is fed what the sensor model measures of the plant at each sample instant.
 
-use super::controller_io::{self, ControllerVars};
+use super::controller_io::{self, ControllerVars, GRID_TOLERANCE};
 use super::declarations::{ClosedLoopVars, RUN_METRICS, TRAJECTORY, TRAJECTORY_PARAMETERS};
 use super::flexible_joint::{check_substeps, read_plant_parameters};
 use super::run_metrics::RunMetrics;
@@ -14,9 +14,6 @@ use crate::engine::model::{Model, StepError};
 use crate::engine::values::Values;
 use crate::plant::sensor::{Sensors, STATE_LEN as SENSOR_LEN};
 use crate::plant::{advance, FlexibleJointParams};
-
-/// Sample instants closer than this fraction of the period to a communication point coincide.
-const GRID_TOLERANCE: f64 = 1e-9;
 
 #[derive(Clone)]
 struct Running {
