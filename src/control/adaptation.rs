@@ -66,9 +66,10 @@ impl AdaptiveLaw {
         k0: &[[f64; 4]; MAX_RULES],
         l0: &[f64; MAX_RULES],
     ) -> GainRates {
-        let n = if self.normalized {
+        // 1/n, n ≥ 1: one division for every rule.
+        let inv_n = if self.normalized {
             let zz: f64 = (0..4).map(|i| self.gamma_phi[i] * z[i] * z[i]).sum();
-            1.0 + zz + self.gamma_r * r * r
+            1.0 / (1.0 + zz + self.gamma_r * r * r)
         } else {
             1.0
         };
@@ -77,10 +78,7 @@ impl AdaptiveLaw {
             l: [0.0; MAX_RULES],
         };
         for j in 0..self.rules {
-            // A zero product over n > 0 (finite or not) is that zero, sign and all: an inactive
-            // rule (m_j = 0) needs no division.
-            let p = self.gamma * m[j] * s;
-            let g = if p == 0.0 && n > 0.0 { p } else { p / n };
+            let g = self.gamma * m[j] * s * inv_n;
             for i in 0..4 {
                 out.k[j][i] = g * self.gamma_phi[i] * z[i] - self.sigma * (k[j][i] - k0[j][i]);
             }

@@ -87,10 +87,10 @@ pub struct Controller {
 struct Matching {
     /// Bits of k̂, κ̂ and Ĵ of a started state (all the inertias in use depend on).
     key: [u64; 3],
-    /// The link and rotor inertias in use.
-    inertias: (f64, f64),
-    /// b = k/(IJ).
-    b: f64,
+    /// The reciprocals 1/I, 1/J of the link and rotor inertias in use.
+    inv_inertias: (f64, f64),
+    /// 1/b = IJ/k.
+    inv_b: f64,
     k: [[f64; 4]; MAX_RULES],
     l: [f64; MAX_RULES],
 }
@@ -377,7 +377,13 @@ impl Controller {
                 }
                 Estimator::Differences => link_coordinates(x, st.x2_prev, st.z3_prev, h),
                 Estimator::Encoders => {
-                    let used = previous.map_or_else(|| self.inertias(st), |p| p.inertias);
+                    let used = previous.map_or_else(
+                        || {
+                            let (i, j) = self.inertias(st);
+                            (1.0 / i, 1.0 / j)
+                        },
+                        |p| p.inv_inertias,
+                    );
                     let s1 = sin_q1.unwrap_or_else(|| x[0].sin());
                     self.encoder_coordinates(st, &mut next, x, used, s1)
                 }
@@ -392,6 +398,9 @@ impl Controller {
             key: Matching::key_of(&next),
             ..self.matching_for(next.id.k_hat, inertias)
         });
+        let inv_j = matching
+            .as_ref()
+            .map_or_else(|| 1.0 / inertias.1, |g| g.inv_inertias.1);
         let f_hat = match self.config.estimator {
             Estimator::Eso => next.xi[4],
             Estimator::Differences => 0.0,
@@ -399,7 +408,7 @@ impl Controller {
             Estimator::Encoders => {
                 // The link side in full; of the motor-side term d2 (the rotor-inertia error as a
                 // fraction of u itself) only the slow part, below (docs/formulation.md §7e).
-                next.id.k_hat * next.link[2] / inertias.1 + next.link[4]
+                next.id.k_hat * next.link[2] * inv_j + next.link[4]
             }
         };
         let e = [
@@ -428,9 +437,10 @@ impl Controller {
             u_free -= match self.config.estimator {
                 Estimator::Encoders => {
                     f_hat
-                        / matching
-                            .as_ref()
-                            .map_or_else(|| input_gain_for(next.id.k_hat, inertias), |g| g.b)
+                        * matching.as_ref().map_or_else(
+                            || 1.0 / input_gain_for(next.id.k_hat, inertias),
+                            |g| g.inv_b,
+                        )
                 }
                 _ => f_hat / self.eso_input_gain,
             };
@@ -448,7 +458,7 @@ impl Controller {
             let friction = next.id.tau_c * self.identifier.coulomb_shape(v2);
             let a = self.motor_lowpass;
             next.motor_compensation = if st.started {
-                a * st.motor_compensation + (1.0 - a) * (next.motor[2] + friction / inertias.1)
+                a * st.motor_compensation + (1.0 - a) * (next.motor[2] + friction * inv_j)
             } else {
                 0.0
             };
@@ -583,15 +593,19 @@ impl Controller {
 
     /// Matching gains K_j = (a_j + c)/b, L_j = 1/b of the rule rows with stiffness k and
     /// inertias (I, J): b = k/(IJ), the gravity rate M̂ĝL̂/I. (The key is left for the caller.)
+    /// Two divisions, 1/(IJ) and IJ/k; the rest multiplies by them.
     #[inline]
     fn matching_for(&self, k: f64, (i, jr): (f64, f64)) -> Matching {
         let n = &self.config.nominal;
-        let b = input_gain_for(k, (i, jr));
-        let (ki, kj) = (k / i, k / jr);
-        let g_scale = n.link_inertia / i;
+        let ij = i * jr;
+        let inv_ij = 1.0 / ij;
+        let inv_b = ij / k;
+        let (inv_i, inv_j) = (jr * inv_ij, i * inv_ij);
+        let (ki, kj) = (k * inv_i, k * inv_j);
+        let g_scale = n.link_inertia * inv_i;
         // a_j[1] = a_j[3] = 0 in every rule (`rule_row`): K_j[1], K_j[3] and L_j are the same
-        // quotients for every j, computed once.
-        let (k1, k3, l) = ((0.0 + self.c[1]) / b, (0.0 + self.c[3]) / b, 1.0 / b);
+        // for every j, computed once.
+        let (k1, k3, l) = ((0.0 + self.c[1]) * inv_b, (0.0 + self.c[3]) * inv_b, inv_b);
         let mut km = [[0.0; 4]; MAX_RULES];
         let mut lm = [0.0; MAX_RULES];
         for j in 0..self.rules.n_rules() {
@@ -601,15 +615,20 @@ impl Controller {
                 Some(p) => km[p],
                 None => {
                     let a = rule_row(self.rule_gravity[j] * g_scale, ki, kj);
-                    [(a[0] + self.c[0]) / b, k1, (a[2] + self.c[2]) / b, k3]
+                    [
+                        (a[0] + self.c[0]) * inv_b,
+                        k1,
+                        (a[2] + self.c[2]) * inv_b,
+                        k3,
+                    ]
                 }
             };
             lm[j] = l;
         }
         Matching {
             key: [0; 3],
-            inertias: (i, jr),
-            b,
+            inv_inertias: (inv_i, inv_j),
+            inv_b,
             k: km,
             l: lm,
         }
@@ -656,15 +675,15 @@ impl Controller {
     }
 
     /// Encoder estimator, one sample: both observers with the known spring torque k̂δ, the
-    /// identifier, then z = [q1, q̇1, β + d1, (k̂δ̇ − M̂ĝL̂ cos q1 q̇1)/Î + ḋ1]. `inertias` are
-    /// those in use before this sample (`inertias(st)`), `s1` = sin q1.
+    /// identifier, then z = [q1, q̇1, β + d1, (k̂δ̇ − M̂ĝL̂ cos q1 q̇1)/Î + ḋ1]. `inv_inertias` are
+    /// the reciprocals 1/Î, 1/Ĵ of those in use before this sample (`inertias(st)`), `s1` = sin q1.
     #[inline]
     fn encoder_coordinates(
         &self,
         st: &ControllerState,
         next: &mut ControllerState,
         x: &[f64; 4],
-        (i_use, j_use): (f64, f64),
+        (inv_i, inv_j): (f64, f64),
         s1: f64,
     ) -> [f64; 4] {
         let k = st.id.k_hat;
@@ -673,7 +692,6 @@ impl Controller {
         let mgl = self.mgl;
         // The observers divide by the inertias in use: a link inertia off by more than about
         // 10 % destabilises the spring mode (docs/formulation.md §7d), hence their identification.
-        let inv_i = 1.0 / i_use;
         let kappa = k * inv_i;
         let beta = kappa * delta - mgl * s1 * inv_i;
         let beta_mean = if st.run_time == 0.0 && st.beta_prev == 0.0 {
@@ -683,7 +701,7 @@ impl Controller {
         };
         next.link = self.link_obs.update(&st.link, beta_mean, x[0], x[1]);
         let delta_mean = 0.5 * (st.delta_prev + delta);
-        let alpha = (st.u_prev - k * delta_mean) / j_use;
+        let alpha = (st.u_prev - k * delta_mean) * inv_j;
         next.motor = self.motor_obs.update(&st.motor, alpha, x[2], x[3]);
         if self.identifying() {
             next.id = self.identifier.update(

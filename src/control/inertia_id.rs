@@ -32,6 +32,28 @@
 //! Every section is a first-order Tustin section: cheap (three products) and exactly the filter
 //! the argument uses.
 
+/// Magnitude below which a filter word or a forgetting sum is flushed to exactly 0. With its input
+/// held (an arm at rest, or a benchmark's held inputs) every high-pass section decays
+/// geometrically (by about 0.95 per sample), and after some 14,000 samples the words are
+/// subnormal numbers, whose arithmetic is many times slower, and never reach 0 on their own: they
+/// settle on ±5e-323. A section with signal carries far more than this: the encoders' rounding is
+/// 1e-4 rad for 16 bits, the rounding of exact sensors' angles 1e-17 rad, and the sums start at
+/// their priors (1e-2 for Σ a², a never-forgotten 3e-4 in κ̂): a word below 1e-150 is more than 130
+/// decades below any of them and is flushed only after the band has been quiet for thousands of
+/// samples (the sums, which forget by e^(−h/memory) per sample, after hours). Its square, 1e-300,
+/// is still a normal number, so no product of two words of the update is subnormal either.
+const FLUSH_BELOW: f64 = 1e-150;
+
+/// `x`, or 0 when |x| < [`FLUSH_BELOW`] (branch-free).
+#[inline(always)]
+fn flush(x: f64) -> f64 {
+    if x.abs() < FLUSH_BELOW {
+        0.0
+    } else {
+        x
+    }
+}
+
 /// Number of first-order sections per signal: four high-pass, two low-pass (or differentiating).
 const SECTIONS: usize = 6;
 /// The first four of them are the high-pass sections.
@@ -49,8 +71,9 @@ pub struct InertiaId {
     /// Differentiating low-pass λl s/(s + λl): y = lp_a·y⁻ + dl_b·(x − x⁻).
     dl_b: f64,
     forget: f64,
-    /// The designer's Î: the prior weight pulls κ̂ toward k̂/Î with the current k̂.
-    link_inertia_prior: f64,
+    /// PRIOR_WEIGHT/Î, with Î the designer's: the prior weight pulls κ̂ toward k̂/Î with the
+    /// current k̂.
+    prior_per_k: f64,
     kappa_min: f64,
     kappa_max: f64,
 }
@@ -117,7 +140,7 @@ impl InertiaId {
             lp_b: lambda_l / dl,
             dl_b: lambda_l * w / dl,
             forget: (-h / memory).exp(),
-            link_inertia_prior,
+            prior_per_k: PRIOR_WEIGHT / link_inertia_prior,
             kappa_min,
             kappa_max,
         }
@@ -217,22 +240,32 @@ impl InertiaId {
         let (fz, fa) = self.q2_cascades(&s.q2, &s.q2dd, q2);
         let fu = self.cascade(&s.u, u, false);
         let a = fa[SECTIONS];
-        let s_ua = self.forget * s.s_ua + fu[SECTIONS] * a;
-        let s_da = self.forget * s.s_da + fd[SECTIONS] * a;
-        let s_aa = self.forget * s.s_aa + a * a;
-        let j_hat = ((s_ua - k * s_da) / s_aa).clamp(j_min, j_max);
+        let s_ua = flush(self.forget * s.s_ua + fu[SECTIONS] * a);
+        let s_da = flush(self.forget * s.s_da + fd[SECTIONS] * a);
+        let s_aa = flush(self.forget * s.s_aa + a * a);
         let (y, phi, z) = (fq[SECTIONS], fd[SECTIONS], fz[SECTIONS]);
-        let s_yz = self.forget * s.s_yz + y * z;
-        let s_pz = self.forget * s.s_pz + phi * z;
-        let prior = k / self.link_inertia_prior;
-        let kappa = ((s_yz + prior * PRIOR_WEIGHT) / (s_pz + PRIOR_WEIGHT).max(PRIOR_WEIGHT))
-            .clamp(self.kappa_min, self.kappa_max);
+        let s_yz = flush(self.forget * s.s_yz + y * z);
+        let s_pz = flush(self.forget * s.s_pz + phi * z);
+        // Ĵ = (s_ua − k̂ s_da)/s_aa and κ̂ = (s_yz + k̂ w/Î)/max(s_pz + w, w) with one division,
+        // 1/(s_aa·d): d ≥ w = 3e-4 and s_aa ≥ FLUSH_BELOW unless 0, so the product is a normal
+        // number. A band quiet for hours flushes s_aa to 0 (Ĵ undefined, where the quotient
+        // would be 0/0): Ĵ keeps its last value then.
+        let d = (s_pz + PRIOR_WEIGHT).max(PRIOR_WEIGHT);
+        let n_kappa = s_yz + k * self.prior_per_k;
+        let (j_hat, kappa) = if s_aa > 0.0 {
+            let inv = 1.0 / (s_aa * d);
+            ((s_ua - k * s_da) * d * inv, n_kappa * s_aa * inv)
+        } else {
+            (s.j_hat, n_kappa / d)
+        };
+        let j_hat = j_hat.clamp(j_min, j_max);
+        let kappa = kappa.clamp(self.kappa_min, self.kappa_max);
         InertiaIdState {
-            q1: fq,
-            delta: fd,
-            q2: fz,
-            q2dd: fa,
-            u: fu,
+            q1: fq.map(flush),
+            delta: fd.map(flush),
+            q2: fz.map(flush),
+            q2dd: fa.map(flush),
+            u: fu.map(flush),
             s_ua,
             s_da,
             s_aa,
@@ -304,5 +337,43 @@ mod tests {
             assert_eq!(a.map(f64::to_bits), a1.map(f64::to_bits), "{i}");
             s = id.update(&s, [0.5 * t.sin(), 0.03, q2, 0.1], 31.0, (0.002, 0.008));
         }
+    }
+
+    /// With the inputs held, every filter word and sum goes to exactly 0 instead of decaying
+    /// into subnormal numbers (which the words of a textbook cascade do within 15,000 samples),
+    /// and the estimates stay finite.
+    #[test]
+    fn held_inputs_flush_to_zero_not_subnormal() {
+        let id = InertiaId::new(50.0, 150.0, 0.02, 1e-3, (100.0, 1e4), 0.03);
+        let mut s = id.start(900.0, 0.5, 0.03, 0.53, 0.1, 0.004);
+        let input = [0.51, 0.025, 0.535, 0.2];
+        for _ in 0..100_000 {
+            s = id.update(&s, input, 31.0, (0.002, 0.008));
+            let words = [s.q1, s.delta, s.q2, s.q2dd, s.u];
+            assert!(words.iter().flatten().all(|v| !v.is_subnormal()));
+            let sums = [s.s_ua, s.s_da, s.s_aa, s.s_yz, s.s_pz];
+            assert!(sums.iter().all(|v| !v.is_subnormal()));
+            assert!(s.j_hat.is_finite() && s.kappa.is_finite());
+        }
+        let words = [s.q1, s.delta, s.q2, s.q2dd, s.u];
+        assert!(
+            words.iter().all(|w| w[1..].iter().all(|&v| v == 0.0)),
+            "{words:?}"
+        );
+        assert_eq!([s.s_ua, s.s_da, s.s_aa, s.s_yz, s.s_pz], [0.0; 5]);
+        // the words of the textbook cascade do become subnormal on the same input
+        let mut w = s.q1;
+        w[1] = 1e-3;
+        let mut seen = false;
+        for _ in 0..15_000 {
+            let mut new = [0.0; SECTIONS + 1];
+            new[0] = input[0];
+            for i in 0..HIGH_PASS {
+                new[i + 1] = id.hp_a * w[i + 1] + id.hp_b * (new[i] - w[i]);
+            }
+            w = new;
+            seen |= w.iter().any(|v| v.is_subnormal());
+        }
+        assert!(seen);
     }
 }

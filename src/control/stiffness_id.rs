@@ -33,6 +33,8 @@ pub struct StiffnessId {
     lambda: f64,
     /// Forgetting factor per sample.
     forget: f64,
+    /// Its reciprocal, by which the covariance is divided every sample.
+    inv_forget: f64,
     k_min: f64,
     k_max: f64,
     rotor_inertia: f64,
@@ -112,11 +114,13 @@ impl StiffnessId {
             [-lambda * lambda * h * e, e * (1.0 - lh)],
         ];
         let b = [1.0 - e * (1.0 + lh), lambda * lambda * h * e];
+        let forget = (-h / memory).exp();
         let mut id = Self {
             a,
             b,
             lambda,
-            forget: (-h / memory).exp(),
+            forget,
+            inv_forget: 1.0 / forget,
             k_min,
             k_max,
             rotor_inertia,
@@ -129,10 +133,18 @@ impl StiffnessId {
         id
     }
 
-    /// σ(v) = tanh(v/v̂c), the shape of the Coulomb friction.
+    /// σ(v) = tanh(v/v̂c), the shape of the Coulomb friction. Beyond |v/v̂c| = 20 the library
+    /// call is skipped: tanh there is 1 − 2e^(−2|x|)/(1 + e^(−2|x|)) with 2e^(−40) = 8.5e-18,
+    /// less than half the spacing of the doubles below 1 (1.1e-16), so its rounded value is ±1
+    /// exactly (most samples of a motion faster than 20 v̂c, 0.2 rad/s by default).
     #[inline]
     pub fn coulomb_shape(&self, v: f64) -> f64 {
-        (v * self.inv_vc).tanh()
+        let x = v * self.inv_vc;
+        if x.abs() > 20.0 {
+            1.0f64.copysign(x)
+        } else {
+            x.tanh()
+        }
     }
 
     /// The state at the first sample of a run: filters at rest at the measured values (so a
@@ -185,25 +197,36 @@ impl StiffnessId {
         let phi = [fd[0], fs[0]];
         let [p11, p12, p22] = s.p;
         let pphi = [p11 * phi[0] + p12 * phi[1], p12 * phi[0] + p22 * phi[1]];
+        // denom ≥ forget > 0 (P is positive semi-definite): one division for the gain Pφ/denom.
         let denom = self.forget + phi[0] * pphi[0] + phi[1] * pphi[1];
+        let gain = {
+            let inv = 1.0 / denom;
+            [pphi[0] * inv, pphi[1] * inv]
+        };
         let err = y - (phi[0] * s.k_hat + phi[1] * s.tau_c);
-        let k_hat = (s.k_hat + pphi[0] / denom * err).clamp(self.k_min, self.k_max);
-        let tau_c = (s.tau_c + pphi[1] / denom * err).clamp(0.0, self.tc_max);
+        let k_hat = (s.k_hat + gain[0] * err).clamp(self.k_min, self.k_max);
+        let tau_c = (s.tau_c + gain[1] * err).clamp(0.0, self.tc_max);
         // P⁺ = (P − PφφᵀP/denom)/λ, each diagonal bounded (its row and column scaled with it,
         // so P stays positive semi-definite).
         let mut p = [
-            (p11 - pphi[0] * pphi[0] / denom) / self.forget,
-            (p12 - pphi[0] * pphi[1] / denom) / self.forget,
-            (p22 - pphi[1] * pphi[1] / denom) / self.forget,
+            (p11 - gain[0] * pphi[0]) * self.inv_forget,
+            (p12 - gain[0] * pphi[1]) * self.inv_forget,
+            (p22 - gain[1] * pphi[1]) * self.inv_forget,
         ];
         let [b1, b2] = self.bounds;
-        // (Within both bounds the factors would be 1·1: p stays as it is, bit for bit.)
-        if p[0] > b1 || p[2] > b2 {
-            let s1 = if p[0] > b1 { (b1 / p[0]).sqrt() } else { 1.0 };
-            let s2 = if p[2] > b2 { (b2 / p[2]).sqrt() } else { 1.0 };
-            p[0] *= s1 * s1;
-            p[1] *= s1 * s2;
-            p[2] *= s2 * s2;
+        // A diagonal above its bound is set to it, P12 scaled by the square roots of both
+        // ratios (one quotient and one root whichever diagonals are bounded; 1 for the other).
+        let (over1, over2) = (p[0] > b1, p[2] > b2);
+        if over1 || over2 {
+            let (n1, d1) = if over1 { (b1, p[0]) } else { (1.0, 1.0) };
+            let (n2, d2) = if over2 { (b2, p[2]) } else { (1.0, 1.0) };
+            p[1] *= ((n1 * n2) / (d1 * d2)).sqrt();
+            if over1 {
+                p[0] = b1;
+            }
+            if over2 {
+                p[2] = b2;
+            }
         }
         StiffnessIdState {
             filters: [fq, fd, fu, fs],
