@@ -13,7 +13,7 @@ use std::f64::consts::PI;
 use std::sync::Arc;
 use tsfuzzy_fmu::control::ts_model::{parse, MAX_ORDER};
 use tsfuzzy_fmu::control::ts_mrac::{TsDesign, TsMrac, TsTuning};
-use tsfuzzy_fmu::plant::MotorPendulumParams;
+use tsfuzzy_fmu::plant::{HeldInputPlant, MotorPendulumParams};
 
 fn main() {
     let root = env!("CARGO_MANIFEST_DIR");

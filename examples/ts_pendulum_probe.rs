@@ -17,7 +17,7 @@ use tsfuzzy_fmu::control::ts_model::MeasuredDerivative;
 use tsfuzzy_fmu::control::ts_model::{parse, MAX_ORDER};
 use tsfuzzy_fmu::control::ts_mrac::{TsDesign, TsMrac, TsTuning};
 use tsfuzzy_fmu::plant::sensor::NoiseGenerator;
-use tsfuzzy_fmu::plant::{MotorPendulumParams, PendulumParams};
+use tsfuzzy_fmu::plant::{HeldInputPlant, MotorPendulumParams, PendulumParams};
 
 const COUNTS: f64 = 65536.0;
 

@@ -15,7 +15,7 @@ use crate::engine::values::Values;
 use crate::fmi::declaration::{Decl, RealVar};
 use crate::plant::defaults as d;
 use crate::plant::sensor::{SensorConfig, Sensors, VelocitySensor, STATE_LEN as SENSOR_LEN};
-use crate::plant::{MotorPendulumParams, PendulumParams};
+use crate::plant::{HeldInputPlant, MotorPendulumParams, PendulumParams};
 
 /// The sensor chain of the pendulum's sensor parameters (refused: the first bad one).
 fn read_sensors(v: &Values, s: &PendulumSensorVars) -> Result<Sensors, String> {
@@ -102,8 +102,8 @@ pub struct PlantHandles<const N: usize> {
 /// N of states, the input, the parameter block and the dynamics. The rest (sensors, stepping,
 /// Model Exchange, FMU state) is [`PendulumPlantModel`]'s, one code for both.
 pub trait PendulumPlant<const N: usize>: Clone + Send + 'static {
-    /// The plant's parameters (domain layer).
-    type Params: Clone + Default + Send;
+    /// The plant's parameters (domain layer), which integrate themselves.
+    type Params: HeldInputPlant<N> + Clone + Default + Send;
     /// The declaration of `maxInternalStep` (start value and range).
     const MAX_INTERNAL_STEP: Decl;
     /// The model's handles, placed as declared.
@@ -112,14 +112,6 @@ pub trait PendulumPlant<const N: usize>: Clone + Send + 'static {
     fn handles(&self) -> PlantHandles<N>;
     /// The parameters as set, not validated.
     fn read_params(&self, v: &Values) -> Self::Params;
-    /// `Ok` if the parameters describe a plant, else the first bad one.
-    fn validate(params: &Self::Params) -> Result<(), String>;
-    /// dx/dt at state x and input u.
-    fn derivatives(params: &Self::Params, x: &[f64; N], u: f64) -> [f64; N];
-    /// The state after h with u held (RK4 in equal sub-steps).
-    fn advance(params: &Self::Params, x: &[f64; N], u: f64, h: f64, max_step: f64) -> [f64; N];
-    /// The longest RK4 sub-step `advance` takes for `maxInternalStep` = max_step.
-    fn max_substep(params: &Self::Params, max_step: f64) -> f64;
 }
 
 impl PendulumPlant<2> for PendulumVars {
@@ -141,18 +133,6 @@ impl PendulumPlant<2> for PendulumVars {
     }
     fn read_params(&self, v: &Values) -> PendulumParams {
         read_pendulum(v, &self.physics)
-    }
-    fn validate(params: &PendulumParams) -> Result<(), String> {
-        params.validate()
-    }
-    fn derivatives(params: &PendulumParams, x: &[f64; 2], u: f64) -> [f64; 2] {
-        params.derivatives(x, u)
-    }
-    fn advance(params: &PendulumParams, x: &[f64; 2], u: f64, h: f64, max_step: f64) -> [f64; 2] {
-        params.advance(x, u, h, max_step)
-    }
-    fn max_substep(params: &PendulumParams, max_step: f64) -> f64 {
-        params.max_substep(max_step)
     }
 }
 
@@ -180,24 +160,6 @@ impl PendulumPlant<3> for MotorPendulumVars {
             inductance: v.real(self.motor.la),
             torque_constant: v.real(self.motor.kt),
         }
-    }
-    fn validate(params: &MotorPendulumParams) -> Result<(), String> {
-        params.validate()
-    }
-    fn derivatives(params: &MotorPendulumParams, x: &[f64; 3], v: f64) -> [f64; 3] {
-        params.derivatives(x, v)
-    }
-    fn advance(
-        params: &MotorPendulumParams,
-        x: &[f64; 3],
-        v: f64,
-        h: f64,
-        max_step: f64,
-    ) -> [f64; 3] {
-        params.advance(x, v, h, max_step)
-    }
-    fn max_substep(params: &MotorPendulumParams, max_step: f64) -> f64 {
-        params.max_substep(max_step)
     }
 }
 
@@ -233,7 +195,7 @@ impl<P: PendulumPlant<N>, const N: usize> Default for PendulumPlantModel<P, N> {
 impl<P: PendulumPlant<N>, const N: usize> PendulumPlantModel<P, N> {
     fn read_parameters(&self, v: &Values) -> Result<(P::Params, f64), String> {
         let params = self.vars.read_params(v);
-        P::validate(&params)?;
+        params.validate()?;
         let max_step = v.real(self.h.max_internal_step);
         P::MAX_INTERNAL_STEP.check(max_step)?;
         Ok((params, max_step))
@@ -244,7 +206,7 @@ impl<P: PendulumPlant<N>, const N: usize> PendulumPlantModel<P, N> {
     }
 
     fn write_derivatives(&self, v: &mut Values, x: &[f64; N]) {
-        let dx = P::derivatives(&self.params, x, v.real(self.h.input));
+        let dx = self.params.derivatives(x, v.real(self.h.input));
         write_all(v, &self.h.der_x, &dx);
     }
 }
@@ -271,9 +233,11 @@ impl<P: PendulumPlant<N>, const N: usize> Model for PendulumPlantModel<P, N> {
     }
 
     fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), StepError> {
-        check_substeps(h, P::max_substep(&self.params, self.max_step))?;
+        check_substeps(h, self.params.max_substep(self.max_step))?;
         let x = self.state(v);
-        let next = P::advance(&self.params, &x, v.real(self.h.input), h, self.max_step);
+        let next = self
+            .params
+            .advance(&x, v.real(self.h.input), h, self.max_step);
         if next.iter().any(|c| !c.is_finite()) {
             return Err(non_finite(t, h));
         }

@@ -10,4 +10,4 @@ pub mod sensor;
 
 pub use flexible_joint::FlexibleJointParams;
 pub use integrator::{advance, effective_max_step, substep_count};
-pub use pendulum::{MotorPendulumParams, PendulumParams};
+pub use pendulum::{HeldInputPlant, MotorPendulumParams, PendulumParams};

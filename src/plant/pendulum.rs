@@ -220,29 +220,49 @@ pub fn rk4<const N: usize>(
     state
 }
 
-impl PendulumParams {
-    /// Advance over h with u held.
-    pub fn advance(&self, x: &[f64; 2], u: f64, h: f64, max_step: f64) -> [f64; 2] {
-        let dt = effective_max_step(self.fastest_rate(), max_step);
-        rk4(|s| self.derivatives(s, u), x, h, dt)
+/// A plant of N states driven by one input held over each step, integrated by [`rk4`] in equal
+/// sub-steps no longer than its fastest rate allows: the two pendulums. The integration is
+/// written once here, from the two things each plant knows about itself.
+pub trait HeldInputPlant<const N: usize> {
+    /// `Ok` if the parameters describe a plant, else the first bad one (named).
+    fn validate(&self) -> Result<(), String>;
+    /// dx/dt at state x and input u.
+    fn derivatives(&self, x: &[f64; N], u: f64) -> [f64; N];
+    /// The fastest rate of the linearised dynamics (1/s): it bounds the sub-step.
+    fn fastest_rate(&self) -> f64;
+    /// The state after h with u held.
+    #[inline]
+    fn advance(&self, x: &[f64; N], u: f64, h: f64, max_step: f64) -> [f64; N] {
+        rk4(|s| self.derivatives(s, u), x, h, self.max_substep(max_step))
     }
-
-    /// The sub-step `advance` uses at most.
-    pub fn max_substep(&self, max_step: f64) -> f64 {
+    /// The longest sub-step `advance` takes for `maxInternalStep` = max_step.
+    #[inline]
+    fn max_substep(&self, max_step: f64) -> f64 {
         effective_max_step(self.fastest_rate(), max_step)
     }
 }
 
-impl MotorPendulumParams {
-    /// Advance over h with v held.
-    pub fn advance(&self, x: &[f64; 3], v: f64, h: f64, max_step: f64) -> [f64; 3] {
-        let dt = effective_max_step(self.fastest_rate(), max_step);
-        rk4(|s| self.derivatives(s, v), x, h, dt)
+impl HeldInputPlant<2> for PendulumParams {
+    fn validate(&self) -> Result<(), String> {
+        PendulumParams::validate(self)
     }
+    fn derivatives(&self, x: &[f64; 2], u: f64) -> [f64; 2] {
+        PendulumParams::derivatives(self, x, u)
+    }
+    fn fastest_rate(&self) -> f64 {
+        PendulumParams::fastest_rate(self)
+    }
+}
 
-    /// The sub-step `advance` uses at most.
-    pub fn max_substep(&self, max_step: f64) -> f64 {
-        effective_max_step(self.fastest_rate(), max_step)
+impl HeldInputPlant<3> for MotorPendulumParams {
+    fn validate(&self) -> Result<(), String> {
+        MotorPendulumParams::validate(self)
+    }
+    fn derivatives(&self, x: &[f64; 3], v: f64) -> [f64; 3] {
+        MotorPendulumParams::derivatives(self, x, v)
+    }
+    fn fastest_rate(&self) -> f64 {
+        MotorPendulumParams::fastest_rate(self)
     }
 }
 
