@@ -16,8 +16,8 @@ compared with the k the plant FMU was given), never the code's own output:
   bars and the estimates within 10 % at 5 s and 15 % at the end (the prior weight of
   docs/formulation.md §7d pulls the link inertia back toward Ihat as the spring band quietens);
 * regulation from rest at π/6: peak |u| ≤ 5 N·m and |x1| ≤ 2 encoder counts (1.92e-4 rad) after
-  5 s — the quantised loop settles into a limit cycle over the levels −1, 0, 1 (measured 1.67e-4 rad,
-  RMS 6.3e-5; the issue's bar of 1e-4 rad is not met, docs/formulation.md §7g);
+  5 s — the quantised loop settles into a limit cycle mostly over the levels −1, 0, 1 (measured
+  1.85e-4 rad, RMS 6.4e-5; the issue's bar of 1e-4 rad is not met, docs/formulation.md §7g);
 * tachometers declared exact (and exact): std of the per-sample torque change ≤ 0.05 N·m;
 * friction on both sides (bLink 0.02, bMotor 0.01, tauCoulomb 0.05): the window bars, and
   tauCoulombEstimate within 20 % of 0.05 N·m at 5 s and at the end (the viscous motor friction,
