@@ -322,17 +322,21 @@ impl Controller {
     ) -> (ControllerOutput, bool) {
         let st = &self.state;
         let mut next = *st;
-        if !st.started {
-            next.run_time = 0.0;
-            next.blend_offset = if self.config.startup_time > 0.0 {
+        // The offset and the run time are kept in locals and read from there, not back from
+        // `next` right after the copy of the whole state.
+        let (blend_offset, run_time) = if !st.started {
+            let offset = if self.config.startup_time > 0.0 {
                 x[0] - qd[0]
             } else {
                 0.0
             };
+            (offset, 0.0)
         } else {
-            next.run_time = st.run_time + h;
-        }
-        let qd = self.blended(qd, next.blend_offset, next.run_time);
+            (st.blend_offset, st.run_time + h)
+        };
+        next.blend_offset = blend_offset;
+        next.run_time = run_time;
+        let qd = self.blended(qd, blend_offset, run_time);
         let r = reference_input(&self.c, &qd);
         let encoders = self.config.estimator == Estimator::Encoders;
         // With the encoder estimator sin q1 enters the EFM's weights, the link observer's known
@@ -713,8 +717,9 @@ impl Controller {
                 0.5 * (st.motor[1] + next.motor[1]),
             );
             if self.config.identify_inertias {
-                next.inertia = self.inertia_id.update(
+                self.inertia_id.update_into(
                     &st.inertia,
+                    &mut next.inertia,
                     [x[0], delta, x[2], st.u_prev],
                     next.id.k_hat,
                     self.rotor_bounds,

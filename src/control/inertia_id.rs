@@ -225,20 +225,85 @@ impl InertiaId {
         (z, a)
     }
 
+    /// The five cascades of one sample [q1, δ, q2 → F(q2), q2 → s²F(q2), u], computed section
+    /// by section across the cascades: each section is the operation of [`cascade`](Self::cascade)
+    /// on the same operands, and the cascades are independent chains, so only the order in which
+    /// independent operations are written changes (the processor can then run the five chains
+    /// side by side instead of one after the other), not a bit of any result. The two cascades of
+    /// q2 share their high-pass sections when those words of the two states agree, as in
+    /// [`q2_cascades`](Self::q2_cascades); otherwise they are computed apart.
+    #[inline(always)]
+    fn cascades(
+        &self,
+        s: &InertiaIdState,
+        [q1, delta, q2, u]: [f64; 4],
+    ) -> [[f64; SECTIONS + 1]; 5] {
+        let shared = s.q2[..=HIGH_PASS]
+            .iter()
+            .zip(&s.q2dd[..=HIGH_PASS])
+            .all(|(p, q)| p.to_bits() == q.to_bits());
+        if !shared {
+            let (fz, fa) = self.q2_cascades(&s.q2, &s.q2dd, q2);
+            return [
+                self.cascade(&s.q1, q1, true),
+                self.cascade(&s.delta, delta, false),
+                fz,
+                fa,
+                self.cascade(&s.u, u, false),
+            ];
+        }
+        let (a, b) = (self.hp_a, self.hp_b);
+        let (mut fq, mut fd, mut fz, mut fu) = (
+            [0.0; SECTIONS + 1],
+            [0.0; SECTIONS + 1],
+            [0.0; SECTIONS + 1],
+            [0.0; SECTIONS + 1],
+        );
+        (fq[0], fd[0], fz[0], fu[0]) = (q1, delta, q2, u);
+        for i in 0..HIGH_PASS {
+            fq[i + 1] = a * s.q1[i + 1] + b * (fq[i] - s.q1[i]);
+            fd[i + 1] = a * s.delta[i + 1] + b * (fd[i] - s.delta[i]);
+            fz[i + 1] = a * s.q2[i + 1] + b * (fz[i] - s.q2[i]);
+            fu[i + 1] = a * s.u[i + 1] + b * (fu[i] - s.u[i]);
+        }
+        let mut fa = fz;
+        let (a, lp, dl) = (self.lp_a, self.lp_b, self.dl_b);
+        for i in HIGH_PASS..SECTIONS {
+            fq[i + 1] = a * s.q1[i + 1] + dl * (fq[i] - s.q1[i]);
+            fd[i + 1] = a * s.delta[i + 1] + lp * (fd[i] + s.delta[i]);
+            fz[i + 1] = a * s.q2[i + 1] + lp * (fz[i] + s.q2[i]);
+            fa[i + 1] = a * s.q2dd[i + 1] + dl * (fa[i] - s.q2dd[i]);
+            fu[i + 1] = a * s.u[i + 1] + lp * (fu[i] + s.u[i]);
+        }
+        [fq, fd, fz, fa, fu]
+    }
+
     /// One sample with the measured link angle, deflection and motor angle, the torque held over
     /// the interval that ends here, the stiffness estimate k̂ and the bounds of Ĵ.
     #[inline]
     pub fn update(
         &self,
         s: &InertiaIdState,
-        [q1, delta, q2, u]: [f64; 4],
+        input: [f64; 4],
+        k: f64,
+        bounds: (f64, f64),
+    ) -> InertiaIdState {
+        let mut next = InertiaIdState::default();
+        self.update_into(s, &mut next, input, k, bounds);
+        next
+    }
+
+    /// [`update`](Self::update), writing every word of the new state into `next`.
+    #[inline]
+    pub fn update_into(
+        &self,
+        s: &InertiaIdState,
+        next: &mut InertiaIdState,
+        input: [f64; 4],
         k: f64,
         (j_min, j_max): (f64, f64),
-    ) -> InertiaIdState {
-        let fq = self.cascade(&s.q1, q1, true);
-        let fd = self.cascade(&s.delta, delta, false);
-        let (fz, fa) = self.q2_cascades(&s.q2, &s.q2dd, q2);
-        let fu = self.cascade(&s.u, u, false);
+    ) {
+        let [fq, fd, fz, fa, fu] = self.cascades(s, input);
         let a = fa[SECTIONS];
         let s_ua = flush(self.forget * s.s_ua + fu[SECTIONS] * a);
         let s_da = flush(self.forget * s.s_da + fd[SECTIONS] * a);
@@ -260,7 +325,7 @@ impl InertiaId {
         };
         let j_hat = j_hat.clamp(j_min, j_max);
         let kappa = kappa.clamp(self.kappa_min, self.kappa_max);
-        InertiaIdState {
+        *next = InertiaIdState {
             q1: fq.map(flush),
             delta: fd.map(flush),
             q2: fz.map(flush),
@@ -273,7 +338,7 @@ impl InertiaId {
             s_yz,
             s_pz,
             kappa,
-        }
+        };
     }
 }
 

@@ -101,12 +101,27 @@ pub fn build(v: &Values, c: &ControllerVars, period: f64) -> Result<Controller, 
     Ok(controller)
 }
 
-/// True if every word is finite, without a branch per word (so it vectorises): x − x is 0 for a
+/// True if every word is finite, without a branch per word (so it vectorises): x − x is ±0 for a
 /// finite x and NaN for an infinite or NaN one.
 #[inline]
-#[allow(clippy::eq_op)] // x − x is the point: 0 or NaN
 fn all_finite(words: &[f64]) -> bool {
-    words.iter().fold(true, |ok, &x| ok & (x - x == 0.0))
+    finite_bits(0, words)
+}
+
+/// `acc` ORed with the bits of x − x of every word: the bits of ±0 (at most the sign bit) for a
+/// finite x, a NaN's exponent bits otherwise. An integer OR, which the compiler vectorises
+/// without the comparisons and packing of one Boolean per word.
+#[inline]
+#[allow(clippy::eq_op)] // x − x is the point: ±0 or NaN
+fn or_nan_bits(acc: u64, words: &[f64]) -> u64 {
+    words.iter().fold(acc, |acc, &x| acc | (x - x).to_bits())
+}
+
+/// Whether the bits ORed by [`or_nan_bits`] (starting from `acc` = 0) come from finite words only:
+/// nothing but a sign bit.
+#[inline]
+fn finite_bits(acc: u64, words: &[f64]) -> bool {
+    or_nan_bits(acc, words) << 1 == 0
 }
 
 /// False if any word of the state is not finite: the loop has diverged. Every word, the
@@ -115,20 +130,23 @@ fn all_finite(words: &[f64]) -> bool {
 /// would swallow one, and an infinite sum drives κ̂ silently to its bound.
 pub fn state_is_finite(s: &ControllerState) -> bool {
     let (id, ii) = (&s.id, &s.inertia);
-    all_finite(s.k.as_flattened())
-        & all_finite(&s.l)
-        & all_finite(&s.xm)
-        & all_finite(&s.xi)
-        & all_finite(&s.link)
-        & all_finite(&s.motor)
-        & all_finite(id.filters.as_flattened())
-        & all_finite(&id.p)
-        & all_finite(&ii.q1)
-        & all_finite(&ii.delta)
-        & all_finite(&ii.q2)
-        & all_finite(&ii.q2dd)
-        & all_finite(&ii.u)
-        & all_finite(&[
+    let mut acc = 0;
+    acc = or_nan_bits(acc, s.k.as_flattened());
+    acc = or_nan_bits(acc, &s.l);
+    acc = or_nan_bits(acc, &s.xm);
+    acc = or_nan_bits(acc, &s.xi);
+    acc = or_nan_bits(acc, &s.link);
+    acc = or_nan_bits(acc, &s.motor);
+    acc = or_nan_bits(acc, id.filters.as_flattened());
+    acc = or_nan_bits(acc, &id.p);
+    acc = or_nan_bits(acc, &ii.q1);
+    acc = or_nan_bits(acc, &ii.delta);
+    acc = or_nan_bits(acc, &ii.q2);
+    acc = or_nan_bits(acc, &ii.q2dd);
+    acc = or_nan_bits(acc, &ii.u);
+    finite_bits(
+        acc,
+        &[
             s.x2_prev,
             s.z3_prev,
             s.u_prev,
@@ -148,7 +166,8 @@ pub fn state_is_finite(s: &ControllerState) -> bool {
             s.motor_compensation,
             s.blend_offset,
             s.run_time,
-        ])
+        ],
+    )
 }
 
 /// True if every value `write_outputs` would expose is finite.

@@ -106,9 +106,18 @@ impl Model for TsFuzzyMracModel {
         if !due {
             return Ok(()); // between samples: the torque is held
         }
-        // A sample whose torque, outputs or new state would not be finite is not taken.
-        let (out, accepted) = r.controller.step_if(&x, &qd, r.period, |out, state| {
-            controller_io::output_is_finite(out) && controller_io::state_is_finite(state)
+        // A sample whose torque, outputs or new state would not be finite is not taken. An
+        // accepted one writes its outputs from the new state where it was computed, before the
+        // controller commits it (the same numbers: the commit copies them unchanged), so the
+        // outputs are not read back from the copy just written.
+        let io = &self.io;
+        let (_, accepted) = r.controller.step_if(&x, &qd, r.period, |out, state| {
+            let finite =
+                controller_io::output_is_finite(out) && controller_io::state_is_finite(state);
+            if finite {
+                controller_io::write_outputs(v, io, state, out);
+            }
+            finite
         });
         if !accepted {
             return Err(StepError::Discard {
@@ -117,7 +126,6 @@ impl Model for TsFuzzyMracModel {
             });
         }
         r.next_sample = controller_io::next_sample_after(t, r.period, r.start_time, r.next_sample);
-        controller_io::write_outputs(v, &self.io, &r.controller.state, &out);
         Ok(())
     }
 
