@@ -103,6 +103,13 @@ impl Matching {
             s.inertia.j_hat.to_bits(),
         ]
     }
+
+    /// Whether these are the gains of `key`, word by word: a comparison of the whole array
+    /// loads the key just stored word by word as one wide word, which waits for the stores.
+    #[inline]
+    fn is_for(&self, key: &[u64; 3]) -> bool {
+        (self.key[0] ^ key[0]) | (self.key[1] ^ key[1]) | (self.key[2] ^ key[2]) == 0
+    }
 }
 
 impl Controller {
@@ -352,7 +359,7 @@ impl Controller {
         let previous: Option<&Matching> = if self.identifying() && st.started {
             let key = Matching::key_of(st);
             match &self.matching {
-                Some(m) if m.key == key => Some(m),
+                Some(m) if m.is_for(&key) => Some(m),
                 _ => {
                     computed_previous = Matching {
                         key,
@@ -703,10 +710,12 @@ impl Controller {
         } else {
             0.5 * (st.beta_prev + beta)
         };
-        next.link = self.link_obs.update(&st.link, beta_mean, x[0], x[1]);
+        self.link_obs
+            .update_into(&st.link, beta_mean, x[0], x[1], &mut next.link);
         let delta_mean = 0.5 * (st.delta_prev + delta);
         let alpha = (st.u_prev - k * delta_mean) * inv_j;
-        next.motor = self.motor_obs.update(&st.motor, alpha, x[2], x[3]);
+        self.motor_obs
+            .update_into(&st.motor, alpha, x[2], x[3], &mut next.motor);
         if self.identifying() {
             next.id = self.identifier.update(
                 &st.id,

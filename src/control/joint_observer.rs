@@ -128,11 +128,23 @@ impl SideObserver {
     /// measured angle `q` and (when used) velocity `v`.
     #[inline]
     pub fn update(&self, xi: &[f64; N], a: f64, q: f64, v: f64) -> [f64; N] {
+        let mut out = [0.0; N];
+        self.update_into(xi, a, q, v, &mut out);
+        out
+    }
+
+    /// [`update`](Self::update) into `dst`. Inlined with the chain, whose result is stored
+    /// straight into `dst`: returned through memory, it was written word by word and read back
+    /// two words at a time, and each such load waited for the stores to complete.
+    #[inline(always)]
+    pub fn update_into(&self, xi: &[f64; N], a: f64, q: f64, v: f64, dst: &mut [f64; N]) {
         if self.chain_structure {
-            self.update_chain(xi, a, q, v)
-        } else {
-            self.update_dense(xi, a, q, v)
+            if let Some(out) = self.update_chain(xi, a, q, v) {
+                *dst = out;
+                return;
+            }
         }
+        *dst = self.update_dense(xi, a, q, v);
     }
 
     /// [`update`](Self::update) of a chain: the products with the +0.0 entries of Φ below the
@@ -145,9 +157,9 @@ impl SideObserver {
     /// without the velocity is (+0)·(+0) = +0, kept as the `+ 0.0` (it turns a −0 correction into
     /// +0). A ξ or an a that is not finite makes the first result non-finite (every entry of Φ's
     /// first row, Γ's first and the first angle gain are non-zero and finite, checked at
-    /// construction), and the dense form is then taken.
-    #[inline]
-    fn update_chain(&self, xi: &[f64; N], a: f64, q: f64, v: f64) -> [f64; N] {
+    /// construction), and the dense form is then taken. `None` where the dense form is to be taken.
+    #[inline(always)]
+    fn update_chain(&self, xi: &[f64; N], a: f64, q: f64, v: f64) -> Option<[f64; N]> {
         let mut s = [0.0; N];
         for (i, (si, row)) in s.iter_mut().zip(&self.phi).enumerate() {
             let mut acc = row[i] * xi[i];
@@ -157,7 +169,7 @@ impl SideObserver {
             *si = acc;
         }
         if s.contains(&0.0) {
-            return self.update_dense(xi, a, q, v);
+            return None;
         }
         let mut pred = s;
         for i in 0..CHAIN_INPUT_ROWS {
@@ -176,9 +188,9 @@ impl SideObserver {
             }
         }
         if !out[0].is_finite() {
-            return self.update_dense(xi, a, q, v);
+            return None;
         }
-        out
+        Some(out)
     }
 
     /// [`update`](Self::update) with every product of the dense matrices.
