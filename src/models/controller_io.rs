@@ -130,20 +130,22 @@ fn finite_bits(acc: u64, words: &[f64]) -> bool {
 /// would swallow one, and an infinite sum drives κ̂ silently to its bound.
 pub fn state_is_finite(s: &ControllerState) -> bool {
     let (id, ii) = (&s.id, &s.inertia);
-    let mut acc = 0;
-    acc = or_nan_bits(acc, s.k.as_flattened());
-    acc = or_nan_bits(acc, &s.l);
-    acc = or_nan_bits(acc, &s.xm);
-    acc = or_nan_bits(acc, &s.xi);
-    acc = or_nan_bits(acc, &s.link);
-    acc = or_nan_bits(acc, &s.motor);
-    acc = or_nan_bits(acc, id.filters.as_flattened());
-    acc = or_nan_bits(acc, &id.p);
-    acc = or_nan_bits(acc, &ii.q1);
-    acc = or_nan_bits(acc, &ii.delta);
-    acc = or_nan_bits(acc, &ii.q2);
-    acc = or_nan_bits(acc, &ii.q2dd);
-    acc = or_nan_bits(acc, &ii.u);
+    let arrays: [&[f64]; 13] = [
+        s.k.as_flattened(),
+        &s.l,
+        &s.xm,
+        &s.xi,
+        &s.link,
+        &s.motor,
+        id.filters.as_flattened(),
+        &id.p,
+        &ii.q1,
+        &ii.delta,
+        &ii.q2,
+        &ii.q2dd,
+        &ii.u,
+    ];
+    let acc = arrays.iter().fold(0, |acc, w| or_nan_bits(acc, w));
     finite_bits(
         acc,
         &[
