@@ -97,16 +97,6 @@ impl Model for FlexibleJointModel {
     fn initialize(&mut self, v: &mut Values, start_time: f64) -> Result<(), String> {
         let (params, max_step, x0) =
             read_plant_parameters(v, &self.vars.physics, &self.vars.friction, &self.vars.start)?;
-        // Every Real of an instance is finite (its serialized state is refused otherwise): an arm
-        // whose accelerations overflow at the start is not one the integrator can run.
-        let dx0 = params.derivatives(start_time, &x0, v.real(self.vars.u.u));
-        if dx0.iter().any(|d| !d.is_finite()) {
-            return Err(format!(
-                "I = {}, J = {}, k = {}, M0 = {}, Mamp = {}, g = {}, L = {} give the arm a non-finite acceleration at the start x0 = {x0:?} (der(x) = {dx0:?})",
-                params.link_inertia, params.rotor_inertia, params.stiffness, params.mass_mean,
-                params.mass_amplitude, params.gravity, params.length
-            ));
-        }
         let mut sensors = read_sensors(v, &self.vars.sensors)?;
         let y = sensors.start(&x0);
         self.params = params;
@@ -132,13 +122,9 @@ impl Model for FlexibleJointModel {
         check_substeps(h, effective_max_step(&self.params, self.max_step))?;
         let x = self.vars.out.x.map(|r| v.real(r));
         let next = advance(&self.params, t, &x, v.real(self.vars.u.u), h, self.max_step);
-        let dx = self.params.derivatives(t + h, &next, v.real(self.vars.u.u));
-        if next.iter().chain(&dx).any(|c| !c.is_finite()) {
+        if next.iter().any(|c| !c.is_finite()) {
             return Err(StepError::Discard {
-                message: format!(
-                    "plant state or its derivatives became non-finite in [{t}, {}]",
-                    t + h
-                ),
+                message: format!("plant state became non-finite in [{t}, {}]", t + h),
                 last_successful_time: t,
             });
         }
@@ -148,9 +134,7 @@ impl Model for FlexibleJointModel {
         }
         v.set_real(self.vars.out.m, self.params.mass(t + h));
         write_measured(v, &self.vars.measured, &y);
-        for (r, d) in self.vars.der.der_x.iter().zip(dx) {
-            v.set_real(*r, d);
-        }
+        self.write_derivatives(v, t + h, &next);
         Ok(())
     }
 
