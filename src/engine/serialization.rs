@@ -241,13 +241,27 @@ fn check_flags(state: State, initialized: bool) -> Result<(), String> {
     }
 }
 
-/// Every Real finite (fmi2SetReal accepts nothing else), every enumeration an item of its type,
-/// every internal word finite.
+/// Every Real a master can set finite (fmi2SetReal accepts nothing else), every enumeration an
+/// item of its type, every internal word finite. A computed Real (output or local) may be
+/// non-finite: a state whose inputs make the arm's acceleration overflow carries der(x) = ±inf,
+/// and an instance must be able to restore every state it serializes.
 fn check_values(iface: &Interface, values: &Values, internal: &[f64]) -> Result<(), String> {
-    if let Some(v) = values.reals.iter().position(|x| !x.is_finite()) {
-        return Err(format!(
-            "serialized state has a non-finite Real (value reference {v})"
-        ));
+    for var in iface
+        .variables
+        .iter()
+        .filter(|v| v.var_type.base() == BaseType::Real && v.settable_before_step())
+    {
+        let vr = var.value_reference;
+        if values
+            .reals
+            .get(vr as usize)
+            .is_some_and(|x| !x.is_finite())
+        {
+            return Err(format!(
+                "serialized state has a non-finite Real (value reference {vr}, {})",
+                var.name
+            ));
+        }
     }
     for var in iface
         .variables
