@@ -708,6 +708,113 @@ isolated_test!(
     }
 );
 
+// ------------------------------------------------------------------ non-finite Reals in a state
+
+/// Offset of the Real of value reference `vr` in a serialized state (after the four times and
+/// the count of Reals; the Reals are stored in value-reference order).
+fn real_field(b: &[u8], vr: Vr) -> usize {
+    time_field(b, 4) + 4 + 8 * vr as usize
+}
+
+fn get_real(f: &Fmu, vr: Vr) -> f64 {
+    let mut v = f64::NAN;
+    assert_eq!(unsafe { fmi2GetReal(f.c, &vr, 1, &mut v) }, OK);
+    v
+}
+
+/// FlexibleJoint's value references (modelDescription/FlexibleJoint.xml).
+const FJ_U: Vr = 0;
+const FJ_DER_X4: Vr = 27;
+
+isolated_test!(
+    computed_infinite_reals_round_trip_through_a_serialized_state,
+    20,
+    || {
+        // An input torque of ±f64::MAX (finite, so fmi2SetReal takes it) overflows the motor
+        // acceleration der(x[4]) = (k (x1 - x3) + u - friction) / J with J = 0.004 kg.m2 to ±inf:
+        // a state this library writes, so it must read it back.
+        for (u, der) in [(f64::MAX, f64::INFINITY), (-f64::MAX, f64::NEG_INFINITY)] {
+            let f = Fmu::new("FlexibleJoint");
+            unsafe {
+                assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0), OK);
+                assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+                assert_eq!(fmi2SetReal(f.c, &FJ_U, 1, &u), OK);
+                assert_eq!(fmi2ExitInitializationMode(f.c), OK, "{:?}", f.messages());
+            }
+            assert_eq!(get_real(&f, FJ_DER_X4), der, "der(x[4]) for u = {u:e}");
+            let mut s = null_mut();
+            assert_eq!(f.get_state(&mut s), OK);
+            let (st, b) = f.serialize(s);
+            assert_eq!(st, OK);
+            assert_eq!(f.free_state(&mut s), OK);
+            let at = real_field(&b, FJ_DER_X4);
+            assert_eq!(f64::from_le_bytes(b[at..at + 8].try_into().unwrap()), der);
+            // Read back by a fresh instance, which then holds exactly that state.
+            let g = Fmu::initialized("FlexibleJoint");
+            let mut d = null_mut();
+            assert_eq!(
+                g.deserialize(&b, &mut d),
+                OK,
+                "u = {u:e}: {:?}",
+                g.messages()
+            );
+            assert_eq!(g.set_state(d), OK);
+            assert_eq!(get_real(&g, FJ_DER_X4), der);
+            assert_eq!(get_real(&g, FJ_U), u);
+            assert_eq!(g.free_state(&mut d), OK);
+        }
+        // A computed Real forged to ±inf in a state of an ordinary run is read back too.
+        let (f, good) = saved("FlexibleJoint", 5);
+        for der in [f64::INFINITY, f64::NEG_INFINITY] {
+            let mut b = good.clone();
+            let at = real_field(&b, FJ_DER_X4);
+            put_f64(&mut b, at, der);
+            reseal(&mut b);
+            let mut d = null_mut();
+            assert_eq!(f.deserialize(&b, &mut d), OK, "{der}: {:?}", f.messages());
+            assert_eq!(f.set_state(d), OK);
+            assert_eq!(get_real(&f, FJ_DER_X4), der);
+            assert_eq!(f.free_state(&mut d), OK);
+        }
+    }
+);
+
+isolated_test!(
+    non_finite_parameters_and_inputs_in_a_serialized_state_are_refused,
+    20,
+    || {
+        // Every Real a master can set: fmi2SetReal accepts no NaN or ±inf, and neither may a
+        // serialized state; the refusal names the variable.
+        let (f, good) = saved("FlexibleJoint", 5);
+        let count = u32::from_le_bytes(
+            good[time_field(&good, 4)..time_field(&good, 4) + 4]
+                .try_into()
+                .unwrap(),
+        );
+        assert_eq!(count as usize, f.m.reals.len(), "the Reals' count field");
+        for (vr, name) in [
+            (FJ_U, "u"),
+            (6, "I"),
+            (10, "k"),
+            (18, "maxInternalStep"),
+            (31, "coulombVelocity"),
+        ] {
+            for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                let mut b = good.clone();
+                let at = real_field(&b, vr);
+                put_f64(&mut b, at, v);
+                reseal(&mut b);
+                let mut d = null_mut();
+                assert_eq!(f.deserialize(&b, &mut d), ERROR, "{name} = {v} accepted");
+                assert!(d.is_null());
+                let needle = format!("non-finite Real (value reference {vr}, {name})");
+                let last = f.messages().pop().unwrap_or_default();
+                assert!(last.contains(&needle), "{name} = {v}: {last}");
+            }
+        }
+    }
+);
+
 // ------------------------------------------------------------------ case 3
 
 isolated_test!(
