@@ -290,9 +290,18 @@ fn tuning_refused(iface: &Interface, value: impl Fn(&str) -> f64) -> bool {
         } else {
             (0.0, 1.0, 0.0)
         };
-        let mut rate = (b / j).max((m * g * l / j).abs().sqrt());
+        // A NaN term (m g = inf with l = 0) makes the rate NaN: f64::max would drop it.
+        let max = |x: f64, y: f64| {
+            if x.is_nan() || y.is_nan() {
+                f64::NAN
+            } else {
+                x.max(y)
+            }
+        };
+        let mut rate = max(b / j, (m * g * l / j).abs().sqrt());
         if motor {
-            rate = rate.max(ra / la).max(kt / (j * la).sqrt());
+            // Kt/√J/√La: J La may underflow to 0, the coupling is then 0 for Kt = 0, not 0/0.
+            rate = max(max(rate, ra / la), kt / j.sqrt() / la.sqrt());
         }
         let signs = j <= 0.0 || b < 0.0 || m < 0.0 || l < 0.0;
         signs || ra < 0.0 || la <= 0.0 || kt < 0.0 || rate > 1e5 || rate.is_nan()

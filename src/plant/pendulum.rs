@@ -29,6 +29,17 @@ pub const STEP_RATE: f64 = 0.05;
 /// Largest fastest rate (1/s) accepted: the sub-steps are then at least 0.5 µs long.
 pub const MAX_RATE: f64 = 1e5;
 
+/// The larger of two rates, NaN if either is NaN: `f64::max` would return the other one and hide
+/// an overflowed term (m g = inf with l = 0 makes m g l NaN) from the check against [`MAX_RATE`].
+#[inline]
+fn max_rate(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
+    }
+}
+
 /// Physical parameters of the rigid pendulum. Units: kg·m², N·m·s/rad, kg, m/s², m.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PendulumParams {
@@ -58,11 +69,11 @@ impl Default for PendulumParams {
 
 impl PendulumParams {
     /// Refuse parameters outside their declared ranges, or so fast that the step would need
-    /// sub-steps shorter than 1/[`MAX_RATE`].
+    /// sub-steps shorter than 1/[`MAX_RATE`], or whose rate is NaN (an overflowed m g l).
     pub fn validate(&self) -> Result<(), String> {
         self.check_ranges()?;
         let rate = self.fastest_rate();
-        if rate > MAX_RATE {
+        if rate.is_nan() || rate > MAX_RATE {
             return Err(format!(
                 "J = {}, b = {}, m = {}, g = {}, l = {} make the pendulum move at {rate:.3e} 1/s, faster than the {MAX_RATE:e} 1/s the integrator accepts",
                 self.inertia, self.damping, self.mass, self.gravity, self.length
@@ -99,10 +110,11 @@ impl PendulumParams {
         [x[1], self.acceleration(x[0], x[1], u)]
     }
 
-    /// Fastest rate (1/s) of the linear part: b/J and the small-swing frequency √|m g l / J|.
+    /// Fastest rate (1/s) of the linear part: b/J and the small-swing frequency √|m g l / J|
+    /// (NaN if m g l is).
     pub fn fastest_rate(&self) -> f64 {
         let k = (self.gravity_torque_scale() / self.inertia).abs();
-        (self.damping / self.inertia).max(k.sqrt())
+        max_rate(self.damping / self.inertia, k.sqrt())
     }
 
     /// Kinetic plus potential energy (zero hanging at rest): conserved when b = 0 and u = 0.
@@ -136,7 +148,8 @@ impl Default for MotorPendulumParams {
 }
 
 impl MotorPendulumParams {
-    /// Refuse parameters outside their declared ranges, or too fast for the integrator.
+    /// Refuse parameters outside their declared ranges, or too fast for the integrator, or
+    /// whose rate is NaN.
     pub fn validate(&self) -> Result<(), String> {
         self.pendulum.check_ranges()?;
         Param::check_all(&[
@@ -145,11 +158,12 @@ impl MotorPendulumParams {
             (d::TORQUE_CONSTANT, self.torque_constant),
         ])?;
         let rate = self.fastest_rate();
-        if rate > MAX_RATE {
+        if rate.is_nan() || rate > MAX_RATE {
+            let p = &self.pendulum;
             return Err(format!(
-                "J = {}, b = {}, Ra = {}, La = {}, Kt = {} make the motor and pendulum move at {rate:.3e} 1/s, faster than the {MAX_RATE:e} 1/s the integrator accepts",
-                self.pendulum.inertia, self.pendulum.damping, self.resistance, self.inductance,
-                self.torque_constant
+                "J = {}, b = {}, m = {}, g = {}, l = {}, Ra = {}, La = {}, Kt = {} make the motor and pendulum move at {rate:.3e} 1/s, faster than the {MAX_RATE:e} 1/s the integrator accepts",
+                p.inertia, p.damping, p.mass, p.gravity, p.length, self.resistance,
+                self.inductance, self.torque_constant
             ));
         }
         Ok(())
@@ -167,13 +181,17 @@ impl MotorPendulumParams {
     }
 
     /// Fastest rate (1/s) of the linear part: the pendulum's, the electrical pole Ra/La and the
-    /// electromechanical coupling Kt/√(J La).
+    /// electromechanical coupling Kt/√(J La) (NaN if the pendulum's is).
     pub fn fastest_rate(&self) -> f64 {
-        let coupling = self.torque_constant / (self.pendulum.inertia * self.inductance).sqrt();
-        self.pendulum
-            .fastest_rate()
-            .max(self.resistance / self.inductance)
-            .max(coupling)
+        // Kt/√J/√La, not Kt/√(J La): J La can underflow to 0, and 0/0 is NaN for Kt = 0.
+        let coupling = self.torque_constant / self.pendulum.inertia.sqrt() / self.inductance.sqrt();
+        max_rate(
+            max_rate(
+                self.pendulum.fastest_rate(),
+                self.resistance / self.inductance,
+            ),
+            coupling,
+        )
     }
 
     /// Mechanical energy plus the magnetic energy La i²/2.
@@ -289,6 +307,60 @@ mod tests {
             ..Default::default()
         };
         assert!(fast.validate().unwrap_err().contains("faster than"));
+    }
+
+    #[test]
+    fn an_overflowed_gravity_torque_is_refused_naming_every_parameter() {
+        // Each value in its range, but m g overflows to ±inf and (m g) l with l = 0 is NaN: the
+        // pendulum's rate is NaN, and f64::max(b/J, NaN) = b/J hid it from the rate check.
+        let mass = 1e300;
+        for gravity in [1e300, -1e300] {
+            let p = PendulumParams {
+                mass,
+                gravity,
+                length: 0.0,
+                ..Default::default()
+            };
+            assert_eq!(p.check_ranges(), Ok(()));
+            assert!(p.gravity_torque_scale().is_nan());
+            let e = p.validate().unwrap_err();
+            assert!(
+                e.starts_with(&format!(
+                    "J = 0.006, b = 0.002, m = {mass}, g = {gravity}, l = 0 make the pendulum move at NaN 1/s"
+                )),
+                "{e}"
+            );
+            let m = MotorPendulumParams {
+                pendulum: p,
+                ..Default::default()
+            };
+            let e = m.validate().unwrap_err();
+            assert!(
+                e.starts_with(&format!(
+                    "J = 0.006, b = 0.002, m = {mass}, g = {gravity}, l = 0, Ra = 2, La = 0.002, Kt = 0.25 make the motor and pendulum move at NaN 1/s"
+                )),
+                "{e}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_motor_with_no_torque_constant_has_no_coupling_rate() {
+        // J La = 1e-340 underflows to 0: Kt/√(J La) would be 0/0 = NaN for Kt = 0. With no
+        // friction, gravity, resistance or coupling every term of the rate is 0.
+        let m = MotorPendulumParams {
+            pendulum: PendulumParams {
+                inertia: 1e-170,
+                damping: 0.0,
+                mass: 0.0,
+                ..Default::default()
+            },
+            resistance: 0.0,
+            inductance: 1e-170,
+            torque_constant: 0.0,
+        };
+        assert_eq!(m.fastest_rate(), 0.0);
+        assert_eq!(m.validate(), Ok(()));
     }
 
     #[test]
