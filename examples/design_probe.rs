@@ -6,7 +6,7 @@
 //!
 //! `cargo run --release --example design_probe -- [eso|enc] [lfm] [fixed] [tach|tachexact] [noid]
 //!  [khat=..] [Ihat=..] [Jhat=..] [Mhat=..] [vch=..] [wo=..] [gb=..] [w0=..] [sg=..] [I=..] [J=..] [M0=..] [Mamp=..] [Mfreq=..] [b1=..]
-//!  [b2=..] [fc=..] [tn=..] [k=.. ...] [reg] [mc=N [cheatI] [cheatJ] [cheatM] [oracleI] [oracleJ]]`
+//!  [b2=..] [fc=..] [tn=..] [band=..] [k=.. ...] [reg] [mc=N [cheatI] [cheatJ] [cheatM] [oracleI] [oracleJ]]`
 //!
 //! `mc=N` runs N arms of the ± 30 % Monte-Carlo family (its own draws), adaptive against fixed;
 //! `cheatI`/`cheatJ`/`cheatM` give the controller the true I, J or M0 there (both runs);
@@ -14,7 +14,8 @@
 //! controller's nominal values. `PROBE_DUMP=FILE`
 //! writes every sample, `PROBE_VERBOSE=1` prints the estimates once a second (`=N`: every N samples; 1 counts as 1000).
 //! `noiid` turns the inertia identification off; `lcounts=`, `mcounts=` set the encoders' counts
-//! per turn (0: exact). `reg` prints the maximum |x1| after 5 s too.
+//! per turn (0: exact). `reg` prints regulation from π/6 on each arm of the list (its maximum |x1|
+//! after 5 s too); `band=` sets `standstillBand` (0: no standstill fade, docs/formulation.md §7h).
 use tsfuzzy_fmu::control::{Controller, ControllerConfig, FuzzyModel, Trajectory};
 use tsfuzzy_fmu::plant::sensor::{SensorConfig, Sensors, VelocitySensor};
 use tsfuzzy_fmu::plant::{advance, FlexibleJointParams};
@@ -164,6 +165,9 @@ fn main() {
         if let Some(v) = a.strip_prefix("w0=") {
             cfg.omega0 = v.parse().unwrap();
         }
+        if let Some(v) = a.strip_prefix("band=") {
+            cfg.standstill_band = v.parse().unwrap();
+        }
         if let Some(v) = a.strip_prefix("tn=") {
             cfg.use_tachometers = true;
             cfg.tachometer_noise = v.parse().unwrap();
@@ -234,7 +238,7 @@ fn main() {
         "{:>6} {:>10} {:>10} {:>8} {:>8}",
         "k", "rms5-30", "rms0-30", "peak_u", "du_std"
     );
-    for k in ks {
+    let plant = |k: f64| {
         let mut p = FlexibleJointParams {
             stiffness: k,
             ..Default::default()
@@ -266,6 +270,10 @@ fn main() {
                 p.coulomb_torque = v;
             }
         }
+        p
+    };
+    for &k in &ks {
+        let p = plant(k);
         let m = run(
             cfg,
             p,
@@ -289,8 +297,8 @@ fn main() {
     if let Some(n) = args.iter().find_map(|a| a.strip_prefix("mc=")) {
         monte_carlo(cfg, sensors, n.parse().unwrap());
     }
-    if has("reg") {
-        let p = FlexibleJointParams::default();
+    for &k in ks.iter().filter(|_| has("reg")) {
+        let p = plant(k);
         let m = run(
             ControllerConfig {
                 reference_from_plant: false,
@@ -303,7 +311,7 @@ fn main() {
             10.0,
         );
         println!(
-            "regulation from pi/6: peak_u {:.3} rms {:.3e} late {:.3e} max after 5 s {:.3e}",
+            "regulation from pi/6 (k = {k}): peak_u {:.3} rms {:.3e} late {:.3e} max after 5 s {:.3e}",
             m.peak_u, m.rms, m.rms_late, m.max_late
         );
     }

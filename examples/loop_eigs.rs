@@ -4,9 +4,14 @@
 //! differences, and its eigenvalues. Prints the spectral radius and the slowest-decaying modes.
 //!
 //! `cargo run --release --example loop_eigs -- [I=..] [J=..] [k=..] [khat=..] [wo=..] [w0=..] [lfm]
-//! [eso] [tachexact] [g1=..] [g2=..]`: `g1`, `g2` scale the increments the controller sees of the
-//! link and motor encoders (gain margins per channel: a quantiser acts like a gain in [0, 4/π]);
-//! `tachexact` has the controller trust exact tachometers.
+//! [eso] [tachexact] [standstill] [g1=..] [g2=..]`: `g1`, `g2` scale the increments the controller
+//! sees of the link and motor encoders (gain margins per channel: a quantiser acts like a gain in
+//! [0, 4/π]); `tachexact` has the controller trust exact tachometers.
+//!
+//! The linearisation is taken at rest, where the default controller fades its fast link-side
+//! lumped terms out (`standstillBand`, docs/formulation.md §7h). To describe the loop that runs
+//! while the reference moves, the tool switches that fade off (`standstillBand = 0`) unless
+//! `standstill` is given, which linearises the standstill loop instead.
 use nalgebra::DMatrix;
 use tsfuzzy_fmu::control::{Controller, ControllerConfig, ControllerState, Estimator, FuzzyModel};
 use tsfuzzy_fmu::plant::{advance, FlexibleJointParams};
@@ -35,6 +40,9 @@ fn main() {
     if args.iter().any(|a| a == "tachexact") {
         cfg.use_tachometers = true;
         cfg.tachometer_noise = 0.0;
+    }
+    if !args.iter().any(|a| a == "standstill") {
+        cfg.standstill_band = 0.0;
     }
     if let Some(v) = get("khat=") {
         cfg.nominal.stiffness = v;

@@ -18,7 +18,7 @@ use tsfuzzy_fmu::fmi2::types::Status;
 use tsfuzzy_fmu::models::declarations::{
     ControllerInputVars, ControllerOutputVars, ControllerParameterVars, EstimatorOutputVars,
     EstimatorVars, FrictionIdVars, IdentificationOutputVars, InertiaIdVars, RobustVars,
-    SamplePeriodVars, TS_FUZZY_MRAC, UNITS,
+    SamplePeriodVars, StandstillVars, TS_FUZZY_MRAC, UNITS,
 };
 use tsfuzzy_fmu::models::documentation;
 use tsfuzzy_fmu::models::ts_fuzzy_mrac::TsFuzzyMracModel;
@@ -47,7 +47,8 @@ declare_model! {
         identified: IdentificationOutputVars = at(62, 0, 0),
         inertias: InertiaIdVars = at(63, 0, 6),
         friction_id: FrictionIdVars = at(69, 0, 7),
-        plus: PlusVars = at(72, 0, 0),
+        standstill: StandstillVars = at(72, 0, 0),
+        plus: PlusVars = at(74, 0, 0),
     }
 }
 
@@ -105,7 +106,7 @@ fn spec() -> &'static ModelSpec {
 fn the_new_output_is_in_the_xml_and_nothing_moved() {
     let (xml, _) = model_description::generate(interface());
     assert!(xml.contains(
-        r#"<ScalarVariable name="uAbs" valueReference="72" description="magnitude of the torque u" causality="output" variability="continuous" initial="calculated">"#
+        r#"<ScalarVariable name="uAbs" valueReference="74" description="magnitude of the torque u" causality="output" variability="continuous" initial="calculated">"#
     ));
     let index = interface().variables.len(); // uAbs is the last variable
     assert!(xml.contains(&format!(r#"<Unknown index="{index}" dependencies=""/>"#)));
@@ -139,11 +140,11 @@ fn the_new_output_is_dispatched_by_its_value_reference() {
     );
     assert_eq!(inst.do_step("fmi2DoStep", 0.0, 1e-3), Status::Ok);
     let mut out = [0.0; 2];
-    assert_eq!(inst.get_real("fmi2GetReal", &[9, 72], &mut out), Status::Ok); // u, uAbs
+    assert_eq!(inst.get_real("fmi2GetReal", &[9, 74], &mut out), Status::Ok); // u, uAbs
     assert!(out[0] != 0.0, "the controller should act: u = {}", out[0]);
     assert_eq!(out[1], out[0].abs());
     assert_eq!(
-        inst.set_real("fmi2SetReal", &[72], &[1.0]),
+        inst.set_real("fmi2SetReal", &[74], &[1.0]),
         Status::Error,
         "outputs are not settable"
     );
@@ -152,7 +153,7 @@ fn the_new_output_is_dispatched_by_its_value_reference() {
 #[test]
 fn the_new_output_is_documented() {
     let html = documentation::index_html(interface(), spec().guid);
-    assert!(html.contains("<tr><td><code>uAbs</code></td><td>output</td><td>Real</td><td>72</td>"));
+    assert!(html.contains("<tr><td><code>uAbs</code></td><td>output</td><td>Real</td><td>74</td>"));
     let md = documentation::markdown_table(interface());
     assert!(md.contains("| `uAbs` | output | Real |  |  | N.m | magnitude of the torque u |"));
 }

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="FlexibleJointMrac" instantiationToken="{dc00267a-05e5-6cc4-14c6-4a3878d48688}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="FlexibleJointMrac" instantiationToken="{49fcd1ae-451a-993d-5678-9b60125ce224}" description="Closed loop: flexible-joint arm + adaptive TS-fuzzy MRAC + trajectory generator; the controller runs at controlPeriod whatever the communication step" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="FlexibleJointMrac" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -177,6 +177,8 @@
     <Float64 name="coulombVelocityHat" valueReference="98" description="velocity scale of the controller's Coulomb model tauCoulombEstimate tanh(motor velocity / coulombVelocityHat)" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="0.01" min="0"/>
     <Float64 name="tauCoulombEstimate" valueReference="99" description="identified Coulomb friction of the motor, compensated in the torque (0 until identified, and with estimators 1, 2, identifyFriction false or adaptive false)" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
     <Boolean name="identifyFriction" valueReference="2007" description="identify the motor's Coulomb friction with the stiffness and compensate it (with identifyStiffness, adaptive; estimator 3)" causality="parameter" variability="fixed" initial="exact" start="true"/>
+    <Float64 name="standstillBand" valueReference="100" description="below this distance of the reference from rest at the hanging position (abs(qd) + abs(qd_d1)*1 s + abs(qd_d2)*1 s2, or the same of the reference model, whichever is larger) the fast link-side lumped terms fade linearly out of the torque, leaving their slow part: at rest there they carry only the encoders' rounding, which otherwise keeps the arm in a cycle of one to two counts (0 = never)" causality="parameter" variability="fixed" initial="exact" unit="rad" start="0.05" min="0"/>
+    <Float64 name="lumpedWeight" valueReference="101" description="weight of the fast link-side lumped terms in the torque: 1 while the reference moves or rests away from the hanging position, 0 at rest there (always 1 with estimators 1, 2 or standstillBand 0)" causality="output" variability="continuous" initial="calculated"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="0" dependencies=""/>
@@ -200,6 +202,7 @@
     <Output valueReference="95" dependencies=""/>
     <Output valueReference="96" dependencies=""/>
     <Output valueReference="99" dependencies=""/>
+    <Output valueReference="101" dependencies=""/>
     <InitialUnknown valueReference="0"/>
     <InitialUnknown valueReference="4"/>
     <InitialUnknown valueReference="5"/>
@@ -221,5 +224,6 @@
     <InitialUnknown valueReference="95"/>
     <InitialUnknown valueReference="96"/>
     <InitialUnknown valueReference="99"/>
+    <InitialUnknown valueReference="101"/>
   </ModelStructure>
 </fmiModelDescription>

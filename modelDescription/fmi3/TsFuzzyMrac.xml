@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="TsFuzzyMrac" instantiationToken="{1b8e0523-6d0a-f08d-5444-735a3f348d79}" description="Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data at controlPeriod: one sample per period, longer steps refused, shorter steps hold the torque" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="TsFuzzyMrac" instantiationToken="{7e0a78f9-59a7-9bd0-592c-1a9ae519d4e3}" description="Adaptive Takagi-Sugeno fuzzy model-reference controller (PDC with Lyapunov-based gain adaptation) for a flexible-joint arm; sampled-data at controlPeriod: one sample per period, longer steps refused, shorter steps hold the torque" author="tsfuzzy_fmu maintainers" version="0.1.0" license="MIT" generationTool="tsfuzzy_fmu 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="TsFuzzyMrac" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -134,6 +134,8 @@
     <Float64 name="coulombVelocityHat" valueReference="70" description="velocity scale of the controller's Coulomb model tauCoulombEstimate tanh(motor velocity / coulombVelocityHat)" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="0.01" min="0"/>
     <Float64 name="tauCoulombEstimate" valueReference="71" description="identified Coulomb friction of the motor, compensated in the torque (0 until identified, and with estimators 1, 2, identifyFriction false or adaptive false)" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
     <Boolean name="identifyFriction" valueReference="2007" description="identify the motor's Coulomb friction with the stiffness and compensate it (with identifyStiffness, adaptive; estimator 3)" causality="parameter" variability="fixed" initial="exact" start="true"/>
+    <Float64 name="standstillBand" valueReference="72" description="below this distance of the reference from rest at the hanging position (abs(qd) + abs(qd_d1)*1 s + abs(qd_d2)*1 s2, or the same of the reference model, whichever is larger) the fast link-side lumped terms fade linearly out of the torque, leaving their slow part: at rest there they carry only the encoders' rounding, which otherwise keeps the arm in a cycle of one to two counts (0 = never)" causality="parameter" variability="fixed" initial="exact" unit="rad" start="0.05" min="0"/>
+    <Float64 name="lumpedWeight" valueReference="73" description="weight of the fast link-side lumped terms in the torque: 1 while the reference moves or rests away from the hanging position, 0 at rest there (always 1 with estimators 1, 2 or standstillBand 0)" causality="output" variability="continuous" initial="calculated"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="9" dependencies=""/>
@@ -148,6 +150,7 @@
     <Output valueReference="67" dependencies=""/>
     <Output valueReference="68" dependencies=""/>
     <Output valueReference="71" dependencies=""/>
+    <Output valueReference="73" dependencies=""/>
     <InitialUnknown valueReference="9"/>
     <InitialUnknown valueReference="10"/>
     <InitialUnknown valueReference="14"/>
@@ -160,5 +163,6 @@
     <InitialUnknown valueReference="67"/>
     <InitialUnknown valueReference="68"/>
     <InitialUnknown valueReference="71"/>
+    <InitialUnknown valueReference="73"/>
   </ModelStructure>
 </fmiModelDescription>

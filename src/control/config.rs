@@ -157,6 +157,9 @@ pub struct ControllerConfig {
     /// Time (s) over which the reference starts from the measured link angle and blends into
     /// the trajectory (0 = start on the trajectory).
     pub startup_time: f64,
+    /// Distance of the reference from rest at the hanging position below which the fast
+    /// link-side lumped terms fade out of the torque (0 = never; docs/formulation.md §7h).
+    pub standstill_band: f64,
     /// Identify the motor's Coulomb friction with k, and compensate it.
     pub identify_friction: bool,
     /// Upper bound of the identified Coulomb motor friction (N·m).
@@ -203,6 +206,7 @@ impl Default for ControllerConfig {
             tau_coulomb_max: d::TAU_COULOMB_MAX.default,
             coulomb_velocity_hat: d::COULOMB_VELOCITY_HAT.default,
             startup_time: d::STARTUP_TIME.default,
+            standstill_band: d::STANDSTILL_BAND.default,
         }
     }
 }
@@ -239,6 +243,7 @@ impl ControllerConfig {
             (d::IDENTIFICATION_BANDWIDTH, self.identification_bandwidth),
             (d::IDENTIFICATION_MEMORY, self.identification_memory),
             (d::STARTUP_TIME, self.startup_time),
+            (d::STANDSTILL_BAND, self.standstill_band),
             (d::I_MIN, self.i_min),
             (d::I_MAX, self.i_max),
             (d::J_MIN, self.j_min),

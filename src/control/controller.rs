@@ -37,6 +37,10 @@ pub struct ControllerOutput {
     /// Coulomb friction estimate of the motor in use (N·m): identified with the encoder
     /// estimator, else 0.
     pub coulomb_estimate: f64,
+    /// Weight σ ∈ [0, 1] of the fast link-side lumped terms in the torque: 1 while the
+    /// reference moves or rests away from the hanging position, 0 at rest there (encoder
+    /// estimator; 1 with the others).
+    pub lumped_weight: f64,
 }
 
 /// Adaptive TS-fuzzy model-reference controller.
@@ -67,6 +71,10 @@ pub struct Controller {
     rotor_bounds: (f64, f64),
     /// Per-sample factor e^(−ωc h) of the low-pass on the motor-side lumped term.
     motor_lowpass: f64,
+    /// Per-sample factor e^(−ωs h) of the low-pass giving the slow link-side lumped term.
+    static_lowpass: f64,
+    /// 1/`standstillBand` (0 when the band is 0: the weight is always 1).
+    inv_standstill_band: f64,
     /// Per rule g_j·M̂ĝL̂/Î, the gravity rate of the rule rows.
     rule_gravity: [f64; MAX_RULES],
     /// M̂ĝL̂ (N·m), the nominal gravity torque per unit sin q1.
@@ -157,6 +165,12 @@ impl Controller {
             n.link_inertia.clamp(config.i_min, config.i_max),
         );
         let motor_lowpass = (-MOTOR_COMPENSATION_BANDWIDTH * w * config.sample_period).exp();
+        let static_lowpass = (-LINK_STATIC_BANDWIDTH * w * config.sample_period).exp();
+        let inv_standstill_band = if config.standstill_band > 0.0 {
+            1.0 / config.standstill_band
+        } else {
+            0.0
+        };
         let mut rule_gravity = [0.0; MAX_RULES];
         for (g, s) in rule_gravity.iter_mut().zip(rules.slopes()) {
             *g = s * n.gravity_rate();
@@ -178,6 +192,8 @@ impl Controller {
             inertia_bounds,
             rotor_bounds,
             motor_lowpass,
+            static_lowpass,
+            inv_standstill_band,
             rule_gravity,
             config,
             rules,
@@ -371,8 +387,13 @@ impl Controller {
         } else {
             None
         };
+        next.xm = if !st.started {
+            self.initial_reference(x, &qd)
+        } else {
+            advance_foh(&self.c, &st.xm, st.r_prev, r, h)
+        };
+        let sigma = self.lumped_weight(&qd, &next.xm);
         let z = if !st.started {
-            next.xm = self.initial_reference(x, &qd);
             next.xi = [x[0], x[1], 0.0, 0.0, 0.0, 0.0];
             next.started = true;
             match self.config.estimator {
@@ -380,7 +401,6 @@ impl Controller {
                 _ => [x[0], x[1], 0.0, 0.0],
             }
         } else {
-            next.xm = advance_foh(&self.c, &st.xm, st.r_prev, r, h);
             match self.config.estimator {
                 Estimator::Eso => {
                     next.xi = self.eso.update(&st.xi, st.u_prev, x[0], &m);
@@ -396,7 +416,7 @@ impl Controller {
                         |p| p.inv_inertias,
                     );
                     let s1 = sin_q1.unwrap_or_else(|| x[0].sin());
-                    self.encoder_coordinates(st, &mut next, x, used, s1)
+                    self.encoder_coordinates(st, &mut next, x, used, s1, sigma)
                 }
             }
         };
@@ -419,7 +439,13 @@ impl Controller {
             Estimator::Encoders => {
                 // The link side in full; of the motor-side term d2 (the rotor-inertia error as a
                 // fraction of u itself) only the slow part, below (docs/formulation.md §7e).
-                next.id.k_hat * next.link[2] * inv_j + next.link[4]
+                let fast = next.id.k_hat * next.link[2] * inv_j + next.link[4];
+                if sigma < 1.0 {
+                    // At standstill only the slow part of d1 is compensated (§7h).
+                    sigma * fast + (1.0 - sigma) * next.id.k_hat * next.link_static * inv_j
+                } else {
+                    fast
+                }
             }
         };
         let e = [
@@ -507,6 +533,7 @@ impl Controller {
             },
             inertia_estimates: inertias,
             coulomb_estimate: next.id.tau_c,
+            lumped_weight: sigma,
         };
         let accepted = accept(&out, &next);
         if accepted {
@@ -668,6 +695,7 @@ impl Controller {
         );
         next.inertia = self.inertia_id.start(k / i0, x[0], delta, x[2], 0.0, j0);
         next.motor_compensation = 0.0;
+        next.link_static = -beta;
         next.beta_prev = 0.0;
         next.delta_prev = delta;
         next.q2_prev = x[2];
@@ -687,7 +715,8 @@ impl Controller {
 
     /// Encoder estimator, one sample: both observers with the known spring torque k̂δ, the
     /// identifier, then z = [q1, q̇1, β + d1, (k̂δ̇ − M̂ĝL̂ cos q1 q̇1)/Î + ḋ1]. `inv_inertias` are
-    /// the reciprocals 1/Î, 1/Ĵ of those in use before this sample (`inertias(st)`), `s1` = sin q1.
+    /// the reciprocals 1/Î, 1/Ĵ of those in use before this sample (`inertias(st)`), `s1` = sin q1,
+    /// `sigma` the weight of the fast link-side lumped terms (§7h).
     #[inline]
     fn encoder_coordinates(
         &self,
@@ -696,6 +725,7 @@ impl Controller {
         x: &[f64; 4],
         (inv_i, inv_j): (f64, f64),
         s1: f64,
+        sigma: f64,
     ) -> [f64; 4] {
         let k = st.id.k_hat;
         let delta = x[2] - x[0];
@@ -738,13 +768,35 @@ impl Controller {
         next.beta_prev = beta;
         next.delta_prev = delta;
         next.q2_prev = x[2];
+        let a = self.static_lowpass;
+        next.link_static = a * st.link_static + (1.0 - a) * next.link[2];
         let (l, mo) = (&next.link, &next.motor);
-        [
-            x[0],
-            l[1],
-            beta + l[2],
-            kappa * (mo[1] - l[1]) - mgl * c1 * l[1] * inv_i + l[3],
-        ]
+        let known_rate = kappa * (mo[1] - l[1]) - mgl * c1 * l[1] * inv_i;
+        if sigma < 1.0 {
+            // At standstill the fast lumped terms carry the encoders' rounding, not the arm:
+            // only d1's slow part stays (§7h).
+            let d1 = sigma * l[2] + (1.0 - sigma) * next.link_static;
+            [x[0], l[1], beta + d1, known_rate + sigma * l[3]]
+        } else {
+            [x[0], l[1], beta + l[2], known_rate + l[3]]
+        }
+    }
+
+    /// Weight σ of the fast link-side lumped terms (d̂1's fast part, ḋ̂1, d̈̂1) in the torque,
+    /// from the reference alone (noise-free, so the weight never follows the encoders):
+    /// σ = min(1, ρ/`standstillBand`), ρ the larger of |qd| + |q̇d|·1 s + |q̈d|·1 s² and the same of
+    /// the reference model's state (which moves even when the master leaves the derivatives of qd
+    /// at 0). At rest at the hanging position d1 has nothing left to estimate but rounding
+    /// (docs/formulation.md §7h).
+    /// 1 with the other estimators.
+    #[inline]
+    pub fn lumped_weight(&self, qd: &[f64; 5], xm: &[f64; 4]) -> f64 {
+        if self.inv_standstill_band == 0.0 || self.config.estimator != Estimator::Encoders {
+            return 1.0;
+        }
+        let reference = qd[0].abs() + qd[1].abs() + qd[2].abs();
+        let model = xm[0].abs() + xm[1].abs() + xm[2].abs();
+        (reference.max(model) * self.inv_standstill_band).min(1.0)
     }
 }
 
@@ -773,6 +825,10 @@ const INERTIA_MEMORY_FACTOR: f64 = 5.0;
 /// Bandwidth of the low-pass on the motor-side lumped term, as a multiple of ω0 (50 rad/s by
 /// default): fast enough for friction and the mass variation, below the spring mode.
 const MOTOR_COMPENSATION_BANDWIDTH: f64 = 1.25;
+
+/// Bandwidth of the slow link-side lumped term, in units of ω0 (5 rad/s at ω0 = 40): far below
+/// the spring band, where the encoders' rounding drives d̂1, and above the drift of a static load.
+const LINK_STATIC_BANDWIDTH: f64 = 0.125;
 
 /// b = k/(IJ).
 #[inline]

@@ -42,6 +42,9 @@ pub struct ControllerState {
     pub inertia: InertiaIdState,
     /// Low-passed motor-side lumped term d2 (rad/s²), compensated in the torque.
     pub motor_compensation: f64,
+    /// Slow part of the link-side lumped term d1 (rad/s²): what reaches the torque of it at
+    /// standstill (docs/formulation.md §7h).
+    pub link_static: f64,
     /// Offset y1(0) − qd(0) that the start-up blend removes smoothly.
     pub blend_offset: f64,
     /// Time since the first sample of the run (s).
@@ -71,6 +74,7 @@ impl ControllerState {
             q2_prev: 0.0,
             inertia: InertiaIdState::default(),
             motor_compensation: 0.0,
+            link_static: 0.0,
             blend_offset: 0.0,
             run_time: 0.0,
             started: false,
@@ -79,10 +83,10 @@ impl ControllerState {
 
     /// Number of f64 in the flat layout: k (row-major), l, xm, x2_prev, z3_prev, xi, u_prev,
     /// r_prev, link, motor, identifier filters, k̂, its covariance, beta_prev, delta_prev,
-    /// q2_prev, the inertia identifier's filters, sums and estimates, the motor-side compensation, blend_offset, run_time,
+    /// q2_prev, the inertia identifier's filters, sums and estimates, the motor-side compensation, the slow link-side term, blend_offset, run_time,
     /// started (0 or 1).
     pub const LEN: usize =
-        4 * MAX_RULES + MAX_RULES + 4 + 2 + 6 + 2 + 2 * SIDE + ID_LEN + 5 + INERTIA_LEN + 1 + 1;
+        4 * MAX_RULES + MAX_RULES + 4 + 2 + 6 + 2 + 2 * SIDE + ID_LEN + 5 + INERTIA_LEN + 1 + 1 + 1;
 
     /// Write the flat layout into `out[..LEN]`. Panics if `out.len() < LEN` (a caller bug).
     pub fn write_to(&self, out: &mut [f64]) {
@@ -120,6 +124,7 @@ impl ControllerState {
         put(self.inertia.s_pz);
         put(self.inertia.kappa);
         put(self.motor_compensation);
+        put(self.link_static);
         put(self.blend_offset);
         put(self.run_time);
         put(if self.started { 1.0 } else { 0.0 });
@@ -182,6 +187,7 @@ impl ControllerState {
         inertia.s_pz = next();
         inertia.kappa = next();
         let motor_compensation = next();
+        let link_static = next();
         let blend_offset = next();
         let run_time = next();
         let started = next() == 1.0;
@@ -202,6 +208,7 @@ impl ControllerState {
             q2_prev,
             inertia,
             motor_compensation,
+            link_static,
             blend_offset,
             run_time,
             started,

@@ -3,8 +3,8 @@
 
 use super::declarations::{
     ControllerOutputVars, ControllerParameterVars, EstimatorOutputVars, EstimatorVars,
-    FrictionIdVars, IdentificationOutputVars, InertiaIdVars, RobustVars, ESTIMATOR, FUZZY_MODEL,
-    GAIN_ROWS,
+    FrictionIdVars, IdentificationOutputVars, InertiaIdVars, RobustVars, StandstillVars, ESTIMATOR,
+    FUZZY_MODEL, GAIN_ROWS,
 };
 use crate::control::{
     Controller, ControllerConfig, ControllerOutput, ControllerState, Estimator, FuzzyModel,
@@ -31,6 +31,8 @@ pub struct ControllerVars {
     pub inertias: InertiaIdVars,
     /// The Coulomb friction identification's bound, model, switch and estimate.
     pub friction: FrictionIdVars,
+    /// The standstill band and the weight of the fast link-side lumped terms.
+    pub standstill: StandstillVars,
 }
 
 /// The configuration from the parameters; `period` is the model's control period.
@@ -88,6 +90,7 @@ pub fn read_config(
         identify_friction: v.boolean(c.friction.identify),
         tau_coulomb_max: v.real(c.friction.tc_max),
         coulomb_velocity_hat: v.real(c.friction.velocity),
+        standstill_band: v.real(c.standstill.band),
     };
     config.validate()?;
     Ok(config)
@@ -166,6 +169,7 @@ pub fn state_is_finite(s: &ControllerState) -> bool {
             ii.s_pz,
             ii.kappa,
             s.motor_compensation,
+            s.link_static,
             s.blend_offset,
             s.run_time,
         ],
@@ -183,6 +187,7 @@ pub fn output_is_finite(out: &ControllerOutput) -> bool {
         out.inertia_estimates.0,
         out.inertia_estimates.1,
         out.coulomb_estimate,
+        out.lumped_weight,
     ]) & all_finite(&out.z)
 }
 
@@ -215,6 +220,7 @@ pub fn write_outputs(
     v.set_real(c.inertias.i_estimate, out.inertia_estimates.0);
     v.set_real(c.inertias.j_estimate, out.inertia_estimates.1);
     v.set_real(c.friction.tc_estimate, out.coulomb_estimate);
+    v.set_real(c.standstill.weight, out.lumped_weight);
 }
 
 /// Outputs before the first sample: zero torque, the gains, and the reference model and
@@ -236,6 +242,7 @@ pub fn initial_output(
         k_estimate: c.stiffness_estimate(),
         inertia_estimates: c.inertia_estimates(),
         coulomb_estimate: c.coulomb_estimate(),
+        lumped_weight: c.lumped_weight(qd, &s.xm),
     };
     (s, out)
 }

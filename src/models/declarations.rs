@@ -411,6 +411,17 @@ declare_block! {
 }
 
 declare_block! {
+    /// Standstill at the hanging position (estimator 3): where the fast link-side lumped terms
+    /// leave the torque, and their weight.
+    pub struct StandstillVars, StandstillDecls = STANDSTILL {
+        band: RealVar = [Decl::real_param(ctl::STANDSTILL_BAND, 0).unit("rad")
+            .doc("below this distance of the reference from rest at the hanging position (abs(qd) + abs(qd_d1)*1 s + abs(qd_d2)*1 s2, or the same of the reference model, whichever is larger) the fast link-side lumped terms fade linearly out of the torque, leaving their slow part: at rest there they carry only the encoders' rounding, which otherwise keeps the arm in a cycle of one to two counts (0 = never)")],
+        weight: RealVar = [Decl::output("lumpedWeight", 1)
+            .doc("weight of the fast link-side lumped terms in the torque: 1 while the reference moves or rests away from the hanging position, 0 at rest there (always 1 with estimators 1, 2 or standstillBand 0)")],
+    }
+}
+
+declare_block! {
     /// What the controller identified.
     pub struct IdentificationOutputVars, IdentificationOutputDecls = IDENTIFICATION_OUTPUTS {
         k_estimate: RealVar = [Decl::output("kEstimate", 0).unit("N.m/rad")
@@ -489,6 +500,7 @@ declare_model! {
         identified: IdentificationOutputVars = at(62, 0, 0),
         inertias: InertiaIdVars = at(63, 0, 6),
         friction_id: FrictionIdVars = at(69, 0, 7),
+        standstill: StandstillVars = at(72, 0, 0),
     }
 }
 
@@ -513,6 +525,7 @@ declare_model! {
         identified: IdentificationOutputVars = at(90, 0, 0),
         inertias: InertiaIdVars = at(91, 0, 6),
         friction_id: FrictionIdVars = at(97, 0, 7),
+        standstill: StandstillVars = at(100, 0, 0),
     }
 }
 

@@ -106,6 +106,7 @@ impl FlexibleJointMracModel {
                 identified: vars.identified,
                 inertias: vars.inertias,
                 friction: vars.friction_id,
+                standstill: vars.standstill,
             },
             vars,
             running: None,

@@ -54,6 +54,7 @@ impl TsFuzzyMracModel {
                 identified: vars.identified,
                 inertias: vars.inertias,
                 friction: vars.friction_id,
+                standstill: vars.standstill,
             },
             vars,
             running: None,

@@ -15,9 +15,10 @@ compared with the k the plant FMU was given), never the code's own output:
 * link and rotor inertias 30 % off Ihat, Jhat (in both directions, together and opposed): the window
   bars and the estimates within 10 % at 5 s and 15 % at the end (the prior weight of
   docs/formulation.md §7d pulls the link inertia back toward Ihat as the spring band quietens);
-* regulation from rest at π/6: peak |u| ≤ 5 N·m and |x1| ≤ 2 encoder counts (1.92e-4 rad) after
-  5 s — the quantised loop settles into a limit cycle mostly over the levels −1, 0, 1 (measured
-  1.85e-4 rad, RMS 6.4e-5; the issue's bar of 1e-4 rad is not met, docs/formulation.md §7g);
+* regulation from rest at π/6, EFM and LFM: peak |u| ≤ 5 N·m and |x1| ≤ 1e-4 rad after 5 s (the
+  fast link-side lumped terms fade out of the torque once the reference rests at the hanging
+  position, docs/formulation.md §7h; lumpedWeight shows it: 1 on every sample of the tracking
+  runs, below 1e-3 from 1.5 s on here);
 * tachometers declared exact (and exact): std of the per-sample torque change ≤ 0.05 N·m;
 * friction on both sides (bLink 0.02, bMotor 0.01, tauCoulomb 0.05): the window bars, and
   tauCoulombEstimate within 20 % of 0.05 N·m at 5 s and at the end (the viscous motor friction,
@@ -26,7 +27,6 @@ compared with the k the plant FMU was given), never the code's own output:
 
 from __future__ import annotations
 
-import math
 import numpy as np
 import pytest
 
@@ -34,7 +34,7 @@ fmpy = pytest.importorskip("fmpy")
 
 Q16 = {"linkEncoderCounts": 65536, "motorEncoderCounts": 65536, "velocityNoise": 1e-2}
 TRACK = {"trajectory": 2, "qdAmp": 0.5, "qdFreq": 1.0, "x0[1]": 0.0, "x0[3]": 0.0}
-OUT = ["x[1]", "u", "qd", "kEstimate", "IEstimate", "JEstimate", "tauCoulombEstimate"]
+OUT = ["x[1]", "u", "qd", "kEstimate", "IEstimate", "JEstimate", "tauCoulombEstimate", "lumpedWeight"]
 #: The largest Coulomb torque estimate accepted on an arm without Coulomb friction (N·m): 2 % of
 #: the largest friction of the Monte-Carlo family (0.05 N·m).
 TAU_C_NONE = 1e-3
@@ -82,6 +82,7 @@ def test_stiffness_window(mrac, record_property, model, k):
     report(record_property, f"model{model}_k{k:g}", m)
     assert_bars(m, f"k={k}")
     assert_identified(r, f"model{model}_k{k:g}", k, I_TRUE, J_TRUE)
+    assert np.all(r["lumpedWeight"] == 1.0), "the standstill fade touched a tracking run"
 
 
 def assert_identified(r, name, k, i, j, early_tol=0.05, late_tol=0.05):
@@ -135,14 +136,19 @@ def test_friction_on_both_sides(mrac, record_property):
         assert abs(tau - 0.05) <= 0.2 * 0.05, f"tauCoulombEstimate {tau} at {t} s, true 0.05"
 
 
-def test_regulation_from_pi_over_6_starts_smoothly(mrac, record_property):
-    r = run(mrac, stop=10.0, trajectory=1, **Q16)  # default x0: at rest at pi/6, spring holding it
+@pytest.mark.parametrize("model", [1, 2], ids=["EFM", "LFM"])
+def test_regulation_from_pi_over_6_starts_smoothly_and_settles(mrac, record_property, model):
+    # default x0: at rest at pi/6, spring holding it
+    r = fmpy.simulate_fmu(mrac, stop_time=10.0, output_interval=1e-3, output=["x[1]", "u", "lumpedWeight"],
+                          start_values={"trajectory": 1, "fuzzyModel": model, **Q16})
     late = r["time"] >= 5.0
     peak, tail = float(np.max(np.abs(r["u"]))), float(np.max(np.abs(r["x[1]"][late])))
-    record_property("regulation", {"peak_u": peak, "max_abs_x1_after_5s": tail})
-    print(f"[robust] regulation from pi/6: peak |u| {peak:.3g} N.m, max |x1| after 5 s {tail:.3g} rad")
+    name = "regulation" if model == 1 else "regulation_lfm"
+    record_property(name, {"peak_u": peak, "max_abs_x1_after_5s": tail})
+    print(f"[robust] {name} from pi/6: peak |u| {peak:.3g} N.m, max |x1| after 5 s {tail:.3g} rad")
     assert peak <= 5.0
-    assert tail <= 2.0 * 2.0 * math.pi / 65536
+    assert tail <= 1e-4
+    assert np.all(r["lumpedWeight"][r["time"] >= 1.5] < 1e-3)
 
 
 def test_exact_tachometers_declared_exact(mrac, record_property):
