@@ -6,7 +6,7 @@
 //!   and the weight is 1 at every sample.
 //! - At rest the slow part of d̂1 stays in the torque, so a constant load on the link is still
 //!   rejected: regulation under a load the controller was not told about settles on the target
-//!   (the arm's own equilibrium with the load and no correction is 0.02 rad away).
+//!   (with the fast terms faded and no slow part the arm rests 9.2e-4 rad off it).
 //! - The weight is the documented function of the reference.
 //!
 //! The regulation bar under 16-bit encoders is checked through the FMU
@@ -163,8 +163,7 @@ fn advance_with_load(p: &FlexibleJointParams, t: f64, x: &[f64; 4], u: f64, load
 
 #[test]
 fn a_constant_load_on_the_link_is_still_rejected_at_rest() {
-    // 0.02 N·m on the link: the arm's gravity stiffness M0 g L ≈ 1 N·m/rad, so the load alone
-    // would hold it about 0.02 rad off the target.
+    // 0.02 N·m on the link, 0.8 % of the gravity torque per radian (M0 g L = 2.63 N·m).
     let load = 0.02;
     let p = FlexibleJointParams {
         mass_amplitude: 0.0,

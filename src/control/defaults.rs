@@ -84,7 +84,7 @@ pub const STARTUP_TIME: Param<f64> = Param::new("startupTime", 1.0).at_least(0.0
 /// Distance of the reference from rest at the hanging position (rad; velocity counted per 1 s,
 /// acceleration per 1 s²) below which the fast link-side lumped terms fade out of the torque
 /// (0 = never).
-pub const STANDSTILL_BAND: Param<f64> = Param::new("standstillBand", 0.05).at_least(0.0);
+pub const STANDSTILL_BAND: Param<f64> = Param::new("standstillBand", 0.005).at_least(0.0);
 /// Fuse the tachometers into the observers of the encoder estimator.
 pub const USE_TACHOMETERS: Param<bool> = Param::new("useTachometers", false);
 /// Identify the stiffness online (encoder estimator, adaptive).

@@ -151,6 +151,15 @@ def test_regulation_from_pi_over_6_starts_smoothly_and_settles(mrac, record_prop
     assert np.all(r["lumpedWeight"][r["time"] >= 1.5] < 1e-3)
 
 
+def test_a_hold_away_from_the_hanging_position_keeps_the_fast_terms(mrac):
+    # At 0.04 rad the mass variation's share of d1 (Mamp g L sin q / I, about 2 rad/s^2) is larger
+    # than what the rounding puts into it: the fade must not act there (docs/formulation.md §7h).
+    r = fmpy.simulate_fmu(mrac, stop_time=5.0, output_interval=1e-3, output=["lumpedWeight"],
+                          start_values={"trajectory": 3, "qdAmp": 0.04, "x0[1]": 0.0, "x0[3]": 0.0, **Q16})
+    rise = float(r["time"][np.argmax(r["lumpedWeight"] == 1.0)])
+    assert np.all(r["lumpedWeight"][r["time"] >= rise] == 1.0)
+
+
 def test_exact_tachometers_declared_exact(mrac, record_property):
     q16_exact_tach = {**Q16, "velocityNoise": 0.0}
     m = metrics(run(mrac, **TRACK, **q16_exact_tach, useTachometers=True, tachometerNoise=0.0))
