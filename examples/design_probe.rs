@@ -88,7 +88,7 @@ fn run(
             .filter(|&n| n > 1)
             .unwrap_or(1000);
         if std::env::var("PROBE_VERBOSE").is_ok() && i % every == 0 {
-            let st = &ctl.state;
+            let st = ctl.state();
             eprintln!(
                 "t {t:6.3} k̂ {:.3} Î {:.5} (true {:.5}) Ĵ {:.5} τ̂c {:.4} |e| {:.2e} u {:.3}",
                 st.id.k_hat,

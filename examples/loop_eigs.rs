@@ -79,7 +79,7 @@ fn main() {
     // The controller words that carry dynamics (gains, ESO memory, identifier, clocks excluded).
     let n_ctl = ControllerState::LEN;
     let mut buf = vec![0.0; n_ctl];
-    ctl.state.write_to(&mut buf);
+    ctl.state().write_to(&mut buf);
     let rules = tsfuzzy_fmu::control::MAX_RULES;
     let base = 4 * rules + rules;
     let mut dyn_idx: Vec<usize> = (base..base + 4).collect(); // xm
@@ -108,12 +108,12 @@ fn main() {
             b[i] = v[4 + j];
         }
         let mut c = ctl.clone();
-        c.state = ControllerState::read_from(&b).expect("state");
+        *c.state_mut() = ControllerState::read_from(&b).expect("state");
         let xs = [v[0], v[1], v[2], v[3]];
         let ys = [g1 * v[0], v[1], g2 * v[2], v[3]];
         let out = c.step(&ys, &qd, H);
         let xn = advance(&p, 0.0, &xs, out.u, H, 1e-3);
-        c.state.write_to(&mut b);
+        c.state().write_to(&mut b);
         let mut r = xn.to_vec();
         r.extend(dyn_idx.iter().map(|&i| b[i]));
         r

@@ -31,8 +31,8 @@ struct Run {
 fn flat_gains(ctl: &Controller) -> [f64; 5 * MAX_RULES] {
     let mut th = [0.0; 5 * MAX_RULES];
     for j in 0..MAX_RULES {
-        th[5 * j..5 * j + 4].copy_from_slice(&ctl.state.k[j]);
-        th[5 * j + 4] = ctl.state.l[j];
+        th[5 * j..5 * j + 4].copy_from_slice(&ctl.state().k[j]);
+        th[5 * j + 4] = ctl.state().l[j];
     }
     th
 }

@@ -44,8 +44,28 @@ pub struct ControllerOutput {
 }
 
 /// Adaptive TS-fuzzy model-reference controller.
+///
+/// The state is double-buffered: a sample computes its new state into the buffer that is not
+/// the current one and an accepted sample makes it current by flipping an index, where copying
+/// the ~830-byte state into a local and back at the commit cost two copies per sample (and the
+/// commit's wide loads waited for the narrow stores of the sample just computed). The words a
+/// sample does not compute are carried over from the current state (`Design::carry_over`).
 #[derive(Clone, Debug)]
 pub struct Controller {
+    design: Design,
+    /// The matching gains of the latest sample with identification, which the next sample
+    /// needs again as its previous ones (recomputed whenever the state is not that sample's).
+    matching: Option<Matching>,
+    /// The current state and the buffer the next sample is computed in.
+    states: [ControllerState; 2],
+    /// Whether `states[1]` is the current state.
+    second: bool,
+}
+
+/// Everything a sample reads and does not change: the design computed in `new` (and the tuning
+/// `retune` changes between samples).
+#[derive(Clone, Debug)]
+struct Design {
     config: ControllerConfig,
     rules: RuleBase,
     /// Companion coefficients c of the reference model.
@@ -82,11 +102,6 @@ pub struct Controller {
     /// Per rule, an earlier rule with the same gravity rate (bit for bit), whose matching gains
     /// it shares.
     same_rule: [Option<usize>; MAX_RULES],
-    /// The matching gains of the latest sample with identification, which the next sample
-    /// needs again as its previous ones (recomputed whenever the state is not that sample's).
-    matching: Option<Matching>,
-    /// Mutable state; public so the FMI layer can snapshot it.
-    pub state: ControllerState,
 }
 
 /// Matching gains K_j, L_j of the rule rows for one stiffness and pair of inertias, with b and
@@ -123,6 +138,175 @@ impl Matching {
 impl Controller {
     /// Validate the configuration, solve the Lyapunov equation and precompute the initial gains.
     pub fn new(config: ControllerConfig) -> Result<Self, String> {
+        let design = Design::new(config)?;
+        let state = ControllerState::initial(design.k0, design.l0);
+        Ok(Self {
+            design,
+            matching: None,
+            states: [state; 2],
+            second: false,
+        })
+    }
+
+    /// Change the tuning (adaptation on/off, γ̄, σ, normalisation, torque limit, disturbance
+    /// compensation) in the middle of a run, keeping gains, reference model and estimator. The
+    /// design fields (rule base, ω0, Q1, nominal plant, Ω, estimator and its design, sample
+    /// period) define the initial gains, P and the observer, so they may not change here.
+    pub fn retune(&mut self, config: ControllerConfig) -> Result<(), String> {
+        self.design.retune(config)
+    }
+
+    /// The current state (what the FMI layers snapshot and serialise).
+    #[inline]
+    pub fn state(&self) -> &ControllerState {
+        if self.second {
+            &self.states[1]
+        } else {
+            &self.states[0]
+        }
+    }
+
+    /// The current state, to restore or change it: the next sample starts from it.
+    #[inline]
+    pub fn state_mut(&mut self) -> &mut ControllerState {
+        if self.second {
+            &mut self.states[1]
+        } else {
+            &mut self.states[0]
+        }
+    }
+
+    /// The configuration the controller was built from.
+    pub fn config(&self) -> &ControllerConfig {
+        &self.design.config
+    }
+
+    /// Number of rules of the selected rule base.
+    pub fn n_rules(&self) -> usize {
+        self.design.rules.n_rules()
+    }
+
+    /// K_j(0), L_j(0): the nominal matching gains.
+    pub fn initial_gains(&self) -> ([[f64; 4]; MAX_RULES], [f64; MAX_RULES]) {
+        (self.design.k0, self.design.l0)
+    }
+
+    /// Companion coefficients c of the reference model.
+    pub fn reference_coefficients(&self) -> [f64; 4] {
+        self.design.c
+    }
+
+    /// B_mᵀP, the weight of the error in the adaptive law.
+    pub fn error_weight(&self) -> [f64; 4] {
+        self.design.pb
+    }
+
+    /// The scaled adaptive law in use (also when adaptation is off).
+    pub fn adaptive_law(&self) -> &AdaptiveLaw {
+        &self.design.law
+    }
+
+    /// Rule weights m_j(x1).
+    pub fn weights(&self, x1: f64) -> [f64; MAX_RULES] {
+        self.design.rules.weights(x1)
+    }
+
+    /// Gains back to their initial values; the next `step` is the first sample of a run.
+    pub fn reset(&mut self) {
+        *self.state_mut() = ControllerState::initial(self.design.k0, self.design.l0);
+    }
+
+    /// The reference-model state a run starts from: on the trajectory, or (referenceFromPlant)
+    /// at the measured link angle and velocity, so e(0) = 0.
+    pub fn initial_reference(&self, x: &[f64; 4], qd: &[f64; 5]) -> [f64; 4] {
+        self.design.initial_reference(x, qd)
+    }
+
+    /// eᵀPe.
+    pub fn tracking_energy(&self, e: &[f64; 4]) -> f64 {
+        self.design.tracking_energy(e)
+    }
+
+    /// Weight σ of the fast link-side lumped terms in the torque (see `Design::lumped_weight`):
+    /// min(1, ρ/`standstillBand`), 1 with the other estimators or a band of 0.
+    pub fn lumped_weight(&self, qd: &[f64; 5], xm: &[f64; 4]) -> f64 {
+        self.design.lumped_weight(qd, xm)
+    }
+
+    /// One sample at period h > 0 (the caller's responsibility; with the ESO, h is the design
+    /// period it was discretised at): estimate z from the measurement x, advance the reference
+    /// model to this sample, compute the torque for the interval that follows, adapt.
+    /// The first sample after `reset` primes the estimator and the reference model from x and qd.
+    pub fn step(&mut self, x: &[f64; 4], qd: &[f64; 5], h: f64) -> ControllerOutput {
+        self.step_if(x, qd, h, |_, _| true).0
+    }
+
+    /// [`step`](Self::step), keeping the new state only if `accept(output, new state)` says so:
+    /// otherwise the state stays what it was, as if the sample had not been taken (the FMI layer
+    /// refuses a non-finite sample this way). Returns the output and whether it was accepted.
+    /// The new state is computed in the other buffer; accepting it flips `second`.
+    #[inline]
+    pub fn step_if(
+        &mut self,
+        x: &[f64; 4],
+        qd: &[f64; 5],
+        h: f64,
+        accept: impl FnOnce(&ControllerOutput, &ControllerState) -> bool,
+    ) -> (ControllerOutput, bool) {
+        let [a, b] = &mut self.states;
+        let (st, next) = if self.second { (&*b, a) } else { (&*a, b) };
+        let (out, matching) = self
+            .design
+            .sample(st, next, self.matching.as_ref(), x, qd, h);
+        let accepted = accept(&out, next);
+        if accepted {
+            self.second = !self.second;
+            if matching.is_some() {
+                self.matching = matching;
+            }
+        }
+        (out, accepted)
+    }
+
+    /// The stiffness estimate in use (the designer's k̂ when nothing is identified).
+    pub fn stiffness_estimate(&self) -> f64 {
+        if self.design.config.estimator == Estimator::Encoders && self.state().started {
+            self.state().id.k_hat
+        } else {
+            self.design.config.nominal.stiffness
+        }
+    }
+
+    /// The motor's Coulomb friction estimate in use (0 when not identified).
+    pub fn coulomb_estimate(&self) -> f64 {
+        if self.design.config.estimator == Estimator::Encoders && self.state().started {
+            self.state().id.tau_c
+        } else {
+            0.0
+        }
+    }
+
+    /// The link and rotor inertia estimates in use (the designer's Î, Ĵ when not identified).
+    pub fn inertia_estimates(&self) -> (f64, f64) {
+        self.design.inertias(self.state())
+    }
+
+    /// NaN in every word of the buffer the next sample is computed in (tests: a word the sample
+    /// reads before writing it would show).
+    #[cfg(test)]
+    pub(crate) fn poison_spare(&mut self) {
+        let poisoned = ControllerState::read_unchecked(&[f64::NAN; ControllerState::LEN]);
+        if self.second {
+            self.states[0] = poisoned;
+        } else {
+            self.states[1] = poisoned;
+        }
+    }
+}
+
+impl Design {
+    /// Validate the configuration, solve the Lyapunov equation and precompute the initial gains.
+    fn new(config: ControllerConfig) -> Result<Self, String> {
         config.validate()?;
         let rules = RuleBase::new(config.fuzzy_model, config.omega_sector);
         let w = config.omega0;
@@ -175,7 +359,6 @@ impl Controller {
         for (g, s) in rule_gravity.iter_mut().zip(rules.slopes()) {
             *g = s * n.gravity_rate();
         }
-        let state = ControllerState::initial(k0, l0);
         let mgl = n.mass * n.gravity * n.length;
         let mut same_rule = [None; MAX_RULES];
         for (j, same) in same_rule.iter_mut().enumerate() {
@@ -184,7 +367,6 @@ impl Controller {
         Ok(Self {
             mgl,
             same_rule,
-            matching: None,
             link_obs,
             motor_obs,
             identifier,
@@ -205,7 +387,6 @@ impl Controller {
             eso_input_gain,
             k0,
             l0,
-            state,
         })
     }
 
@@ -213,7 +394,7 @@ impl Controller {
     /// compensation) in the middle of a run, keeping gains, reference model and estimator. The
     /// design fields (rule base, ω0, Q1, nominal plant, Ω, estimator and its design, sample
     /// period) define the initial gains, P and the observer, so they may not change here.
-    pub fn retune(&mut self, config: ControllerConfig) -> Result<(), String> {
+    fn retune(&mut self, config: ControllerConfig) -> Result<(), String> {
         let c = &self.config;
         let same_design = config.fuzzy_model == c.fuzzy_model
             && config.omega0 == c.omega0
@@ -262,49 +443,9 @@ impl Controller {
         Ok(())
     }
 
-    /// The configuration the controller was built from.
-    pub fn config(&self) -> &ControllerConfig {
-        &self.config
-    }
-
-    /// Number of rules of the selected rule base.
-    pub fn n_rules(&self) -> usize {
-        self.rules.n_rules()
-    }
-
-    /// K_j(0), L_j(0): the nominal matching gains.
-    pub fn initial_gains(&self) -> ([[f64; 4]; MAX_RULES], [f64; MAX_RULES]) {
-        (self.k0, self.l0)
-    }
-
-    /// Companion coefficients c of the reference model.
-    pub fn reference_coefficients(&self) -> [f64; 4] {
-        self.c
-    }
-
-    /// B_mᵀP, the weight of the error in the adaptive law.
-    pub fn error_weight(&self) -> [f64; 4] {
-        self.pb
-    }
-
-    /// The scaled adaptive law in use (also when adaptation is off).
-    pub fn adaptive_law(&self) -> &AdaptiveLaw {
-        &self.law
-    }
-
-    /// Rule weights m_j(x1).
-    pub fn weights(&self, x1: f64) -> [f64; MAX_RULES] {
-        self.rules.weights(x1)
-    }
-
-    /// Gains back to their initial values; the next `step` is the first sample of a run.
-    pub fn reset(&mut self) {
-        self.state = ControllerState::initial(self.k0, self.l0);
-    }
-
     /// The reference-model state a run starts from: on the trajectory, or (referenceFromPlant)
     /// at the measured link angle and velocity, so e(0) = 0.
-    pub fn initial_reference(&self, x: &[f64; 4], qd: &[f64; 5]) -> [f64; 4] {
+    fn initial_reference(&self, x: &[f64; 4], qd: &[f64; 5]) -> [f64; 4] {
         if self.config.reference_from_plant {
             [x[0], x[1], 0.0, 0.0]
         } else {
@@ -314,7 +455,7 @@ impl Controller {
 
     /// eᵀPe.
     #[inline]
-    pub fn tracking_energy(&self, e: &[f64; 4]) -> f64 {
+    fn tracking_energy(&self, e: &[f64; 4]) -> f64 {
         let mut v = 0.0;
         for i in 0..4 {
             for j in 0..4 {
@@ -324,29 +465,29 @@ impl Controller {
         v
     }
 
-    /// One sample at period h > 0 (the caller's responsibility; with the ESO, h is the design
-    /// period it was discretised at): estimate z from the measurement x, advance the reference
-    /// model to this sample, compute the torque for the interval that follows, adapt.
-    /// The first sample after `reset` primes the estimator and the reference model from x and qd.
-    pub fn step(&mut self, x: &[f64; 4], qd: &[f64; 5], h: f64) -> ControllerOutput {
-        self.step_if(x, qd, h, |_, _| true).0
+    fn identifying(&self) -> bool {
+        self.config.estimator == Estimator::Encoders
+            && self.config.identify_stiffness
+            && self.config.adaptive
     }
 
-    /// [`step`](Self::step), keeping the new state only if `accept(output, new state)` says so:
-    /// otherwise the state stays what it was, as if the sample had not been taken (the FMI layer
-    /// refuses a non-finite sample this way). Returns the output and whether it was accepted.
-    #[inline]
-    pub fn step_if(
-        &mut self,
+    /// One sample (see [`Controller::step`]) from the current state `st` into `next`, the other
+    /// buffer, whose words are not read before they are written; `cache` holds the matching
+    /// gains of the latest accepted sample with identification. Returns the output and this
+    /// sample's matching gains (with identification).
+    #[inline(always)]
+    fn sample(
+        &self,
+        st: &ControllerState,
+        next: &mut ControllerState,
+        cache: Option<&Matching>,
         x: &[f64; 4],
         qd: &[f64; 5],
         h: f64,
-        accept: impl FnOnce(&ControllerOutput, &ControllerState) -> bool,
-    ) -> (ControllerOutput, bool) {
-        let st = &self.state;
-        let mut next = *st;
+    ) -> (ControllerOutput, Option<Matching>) {
+        self.carry_over(st, next);
         // The offset and the run time are kept in locals and read from there, not back from
-        // `next` right after the copy of the whole state.
+        // `next` right after they are stored.
         let (blend_offset, run_time) = if !st.started {
             let offset = if self.config.startup_time > 0.0 {
                 x[0] - qd[0]
@@ -374,7 +515,7 @@ impl Controller {
         let computed_previous;
         let previous: Option<&Matching> = if self.identifying() && st.started {
             let key = Matching::key_of(st);
-            match &self.matching {
+            match cache {
                 Some(m) if m.is_for(&key) => Some(m),
                 _ => {
                     computed_previous = Matching {
@@ -397,7 +538,7 @@ impl Controller {
             next.xi = [x[0], x[1], 0.0, 0.0, 0.0, 0.0];
             next.started = true;
             match self.config.estimator {
-                Estimator::Encoders => self.prime_encoders(&mut next, x),
+                Estimator::Encoders => self.prime_encoders(next, x),
                 _ => [x[0], x[1], 0.0, 0.0],
             }
         } else {
@@ -416,17 +557,17 @@ impl Controller {
                         |p| p.inv_inertias,
                     );
                     let s1 = sin_q1.unwrap_or_else(|| x[0].sin());
-                    self.encoder_coordinates(st, &mut next, x, used, s1, sigma)
+                    self.encoder_coordinates(st, next, x, used, s1, sigma)
                 }
             }
         };
         // The inertias in use after this sample's identification, once for the whole step.
-        let inertias = self.inertias(&next);
+        let inertias = self.inertias(next);
         // With an identified stiffness the gains move with the matching gains of k̂; the direct
         // adaptation acts on top of them and leaks toward them.
         // Identified inertias enter the matching gains the same way (certainty equivalence).
         let matching = self.identifying().then(|| Matching {
-            key: Matching::key_of(&next),
+            key: Matching::key_of(next),
             ..self.matching_for(next.id.k_hat, inertias)
         });
         let inv_j = matching
@@ -535,29 +676,45 @@ impl Controller {
             coulomb_estimate: next.id.tau_c,
             lumped_weight: sigma,
         };
-        let accepted = accept(&out, &next);
-        if accepted {
-            self.state = next;
-            if matching.is_some() {
-                self.matching = matching;
+        (out, matching)
+    }
+
+    /// The words of `next` that this sample does not compute, copied from the current state
+    /// `st`, so that `next` ends as a copy of `st` with the sample's words written over it, as
+    /// the copy of the whole state it replaces did. Every other word is written on every path of
+    /// [`sample`](Self::sample): the reference model, the previous-sample words, the blend's
+    /// offset and run time always; the ESO's state with the ESO; with the encoder estimator the
+    /// two observers, the previous-sample words of β, δ and q2, both low-passes, and each
+    /// identifier while it runs (`identifying`, `identifying_inertias`: the tuning can switch
+    /// them between samples); the first sample primes all of the estimator's words. The gains
+    /// are updated from `st`'s, copied here. A unit test (`double_buffer_reads_no_stale_word`)
+    /// fills `next` with NaN before every sample and gets every output and state bit for bit.
+    #[inline(always)]
+    fn carry_over(&self, st: &ControllerState, next: &mut ControllerState) {
+        next.k = st.k;
+        next.l = st.l;
+        next.started = st.started;
+        if self.config.estimator != Estimator::Eso {
+            next.xi = st.xi;
+        }
+        if self.config.estimator == Estimator::Encoders {
+            if !self.identifying() {
+                next.id = st.id;
             }
-        }
-        (out, accepted)
-    }
-
-    /// The stiffness estimate in use (the designer's k̂ when nothing is identified).
-    pub fn stiffness_estimate(&self) -> f64 {
-        if self.config.estimator == Estimator::Encoders && self.state.started {
-            self.state.id.k_hat
+            if !self.identifying_inertias() {
+                next.inertia = st.inertia;
+            }
         } else {
-            self.config.nominal.stiffness
+            next.link = st.link;
+            next.motor = st.motor;
+            next.id = st.id;
+            next.inertia = st.inertia;
+            next.beta_prev = st.beta_prev;
+            next.delta_prev = st.delta_prev;
+            next.q2_prev = st.q2_prev;
+            next.link_static = st.link_static;
+            next.motor_compensation = st.motor_compensation;
         }
-    }
-
-    fn identifying(&self) -> bool {
-        self.config.estimator == Estimator::Encoders
-            && self.config.identify_stiffness
-            && self.config.adaptive
     }
 
     /// The trajectory the reference model follows: qd plus the start-up offset, removed along
@@ -613,20 +770,6 @@ impl Controller {
             let n = &self.config.nominal;
             (n.link_inertia, n.rotor_inertia)
         }
-    }
-
-    /// The motor's Coulomb friction estimate in use (0 when not identified).
-    pub fn coulomb_estimate(&self) -> f64 {
-        if self.config.estimator == Estimator::Encoders && self.state.started {
-            self.state.id.tau_c
-        } else {
-            0.0
-        }
-    }
-
-    /// The link and rotor inertia estimates in use (the designer's Î, Ĵ when not identified).
-    pub fn inertia_estimates(&self) -> (f64, f64) {
-        self.inertias(&self.state)
     }
 
     /// Matching gains K_j = (a_j + c)/b, L_j = 1/b of the rule rows with stiffness k and
@@ -790,7 +933,7 @@ impl Controller {
     /// (docs/formulation.md §7h).
     /// 1 with the other estimators.
     #[inline]
-    pub fn lumped_weight(&self, qd: &[f64; 5], xm: &[f64; 4]) -> f64 {
+    fn lumped_weight(&self, qd: &[f64; 5], xm: &[f64; 4]) -> f64 {
         if self.inv_standstill_band == 0.0 || self.config.estimator != Estimator::Encoders {
             return 1.0;
         }

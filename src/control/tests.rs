@@ -104,17 +104,17 @@ fn fixed_gains_stay_fixed_and_reference_model_follows_the_trajectory() {
         if n == 0 {
             // Primed estimator: unaccelerated arm at the first sample.
             assert_eq!(out.z, [0.2, 0.1, 0.0, 0.0]);
-            assert_eq!(ctl.state.xm, [0.0, 0.5, 0.0, -0.5], "x_m starts on qd");
+            assert_eq!(ctl.state().xm, [0.0, 0.5, 0.0, -0.5], "x_m starts on qd");
         }
     }
-    assert_eq!(ctl.state.k, k0);
-    assert_eq!(ctl.state.l, l0);
+    assert_eq!(ctl.state().k, k0);
+    assert_eq!(ctl.state().l, l0);
     // r is interpolated linearly between samples, so x_m stays on the trajectory at the last
     // sample instant up to the RK4 error of the reference model.
     let qd = tr.sample(1999.0 * h);
     let tol = [1e-6, 1e-6, 1e-6, 1e-5];
     for i in 0..4 {
-        let err = (ctl.state.xm[i] - qd[i]).abs();
+        let err = (ctl.state().xm[i] - qd[i]).abs();
         println!("x_m[{i}] - qd^({i})(t) = {err:.3e}");
         assert!(err < tol[i], "x_m[{i}] off by {err:e}");
     }
@@ -303,7 +303,7 @@ fn retune_keeps_the_state_and_refuses_design_changes() {
     let mut c = Controller::new(ControllerConfig::default()).expect("default config");
     c.reset();
     c.step(&[0.1, 0.0, 0.1, 0.0], &[0.0; 5], 1e-3);
-    let state = c.state;
+    let state = *c.state();
     let tuned = ControllerConfig {
         adaptive: false,
         gamma_bar: 10.0,
@@ -311,7 +311,7 @@ fn retune_keeps_the_state_and_refuses_design_changes() {
         ..ControllerConfig::default()
     };
     c.retune(tuned).expect("tuning knobs may change");
-    assert_eq!(c.state, state);
+    assert_eq!(*c.state(), state);
     assert_eq!(c.config().u_max, 3.0);
     let redesigned = ControllerConfig {
         omega0: 10.0,
@@ -347,4 +347,144 @@ fn a_nominal_mode_the_period_cannot_sample_is_refused() {
     };
     let err = Controller::new(tiny).expect_err("mode ≈ 5e6 rad/s at 1 ms");
     assert!(err.contains("nominal spring mode"), "{err}");
+}
+
+/// The double-buffered step computes every word of its new state that it does not carry over
+/// from the current one: a controller whose spare buffer is filled with NaN before every sample
+/// gives the same outputs and states, bit for bit, as one whose spare buffer holds the state of
+/// two samples before (the buffers' ordinary content). A word read from the spare buffer before
+/// being written would make the poisoned run's state non-finite, so its samples refused. Over
+/// every estimator, each identification off, fixed gains, the LFM, tachometers, a start-up blend,
+/// the standstill fade, the tuning switching adaptation (and so the identifiers) off and on in
+/// mid-run, refused samples and a restored state.
+#[test]
+fn double_buffer_reads_no_stale_word() {
+    let base = ControllerConfig::default();
+    let configs = [
+        base,
+        ControllerConfig {
+            estimator: Estimator::Eso,
+            ..base
+        },
+        ControllerConfig {
+            estimator: Estimator::Differences,
+            ..base
+        },
+        ControllerConfig {
+            estimator: Estimator::Eso,
+            disturbance_compensation: true,
+            fuzzy_model: FuzzyModel::Lfm,
+            ..base
+        },
+        ControllerConfig {
+            identify_stiffness: false,
+            ..base
+        },
+        ControllerConfig {
+            identify_inertias: false,
+            ..base
+        },
+        ControllerConfig {
+            identify_friction: false,
+            use_tachometers: true,
+            ..base
+        },
+        ControllerConfig {
+            adaptive: false,
+            ..base
+        },
+        ControllerConfig {
+            fuzzy_model: FuzzyModel::Lfm,
+            startup_time: 0.5,
+            ..base
+        },
+        ControllerConfig {
+            standstill_band: 0.05,
+            ..base
+        },
+    ];
+    let words = |c: &Controller| {
+        let mut b = [0.0; ControllerState::LEN];
+        c.state().write_to(&mut b);
+        b.map(f64::to_bits)
+    };
+    let bits = |o: &ControllerOutput| {
+        [
+            o.u,
+            o.e1,
+            o.v,
+            o.z[0],
+            o.z[1],
+            o.z[2],
+            o.z[3],
+            o.f_hat,
+            o.k_estimate,
+            o.inertia_estimates.0,
+            o.inertia_estimates.1,
+            o.coulomb_estimate,
+            o.lumped_weight,
+        ]
+        .map(f64::to_bits)
+    };
+    for (n, cfg) in configs.iter().enumerate() {
+        let mut plain = Controller::new(*cfg).expect("config");
+        let mut poisoned = Controller::new(*cfg).expect("config");
+        let mut saved = None;
+        for k in 0..3000 {
+            let t = k as f64 * 1e-3;
+            // A measured arm near a reference that moves, then rests at 0 (the fade's regime).
+            let q = if t < 2.0 { 0.4 * (1.3 * t).sin() } else { 0.0 };
+            let x = [
+                q + 1e-4 * (37.0 * t).sin(),
+                0.52 * (1.3 * t).cos(),
+                q + 0.01 + 2e-4 * (91.0 * t).sin(),
+                0.5 * (1.3 * t).cos(),
+            ];
+            let qd = if t < 2.0 {
+                [
+                    0.5 * t.sin(),
+                    0.5 * t.cos(),
+                    -0.5 * t.sin(),
+                    -0.5 * t.cos(),
+                    0.5 * t.sin(),
+                ]
+            } else {
+                [0.0; 5]
+            };
+            if k == 900 || k == 1400 {
+                // adaptation (and with it the identifiers) off, then on again
+                let c = ControllerConfig {
+                    adaptive: k == 1400 && cfg.adaptive,
+                    ..*cfg
+                };
+                plain.retune(c).expect("tuning");
+                poisoned.retune(c).expect("tuning");
+            }
+            if k == 1200 {
+                saved = Some(*plain.state());
+            }
+            if k == 1700 {
+                // a restored state, as fmi2SetFMUstate gives
+                let s = saved.expect("saved at 1200");
+                *plain.state_mut() = s;
+                *poisoned.state_mut() = s;
+            }
+            poisoned.poison_spare();
+            // Every seventh sample is refused (the state stays), as a diverged sample would be.
+            let accept = |_: &ControllerOutput, _: &ControllerState| k % 7 != 3;
+            let (a, ok_a) = plain.step_if(&x, &qd, 1e-3, accept);
+            let (b, ok_b) = poisoned.step_if(&x, &qd, 1e-3, accept);
+            assert_eq!(ok_a, ok_b, "config {n}, sample {k}");
+            assert_eq!(bits(&a), bits(&b), "config {n}, sample {k}: outputs");
+            assert_eq!(
+                words(&plain),
+                words(&poisoned),
+                "config {n}, sample {k}: state"
+            );
+            assert!(
+                words(&plain).iter().all(|w| f64::from_bits(*w).is_finite()),
+                "config {n}, sample {k}: the run itself must stay finite"
+            );
+        }
+    }
 }

@@ -1301,9 +1301,9 @@ mod tests {
             assert_eq!(a.f_hat.to_bits(), g.f_hat.to_bits(), "fHat at sample {k}");
             for i in 0..4 {
                 assert_eq!(a.z[i].to_bits(), g.z[i].to_bits(), "z{i} at sample {k}");
-                assert_eq!(arm.state.xm[i].to_bits(), gen.state.xm[i].to_bits());
+                assert_eq!(arm.state().xm[i].to_bits(), gen.state.xm[i].to_bits());
                 for j in 0..3 {
-                    assert_eq!(arm.state.k[j][i].to_bits(), gen.state.k[j][i].to_bits());
+                    assert_eq!(arm.state().k[j][i].to_bits(), gen.state.k[j][i].to_bits());
                 }
             }
             x = advance(&plant, t, &x, a.u, h, h);

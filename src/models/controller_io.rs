@@ -230,7 +230,7 @@ pub fn initial_output(
     x: &[f64; 4],
     qd: &[f64; 5],
 ) -> (ControllerState, ControllerOutput) {
-    let mut s = c.state;
+    let mut s = *c.state();
     s.xm = c.initial_reference(x, qd);
     let e = [x[0] - s.xm[0], x[1] - s.xm[1], -s.xm[2], -s.xm[3]];
     let out = ControllerOutput {

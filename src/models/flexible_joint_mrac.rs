@@ -210,7 +210,7 @@ impl Model for FlexibleJointMracModel {
                 let qd = r.trajectory.sample(sample_at);
                 let out = r.controller.step(&r.y, &qd, r.period);
                 if !controller_io::output_is_finite(&out)
-                    || !controller_io::state_is_finite(&r.controller.state)
+                    || !controller_io::state_is_finite(r.controller.state())
                 {
                     return Err(diverged(sample_at, t));
                 }
@@ -246,8 +246,7 @@ impl Model for FlexibleJointMracModel {
         }
         r.time = end;
         if let Some(out) = last_out {
-            let state = r.controller.state;
-            controller_io::write_outputs(v, &self.io, &state, &out);
+            controller_io::write_outputs(v, &self.io, r.controller.state(), &out);
         }
         write_plant(&self.vars, v, r);
         Ok(())
@@ -273,7 +272,7 @@ impl Model for FlexibleJointMracModel {
         out.iter_mut().for_each(|x| *x = 0.0);
         if let (Some(r), true) = (&self.running, out.len() >= self.internal_len()) {
             r.controller
-                .state
+                .state()
                 .write_to(&mut out[..ControllerState::LEN]);
             let extra = &mut out[ControllerState::LEN..];
             extra[..4].copy_from_slice(&r.x);
@@ -301,7 +300,7 @@ impl Model for FlexibleJointMracModel {
             return Ok(());
         }
         let mut r = self.build(v, start_time)?;
-        r.controller.state = ControllerState::read_from(&buf[..ControllerState::LEN])?;
+        *r.controller.state_mut() = ControllerState::read_from(&buf[..ControllerState::LEN])?;
         let extra = &buf[ControllerState::LEN..];
         r.x.copy_from_slice(&extra[..4]);
         r.time = extra[4];

@@ -153,7 +153,7 @@ impl Model for TsFuzzyMracModel {
         out.iter_mut().for_each(|x| *x = 0.0);
         if let (Some(r), true) = (&self.running, out.len() >= self.internal_len()) {
             r.controller
-                .state
+                .state()
                 .write_to(&mut out[..ControllerState::LEN]);
             out[ControllerState::LEN] = r.next_sample as f64;
         }
@@ -172,7 +172,7 @@ impl Model for TsFuzzyMracModel {
             return Ok(());
         }
         let mut r = self.build(v, start_time)?;
-        r.controller.state = ControllerState::read_from(&buf[..ControllerState::LEN])?;
+        *r.controller.state_mut() = ControllerState::read_from(&buf[..ControllerState::LEN])?;
         r.next_sample = controller_io::sample_counter(buf[ControllerState::LEN], "controller")?;
         self.running = Some(r);
         Ok(())
