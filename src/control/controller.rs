@@ -53,13 +53,65 @@ pub struct ControllerOutput {
 #[derive(Clone, Debug)]
 pub struct Controller {
     design: Design,
-    /// The matching gains of the latest sample with identification, which the next sample
-    /// needs again as its previous ones (recomputed whenever the state is not that sample's).
-    matching: Option<Matching>,
+    /// Current: the matching gains of the latest accepted sample with identification, which
+    /// the next sample needs again as its previous ones (recomputed whenever the state is not
+    /// that sample's); the other buffer: where the next sample computes its own.
+    matching: DoubleBuffer<Option<Matching>>,
     /// The current state and the buffer the next sample is computed in.
-    states: [ControllerState; 2],
-    /// Whether `states[1]` is the current state.
+    states: DoubleBuffer<ControllerState>,
+}
+
+/// Two values of a type, one of them current: a new value is computed into the other one and
+/// made current by flipping a flag instead of being copied.
+#[derive(Clone, Debug)]
+struct DoubleBuffer<T> {
+    buffers: [T; 2],
+    /// Whether `buffers[1]` is the current one.
     second: bool,
+}
+
+impl<T> DoubleBuffer<T> {
+    fn new(current: T, other: T) -> Self {
+        Self {
+            buffers: [current, other],
+            second: false,
+        }
+    }
+
+    #[inline]
+    fn current(&self) -> &T {
+        if self.second {
+            &self.buffers[1]
+        } else {
+            &self.buffers[0]
+        }
+    }
+
+    #[inline]
+    fn current_mut(&mut self) -> &mut T {
+        if self.second {
+            &mut self.buffers[1]
+        } else {
+            &mut self.buffers[0]
+        }
+    }
+
+    /// The current value and the other buffer.
+    #[inline]
+    fn split(&mut self) -> (&T, &mut T) {
+        let [a, b] = &mut self.buffers;
+        if self.second {
+            (b, a)
+        } else {
+            (a, b)
+        }
+    }
+
+    /// The other buffer becomes the current one.
+    #[inline]
+    fn flip(&mut self) {
+        self.second = !self.second;
+    }
 }
 
 /// Everything a sample reads and does not change: the design computed in `new` (and the tuning
@@ -142,9 +194,8 @@ impl Controller {
         let state = ControllerState::initial(design.k0, design.l0);
         Ok(Self {
             design,
-            matching: None,
-            states: [state; 2],
-            second: false,
+            matching: DoubleBuffer::new(None, None),
+            states: DoubleBuffer::new(state, state),
         })
     }
 
@@ -159,21 +210,13 @@ impl Controller {
     /// The current state (what the FMI layers snapshot and serialise).
     #[inline]
     pub fn state(&self) -> &ControllerState {
-        if self.second {
-            &self.states[1]
-        } else {
-            &self.states[0]
-        }
+        self.states.current()
     }
 
     /// The current state, to restore or change it: the next sample starts from it.
     #[inline]
     pub fn state_mut(&mut self) -> &mut ControllerState {
-        if self.second {
-            &mut self.states[1]
-        } else {
-            &mut self.states[0]
-        }
+        self.states.current_mut()
     }
 
     /// The configuration the controller was built from.
@@ -244,7 +287,8 @@ impl Controller {
     /// [`step`](Self::step), keeping the new state only if `accept(output, new state)` says so:
     /// otherwise the state stays what it was, as if the sample had not been taken (the FMI layer
     /// refuses a non-finite sample this way). Returns the output and whether it was accepted.
-    /// The new state is computed in the other buffer; accepting it flips `second`.
+    /// The new state (and matching gains) are computed in the other buffers; accepting them
+    /// makes those current.
     #[inline]
     pub fn step_if(
         &mut self,
@@ -253,16 +297,16 @@ impl Controller {
         h: f64,
         accept: impl FnOnce(&ControllerOutput, &ControllerState) -> bool,
     ) -> (ControllerOutput, bool) {
-        let [a, b] = &mut self.states;
-        let (st, next) = if self.second { (&*b, a) } else { (&*a, b) };
-        let (out, matching) = self
+        let (st, next) = self.states.split();
+        let (cache, spare) = self.matching.split();
+        let (out, identified) = self
             .design
-            .sample(st, next, self.matching.as_ref(), x, qd, h);
+            .sample((st, next), (cache.as_ref(), spare), x, qd, h);
         let accepted = accept(&out, next);
         if accepted {
-            self.second = !self.second;
-            if matching.is_some() {
-                self.matching = matching;
+            self.states.flip();
+            if identified {
+                self.matching.flip();
             }
         }
         (out, accepted)
@@ -295,12 +339,7 @@ impl Controller {
     /// reads before writing it would show).
     #[cfg(test)]
     pub(crate) fn poison_spare(&mut self) {
-        let poisoned = ControllerState::read_unchecked(&[f64::NAN; ControllerState::LEN]);
-        if self.second {
-            self.states[0] = poisoned;
-        } else {
-            self.states[1] = poisoned;
-        }
+        *self.states.split().1 = ControllerState::read_unchecked(&[f64::NAN; ControllerState::LEN]);
     }
 }
 
@@ -473,18 +512,17 @@ impl Design {
 
     /// One sample (see [`Controller::step`]) from the current state `st` into `next`, the other
     /// buffer, whose words are not read before they are written; `cache` holds the matching
-    /// gains of the latest accepted sample with identification. Returns the output and this
-    /// sample's matching gains (with identification).
+    /// gains of the latest accepted sample with identification, and with identification this
+    /// sample's are computed into `spare`. Returns the output and whether it identified.
     #[inline(always)]
     fn sample(
         &self,
-        st: &ControllerState,
-        next: &mut ControllerState,
-        cache: Option<&Matching>,
+        (st, next): (&ControllerState, &mut ControllerState),
+        (cache, spare): (Option<&Matching>, &mut Option<Matching>),
         x: &[f64; 4],
         qd: &[f64; 5],
         h: f64,
-    ) -> (ControllerOutput, Option<Matching>) {
+    ) -> (ControllerOutput, bool) {
         self.carry_over(st, next);
         // The offset and the run time are kept in locals and read from there, not back from
         // `next` right after they are stored.
@@ -566,13 +604,17 @@ impl Design {
         // With an identified stiffness the gains move with the matching gains of k̂; the direct
         // adaptation acts on top of them and leaks toward them.
         // Identified inertias enter the matching gains the same way (certainty equivalence).
-        let matching = self.identifying().then(|| Matching {
-            key: Matching::key_of(next),
-            ..self.matching_for(next.id.k_hat, inertias)
-        });
-        let inv_j = matching
-            .as_ref()
-            .map_or_else(|| 1.0 / inertias.1, |g| g.inv_inertias.1);
+        let identified = self.identifying();
+        let matching: Option<&Matching> = if identified {
+            *spare = Some(Matching {
+                key: Matching::key_of(next),
+                ..self.matching_for(next.id.k_hat, inertias)
+            });
+            spare.as_ref()
+        } else {
+            None
+        };
+        let inv_j = matching.map_or_else(|| 1.0 / inertias.1, |g| g.inv_inertias.1);
         let f_hat = match self.config.estimator {
             Estimator::Eso => next.xi[4],
             Estimator::Differences => 0.0,
@@ -596,7 +638,7 @@ impl Design {
             z[3] - next.xm[3],
         ];
         let n = self.rules.n_rules();
-        let (km, lm) = match (&matching, &previous) {
+        let (km, lm) = match (matching, previous) {
             (Some(new), Some(old)) => {
                 for j in 0..n {
                     for i in 0..4 {
@@ -604,10 +646,10 @@ impl Design {
                     }
                     next.l[j] += new.l[j] - old.l[j];
                 }
-                (new.k, new.l)
+                (&new.k, &new.l)
             }
-            (Some(new), None) => (new.k, new.l),
-            _ => (self.k0, self.l0),
+            (Some(new), None) => (&new.k, &new.l),
+            _ => (&self.k0, &self.l0),
         };
         let mut u_free = pdc_torque(&m, &next.k, &next.l, &z, r, n);
         // The encoder estimator's design includes the compensation of its lumped terms.
@@ -615,7 +657,7 @@ impl Design {
             u_free -= match self.config.estimator {
                 Estimator::Encoders => {
                     f_hat
-                        * matching.as_ref().map_or_else(
+                        * matching.map_or_else(
                             || 1.0 / input_gain_for(next.id.k_hat, inertias),
                             |g| g.inv_b,
                         )
@@ -648,7 +690,7 @@ impl Design {
         // Anti-windup: a clamped sample says nothing about the gains' fitness.
         if self.config.adaptive && u_free.abs() <= u_max {
             let s: f64 = (0..4).map(|i| self.pb[i] * e[i]).sum();
-            let d = self.law.rates(&m, s, &z, r, &next.k, &next.l, &km, &lm);
+            let d = self.law.rates(&m, s, &z, r, &next.k, &next.l, km, lm);
             for j in 0..n {
                 for i in 0..4 {
                     next.k[j][i] += h * d.k[j][i];
@@ -676,7 +718,7 @@ impl Design {
             coulomb_estimate: next.id.tau_c,
             lumped_weight: sigma,
         };
-        (out, matching)
+        (out, identified)
     }
 
     /// The words of `next` that this sample does not compute, copied from the current state
