@@ -46,8 +46,8 @@ pub struct ControllerOutput {
 /// Adaptive TS-fuzzy model-reference controller.
 ///
 /// The state is double-buffered: a sample computes its new state into the buffer that is not
-/// the current one and an accepted sample makes it current by flipping an index, where copying
-/// the ~830-byte state into a local and back at the commit cost two copies per sample (and the
+/// the current one and an accepted sample makes it current by flipping a flag, where copying
+/// the 832-byte state into a local and back at the commit cost two copies per sample (and the
 /// commit's wide loads waited for the narrow stores of the sample just computed). The words a
 /// sample does not compute are carried over from the current state (`Design::carry_over`).
 #[derive(Clone, Debug)]
