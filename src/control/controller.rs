@@ -972,8 +972,7 @@ impl Design {
     /// σ = min(1, ρ/`standstillBand`), ρ the larger of |qd| + |q̇d|·1 s + |q̈d|·1 s² and the same of
     /// the reference model's state (which moves even when the master leaves the derivatives of qd
     /// at 0). At rest at the hanging position d1 has nothing left to estimate but rounding
-    /// (docs/formulation.md §7h).
-    /// 1 with the other estimators.
+    /// (docs/formulation.md §7h). Always 1 with the other estimators or a band of 0.
     #[inline]
     fn lumped_weight(&self, qd: &[f64; 5], xm: &[f64; 4]) -> f64 {
         if self.inv_standstill_band == 0.0 || self.config.estimator != Estimator::Encoders {

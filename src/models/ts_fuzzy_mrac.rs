@@ -108,9 +108,9 @@ impl Model for TsFuzzyMracModel {
             return Ok(()); // between samples: the torque is held
         }
         // A sample whose torque, outputs or new state would not be finite is not taken. An
-        // accepted one writes its outputs from the new state where it was computed, before the
-        // controller commits it (the same numbers: the commit copies them unchanged), so the
-        // outputs are not read back from the copy just written.
+        // accepted one writes its outputs inside the check, from the output and the new state
+        // just computed (the commit only makes that buffer current), rather than returning the
+        // output and reading the state again afterwards: about 30 instructions per sample less.
         let io = &self.io;
         let (_, accepted) = r.controller.step_if(&x, &qd, r.period, |out, state| {
             let finite =
