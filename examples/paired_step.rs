@@ -22,8 +22,10 @@
 //! ```text
 //! git worktree add --detach /tmp/yardstick 9cc042e
 //! (cd /tmp/yardstick && cargo build --release --lib)
-//! cargo build --release --lib && cargo run --release --example paired_step -- /tmp/yardstick [rounds]
+//! cargo build --release --lib && cargo run --release --example paired_step -- /tmp/yardstick [rounds] [checkout]
 //! ```
+//! `checkout` times another build of this crate in place of this one (a checkout built the same
+//! way), e.g. the build before a change, for an A/B against the same yardstick.
 //! It prints, per fuzzy model, the median ns per sample of each arm and the median ratios, also
 //! times 215 ns (EFM) or 195 ns (LFM), the ESO step's figures the 300 ns bar of issue 17 was set
 //! against.
@@ -90,10 +92,13 @@ impl Build {
         let xml_path = root.join("modelDescription/TsFuzzyMrac.xml");
         let xml = std::fs::read_to_string(&xml_path)
             .unwrap_or_else(|e| panic!("{}: {e}", xml_path.display()));
-        let d: Description = quick_xml::de::from_str(&xml)
-            .unwrap_or_else(|e| panic!("{}: {e}", xml_path.display()));
+        let d: Description =
+            quick_xml::de::from_str(&xml).unwrap_or_else(|e| panic!("{}: {e}", xml_path.display()));
         let api = Api::load(&lib).unwrap_or_else(|e| {
-            panic!("{e} (run `cargo build --release --lib` in {})", root.display())
+            panic!(
+                "{e} (run `cargo build --release --lib` in {})",
+                root.display()
+            )
         });
         Build {
             api,
@@ -159,7 +164,10 @@ impl<'a> Instance<'a> {
             }
             ok((b.api.set_integer)(c, &b.vr("fuzzyModel"), 1, &fm), "model");
             ok((b.api.set_boolean)(c, &b.vr("adaptive"), 1, &1), "adaptive");
-            ok((b.api.set_real)(c, inputs.as_ptr(), 9, first.as_ptr()), "inputs");
+            ok(
+                (b.api.set_real)(c, inputs.as_ptr(), 9, first.as_ptr()),
+                "inputs",
+            );
             ok((b.api.exit_initialization_mode)(c), "exit");
         }
         Instance {
@@ -285,11 +293,15 @@ fn quartiles(v: &mut [f64]) -> (f64, f64) {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let Some(yard_root) = args.get(1).map(PathBuf::from) else {
-        eprintln!("usage: paired_step <yardstick checkout, built with cargo build --release --lib> [rounds]");
+        eprintln!("usage: paired_step <yardstick checkout, built with cargo build --release --lib> [rounds] [checkout to time, default this one]");
         std::process::exit(2);
     };
     let rounds: usize = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(4000);
-    let ours = Build::load(Path::new(env!("CARGO_MANIFEST_DIR")));
+    let ours = Build::load(
+        &args
+            .get(3)
+            .map_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")), PathBuf::from),
+    );
     let yard = Build::load(&yard_root);
     assert_eq!(tracking_inputs::STEPS % BLOCK, 0);
     println!(

@@ -136,12 +136,15 @@ impl StiffnessId {
     /// σ(v) = tanh(v/v̂c), the shape of the Coulomb friction. Beyond |v/v̂c| = 20 the library
     /// call is skipped: tanh there is 1 − 2e^(−2|x|)/(1 + e^(−2|x|)) with 2e^(−40) = 8.5e-18,
     /// less than half the spacing of the doubles below 1 (1.1e-16), so its rounded value is ±1
-    /// exactly (most samples of a motion faster than 20 v̂c, 0.2 rad/s by default).
+    /// exactly (most samples of a motion faster than 20 v̂c, 0.2 rad/s by default). Below
+    /// 2⁻²⁷ it is skipped too: the rounded value is x itself (a motor at rest).
     #[inline]
     pub fn coulomb_shape(&self, v: f64) -> f64 {
         let x = v * self.inv_vc;
         if x.abs() > 20.0 {
             1.0f64.copysign(x)
+        } else if x.abs() < TANH_IS_X {
+            x
         } else {
             x.tanh()
         }
@@ -241,6 +244,13 @@ impl StiffnessId {
 /// by the whole residual; without excitation the estimate stays where it is.
 const P_MAX: f64 = 1e4;
 
+/// Below 2⁻²⁷ the rounded tanh(x) is x itself: the series' next term, x³/3, is less than
+/// |x|·2⁻⁵⁵, under half the spacing of the doubles at x (at least |x|·2⁻⁵⁴). glibc's tanh takes
+/// expm1(−2|x|) and a division there (a tenth of the held LFM step's time, with the motor at rest)
+/// and is one unit in the last place off for about one such x in six, so x is both cheaper and
+/// correctly rounded.
+const TANH_IS_X: f64 = 7.450580596923828e-9;
+
 /// Typical spring deflection (rad) in the scaling of the friction's covariance bounds.
 const DELTA_SCALE: f64 = 0.03;
 
@@ -257,6 +267,47 @@ mod tests {
         tc_max: 0.2,
         velocity: 0.01,
     };
+
+    /// Below 2⁻²⁷ the Coulomb shape is x itself, which is the series x − x³/3 rounded (an
+    /// independent evaluation), and it is continuous with the library's tanh across the edge.
+    #[test]
+    fn coulomb_shape_is_x_where_tanh_rounds_to_x() {
+        let id = StiffnessId::new(20.0, 2.0, 1e-3, (5.0, 120.0), 0.004, NO_FRICTION);
+        let vc = NO_FRICTION.velocity;
+        for x in [
+            1e-300,
+            1e-20,
+            1e-12,
+            3e-9,
+            7.4e-9,
+            TANH_IS_X * (1.0 - 1e-16),
+        ] {
+            for x in [x, -x] {
+                let v = x * vc;
+                let x = v * id.inv_vc; // the argument as the shape forms it
+                assert!(x.abs() < TANH_IS_X);
+                assert_eq!(id.coulomb_shape(v).to_bits(), x.to_bits(), "{x}");
+                assert_eq!(
+                    x - x * x * x / 3.0,
+                    x,
+                    "{x}: the series does not round to x"
+                );
+            }
+        }
+        // v̂c = 1: the argument is v itself, so the edge is met exactly.
+        let unit = FrictionDesign {
+            velocity: 1.0,
+            ..NO_FRICTION
+        };
+        let id1 = StiffnessId::new(20.0, 2.0, 1e-3, (5.0, 120.0), 0.004, unit);
+        let below = TANH_IS_X.next_down();
+        assert_eq!(id1.coulomb_shape(below), below);
+        let above = id1.coulomb_shape(TANH_IS_X);
+        assert!(
+            (above - below).abs() <= 2.0 * f64::EPSILON * TANH_IS_X,
+            "{below} {above}"
+        );
+    }
 
     /// A rotor driven by a rich torque against a known link motion: k̂ converges to the true k
     /// from either end of the interval (an independent simulation of the motor equation).
