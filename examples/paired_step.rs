@@ -215,7 +215,6 @@ struct Arms<'a> {
     ours: &'a Build,
     yard: Instance<'a>,
     held: Instance<'a>,
-    held_row: [f64; 9],
     n_yard: usize,
     n_held: usize,
     rec: tracking_inputs::Recording,
@@ -321,7 +320,6 @@ fn main() {
             ours: &ours,
             yard: Instance::new(&yard, model, Some(1), &table0),
             held: Instance::new(&ours, model, None, &table0),
-            held_row,
             n_yard: 0,
             n_held: 0,
             running: Some(Instance::new(&ours, model, None, &rec.inputs[0])),
@@ -330,8 +328,8 @@ fn main() {
             n_run: 0,
             n_set: 0,
         };
-        arms.yard.set(&arms.held_row);
-        arms.held.set(&arms.held_row);
+        arms.yard.set(&held_row);
+        arms.held.set(&held_row);
         let order = [Arm::Yardstick, Arm::Held, Arm::Running, Arm::Set];
         // Warm-up: one pass over the recording, untimed in the figures.
         for r in 0..40 {

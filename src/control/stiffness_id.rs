@@ -247,8 +247,8 @@ const P_MAX: f64 = 1e4;
 /// Below 2⁻²⁷ the rounded tanh(x) is x itself: the series' next term, x³/3, is less than
 /// |x|·2⁻⁵⁵, under half the spacing of the doubles at x (at least |x|·2⁻⁵⁴). glibc's tanh takes
 /// expm1(−2|x|) and a division there (a tenth of the held LFM step's time, with the motor at rest)
-/// and is one unit in the last place off for about one such x in six, so x is both cheaper and
-/// correctly rounded.
+/// and is one unit in the last place off for about one such x in six
+/// (`python/tanh_small_arguments.py`), so x is both cheaper and correctly rounded.
 const TANH_IS_X: f64 = 7.450580596923828e-9;
 
 /// Typical spring deflection (rad) in the scaling of the friction's covariance bounds.
